@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.20)
+project(procsdf VERSION 0.1.0 LANGUAGES C CXX)
+
+# procsdf: a node-graph signed-distance-field renderer. Layers are targets:
+#   core        scene model, loader, node table, CPU evaluator, GLSL generator (no Vulkan, no GLFW)
+#   vk_backend  Vulkan device, glslang compiler, SPIRV-Cross reflection, tiled renderer (links core)
+#   procsdf     the command (viewer/), links both
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PROCSDF_BUILD_TESTS "Build the doctest suite" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ProcsdfDependencies)
+include(EmbedGlsl)
+
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+
+add_subdirectory(core)
+add_subdirectory(vk_backend)
+add_subdirectory(viewer)
+
+if(PROCSDF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

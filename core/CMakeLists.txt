@@ -1,0 +1,13 @@
+# core: scene model, node table, loader/saver, CPU evaluator, GLSL generator, image output.
+# Knows files, graphs and GLSL text; never a device or a window.
+file(GLOB PROCSDF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(procsdf_core STATIC ${PROCSDF_CORE_SOURCES})
+add_library(procsdf::core ALIAS procsdf_core)
+target_include_directories(procsdf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(procsdf_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json procsdf_stb)
+set_target_properties(procsdf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB_RECURSE PROCSDF_GLSL_TEMPLATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/glsl_templates/*.glsl)
+procsdf_embed_glsl(TARGET procsdf_core DIR ${PROJECT_SOURCE_DIR}/glsl_templates
+                   FILES ${PROCSDF_GLSL_TEMPLATES})

@@ -1,0 +1,38 @@
+// CompiledScene: what the generator makes of a Scene and what the backend needs to run it.
+// The structure of the scene decides `source`; the values only fill `params`. Two scenes of the
+// same structure give byte-identical source, so a parameter edit never reaches the compiler.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "procsdf/param_layout.h"
+
+namespace procsdf {
+
+enum class KernelKind {
+  Render,  // path-traces tiles into the accumulation image
+  Probe,   // evaluates the scene's distance field at points of the probe buffer (tests, bounds)
+};
+
+// Where a line of generated source came from, so compile errors can name a node or a file.
+struct LineOrigin {
+  std::string file;  // scene file, custom file, template name, or "generated"
+  int line = 0;
+  std::string node;  // node whose code this line is, or empty
+};
+
+struct CompiledScene {
+  KernelKind kind = KernelKind::Render;
+  std::string source;                    // one complete GLSL compute shader
+  std::string source_name = "generated"; // the name #line directives use for generated lines
+  std::vector<LineOrigin> line_origins;  // index i describes line i+1 of source
+  ParamLayout layout;                    // the SceneParams block at kBindingParams
+  ParamBlock params;                     // initial values packed by layout
+  std::uint64_t source_hash = 0;         // FNV-1a of source: the key of compile caches
+};
+
+std::uint64_t fnv1a_64(const std::string& text);
+
+}  // namespace procsdf

@@ -1,0 +1,39 @@
+// The scene's distance field evaluated on the CPU in double precision, node by node from the
+// table's CPU functions. It is the reference the GPU is checked against, and the basis of bounds.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "procsdf/scene.h"
+
+namespace procsdf {
+
+struct FieldSample {
+  double distance;
+  int object;  // index into Scene::objects of the closest object
+};
+
+class CpuField {
+ public:
+  // The scene must be valid (as load_scene_* and validate_scene guarantee).
+  explicit CpuField(const Scene& scene);
+
+  FieldSample evaluate(const glm::dvec3& p) const;
+  // Distance of one node's sub-graph (any node, object or not) at p.
+  double evaluate_node(int node_index, const glm::dvec3& p) const;
+
+ private:
+  struct Entry {
+    const NodeType* type;
+    std::vector<int> inputs;
+    const ParamValues* params;
+    Similarity to_local;  // transforms: the inverse of the node's motion
+    double distance_scale = 1;
+  };
+  std::vector<Entry> entries_;
+  std::vector<int> objects_;
+};
+
+}  // namespace procsdf

@@ -1,0 +1,23 @@
+// The shader generator: a validated Scene -> one GLSL compute shader and its parameter layout.
+// The graph is flattened in topological order from the objects down, each (node, point) pair is
+// evaluated once, chains of built-in transforms are composed on the CPU into one matrix, and only
+// the templates of the node types and materials the scene uses are emitted. The structure alone
+// decides the source; every value goes to the parameter block.
+#pragma once
+
+#include "procsdf/compiled_scene.h"
+#include "procsdf/scene.h"
+
+namespace procsdf {
+
+struct GeneratorOptions {
+  KernelKind kind = KernelKind::Render;
+};
+
+Result<CompiledScene> compile_scene(const Scene& scene, const GeneratorOptions& options = {});
+
+// Packs the scene's current values by an existing layout (which must come from a scene of the
+// same structure): the parameter-edit path, with no GLSL text involved.
+Result<ParamBlock> pack_parameters(const Scene& scene, const CompiledScene& compiled);
+
+}  // namespace procsdf

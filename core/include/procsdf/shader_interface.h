@@ -1,0 +1,40 @@
+// The fixed part of every generated shader's interface: descriptor bindings and push constants.
+// glsl_templates/interface.glsl declares the same; the backend's reflection check compares the
+// compiled SPIR-V with these numbers, so a change here that the template misses fails loudly.
+#pragma once
+
+#include <cstdint>
+
+namespace procsdf::shader_interface {
+
+constexpr std::uint32_t kWorkgroupSize = 8;  // local_size_x = local_size_y = 8 (64 invocations)
+
+// set 0
+constexpr std::uint32_t kBindingAccumulation = 0;  // rgba32f storage image: rgb = sum, a = count
+constexpr std::uint32_t kBindingParams = 1;        // std430 SceneParams block (ParamLayout)
+constexpr std::uint32_t kBindingStats = 2;         // uint counters (see Counter)
+constexpr std::uint32_t kBindingProbe = 3;         // vec4 points in (xyz), distances out (w)
+
+enum Counter : std::uint32_t {
+  kCounterNanDropped = 0,       // samples whose value was NaN or infinite, not accumulated
+  kCounterStepsExhausted = 1,   // rays that ran out of sphere-tracing steps
+  kCounterBouncesExhausted = 2, // paths cut by max_bounces
+  kCounterRays = 3,             // rays traced (primary and bounce)
+  kCounterSteps = 4,            // sphere-tracing steps taken in all
+  kCounterCount = 8
+};
+
+// Per dispatch; matches `layout(push_constant) uniform Push` in interface.glsl.
+struct PushConstants {
+  std::int32_t tile_origin[2];  // pixel of the tile's top-left corner
+  std::int32_t tile_size[2];    // pixels covered by this dispatch
+  std::int32_t image_size[2];   // full image, for camera rays
+  std::uint32_t sample_base;    // index of the first sample of this pass
+  std::uint32_t sample_count;   // samples each pixel takes in this dispatch
+  std::uint32_t view;           // debug view (0 = beauty)
+  std::uint32_t probe_count;    // probe kernel: number of points
+  std::uint32_t pad[2];
+};
+static_assert(sizeof(PushConstants) == 48);
+
+}  // namespace procsdf::shader_interface

@@ -1,0 +1,388 @@
+// See generator.h. The steps: flatten the graph into statements (memoised per node and point),
+// lay out the parameter block, then write the shader: interface, parameter block, the templates
+// the scene uses, the scene's own functions (accessors, scene_map, scatter_material), the kernel.
+#include "procsdf/generator.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "code_writer.h"
+#include "procsdf/glsl_templates.h"
+
+namespace procsdf {
+namespace {
+
+constexpr const char* kGeneratedName = "generated";
+
+std::string identifier_part(const std::string& name) {
+  std::string out;
+  for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  return out;
+}
+
+// Parameter values waiting for the layout to be complete.
+struct PendingValue {
+  std::uint32_t offset;
+  FieldType type;
+  glm::dvec4 value;
+};
+
+struct Statement {
+  std::string text;
+  int node = -1;  // scene node index, or -1
+};
+
+class Generator {
+ public:
+  Generator(const Scene& scene, const GeneratorOptions& options) : scene_(scene), options_(options) {}
+
+  Result<CompiledScene> run() {
+    add_frame_fields();
+    flatten_objects();
+    if (!errors_.empty()) return errors_;
+    if (options_.kind == KernelKind::Render) add_material_fields();
+    if (!errors_.empty()) return errors_;
+    return write();
+  }
+
+ private:
+  // ---- parameter block ----
+  std::string field(const std::string& name, FieldType type, glm::dvec4 value) {
+    const std::uint32_t offset = layout_.add(name, type);
+    values_.push_back({offset, type, value});
+    return "P." + name;
+  }
+  std::string field(const std::string& name, const glm::dvec3& v) {
+    return field(name, FieldType::Vec3, glm::dvec4(v, 0));
+  }
+  std::string field(const std::string& name, double v) {
+    return field(name, FieldType::Float, glm::dvec4(v, 0, 0, 0));
+  }
+
+  void add_frame_fields() {
+    const Camera& c = scene_.camera;
+    const glm::dvec3 to_target = c.target - c.position;
+    const glm::dvec3 forward = glm::normalize(to_target);
+    const glm::dvec3 right = glm::normalize(glm::cross(forward, c.up));
+    const glm::dvec3 up = glm::cross(right, forward);
+    const double distance = glm::length(to_target);
+    field("camera_position", c.position);
+    field("camera_forward", forward);
+    field("camera_right", right);
+    field("camera_up", up);
+    field("camera_tan_half_fov", std::tan(c.fov_y * 0.5 * 3.14159265358979323846 / 180.0));
+    field("camera_aperture", c.aperture);
+    field("camera_focus_distance", c.focus_distance > 0 ? c.focus_distance : distance);
+    const World& w = scene_.world;
+    field("sky_top", w.sky_top * w.sky_strength);
+    field("sky_bottom", w.sky_bottom * w.sky_strength);
+    const RenderSettings& r = scene_.render;
+    field("max_bounces", FieldType::Int, glm::dvec4(r.max_bounces, 0, 0, 0));
+    field("max_steps", FieldType::Int, glm::dvec4(r.max_steps, 0, 0, 0));
+    field("max_distance", r.max_distance);
+    field("seed", FieldType::UInt, glm::dvec4(r.seed, 0, 0, 0));
+    // The hit threshold near the camera scales with the scene's size (camera to target), so a
+    // scene scaled with its camera renders the same.
+    field("min_hit_distance", 1e-5 * distance);
+  }
+
+  // ---- flattening ----
+  void use_template(const std::string& name) {
+    if (std::find(templates_.begin(), templates_.end(), name) == templates_.end())
+      templates_.push_back(name);
+  }
+
+  std::string param_expression(const std::string& prefix, const ParamSpec& spec, const ParamValue& v) {
+    const std::string name = prefix + "_" + identifier_part(spec.name);
+    return spec.kind == ParamKind::Vec3 ? field(name, v.v) : field(name, v.v.x);
+  }
+
+  // Returns the GLSL variable holding the distance of `node` evaluated at point variable `point`.
+  std::string eval(int node_index, int point) {
+    const auto key = std::make_pair(node_index, point);
+    if (auto it = memo_.find(key); it != memo_.end()) return it->second;
+    const Node& node = scene_.nodes[std::size_t(node_index)];
+    const NodeType& type = *find_node_type(node.type);
+    std::string result;
+    switch (type.category) {
+      case NodeCategory::Object:
+        result = eval(scene_.node_index(node.inputs[0]), point);
+        break;
+      case NodeCategory::Primitive: {
+        use_template(type.glsl_template);
+        std::string call = type.glsl_function + "(p" + std::to_string(point);
+        for (const std::string& param : node_params(node_index)) call += ", " + param;
+        call += ")";
+        result = emit_distance(call, node_index);
+        break;
+      }
+      case NodeCategory::Operation: {
+        use_template(type.glsl_template);
+        std::vector<std::string> inputs;
+        for (const std::string& in : node.inputs) inputs.push_back(eval(scene_.node_index(in), point));
+        std::string params;
+        for (const std::string& param : node_params(node_index)) params += ", " + param;
+        // n-ary operations fold left, exactly as the CPU evaluator does.
+        std::string acc = inputs[0];
+        if (inputs.size() == 1) acc = type.glsl_function + "(" + acc + params + ")";
+        for (std::size_t i = 1; i < inputs.size(); ++i)
+          acc = type.glsl_function + "(" + acc + ", " + inputs[i] + params + ")";
+        result = emit_distance(acc, node_index);
+        break;
+      }
+      case NodeCategory::Transform:
+        result = eval_transform_chain(node_index, point);
+        break;
+    }
+    memo_[key] = result;
+    return result;
+  }
+
+  // A chain of transforms from `top` down to the first node that is not a transform becomes one
+  // similarity, multiplied out here in double: one matrix in the block, one call in the shader.
+  std::string eval_transform_chain(int top, int point) {
+    use_template("nodes/similarity.glsl");
+    Similarity motion;  // maps the bottom shape's space to the top's
+    std::vector<int> chain;
+    int cursor = top;
+    while (true) {
+      const Node& n = scene_.nodes[std::size_t(cursor)];
+      const NodeType& t = *find_node_type(n.type);
+      if (t.category != NodeCategory::Transform) break;
+      chain.push_back(cursor);
+      cursor = scene_.node_index(n.inputs[0]);
+    }
+    // The innermost transform moves the shape first; each one above applies after it.
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const Node& n = scene_.nodes[std::size_t(*it)];
+      motion = motion.then(find_node_type(n.type)->cpu_transform(n.params));
+    }
+    auto fields = chain_fields_.find(top);
+    if (fields == chain_fields_.end()) {
+      const Similarity to_local = motion.inverse();
+      const std::string prefix = "t" + std::to_string(chain_fields_.size());
+      const glm::dmat3 m = to_local.scale * to_local.rotation;
+      std::array<std::string, 4> f;
+      for (int r = 0; r < 3; ++r)
+        f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
+                     glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
+      f[3] = field(prefix + "_scale", motion.scale);
+      fields = chain_fields_.emplace(top, f).first;
+    }
+    const auto& [row0, row1, row2, scale] = fields->second;
+    const int local_point = next_point_++;
+    statements_.push_back({"vec3 p" + std::to_string(local_point) + " = apply_similarity(p" +
+                               std::to_string(point) + ", " + row0 + ", " + row1 + ", " + row2 + ");",
+                           top});
+    const std::string inner = eval(cursor, local_point);
+    return emit_distance(scale + " * " + inner, top);
+  }
+
+  // The block fields of a node's parameters, created on first use: a node evaluated at several
+  // points reads the same fields.
+  const std::vector<std::string>& node_params(int node_index) {
+    auto it = node_params_.find(node_index);
+    if (it != node_params_.end()) return it->second;
+    const Node& node = scene_.nodes[std::size_t(node_index)];
+    const NodeType& type = *find_node_type(node.type);
+    const std::string prefix = "n" + std::to_string(node_params_.size());
+    std::vector<std::string> params;
+    for (std::size_t i = 0; i < type.params.size(); ++i)
+      params.push_back(param_expression(prefix, type.params[i], node.params[i]));
+    return node_params_[node_index] = std::move(params);
+  }
+
+  std::string emit_distance(const std::string& expression, int node_index) {
+    const std::string var = "d" + std::to_string(next_value_++);
+    statements_.push_back({"float " + var + " = " + expression + ";", node_index});
+    return var;
+  }
+
+  void flatten_objects() {
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+      const int index = scene_.node_index(scene_.objects[i]);
+      if (index < 0) {
+        errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
+        continue;
+      }
+      const std::string d = eval(index, 0);
+      statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
+                                 "; hit.object = " + std::to_string(i) + "; }",
+                             index});
+    }
+  }
+
+  // ---- materials ----
+  void add_material_fields() {
+    std::map<int, std::string> call_by_material;
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+      const Node& object = *scene_.find_node(scene_.objects[i]);
+      const int m = scene_.material_index(object.params[0].text);
+      if (m < 0) {
+        errors_.push_back(make_error("unknown material '" + object.params[0].text + "'",
+                                     scene_.source_file, object.line, object.name));
+        continue;
+      }
+      if (!call_by_material.count(m)) {
+        const Material& mat = scene_.materials[std::size_t(m)];
+        const MaterialType& type = *find_material_type(mat.type);
+        use_template(type.glsl_template);
+        const std::string prefix = "m" + std::to_string(call_by_material.size());
+        std::string call = type.glsl_function + "(normal, wo, inside, u";
+        for (std::size_t p = 0; p < type.params.size(); ++p)
+          call += ", " + param_expression(prefix, type.params[p], mat.params[p]);
+        call_by_material[m] = call + ")";
+      }
+      material_calls_.push_back(call_by_material[m]);
+    }
+  }
+
+  // ---- writing ----
+  void write_template(CodeWriter& w, const std::string& name, std::set<std::string>& written) {
+    if (written.count(name)) return;
+    written.insert(name);
+    const char* text = find_glsl_template(name);
+    if (!text) {
+      errors_.push_back(make_error("internal: no GLSL template '" + name + "' is embedded"));
+      return;
+    }
+    // Includes first (each template once); the directive lines themselves become blank.
+    std::string body;
+    std::istringstream in(text);
+    std::string l;
+    while (std::getline(in, l)) {
+      if (l.rfind("#include \"", 0) == 0) {
+        const std::size_t end = l.find('"', 10);
+        write_template(w, l.substr(10, end - 10), written);
+        body += "\n";
+      } else {
+        body += l + "\n";
+      }
+    }
+    w.template_text(name, body);
+  }
+
+  Result<CompiledScene> write() {
+    CodeWriter w(kGeneratedName);
+    std::set<std::string> written;
+    w.line("#version 460");
+    w.line("#extension GL_GOOGLE_cpp_style_line_directive : require");
+    w.line("// Generated by procsdf from " + (scene_.source_file.empty() ? std::string("a scene built in code")
+                                                                           : line_directive_name(scene_.source_file)) + ".");
+    write_template(w, "interface.glsl", written);
+    write_template(w, "common.glsl", written);
+
+    w.line("layout(std430, set = 0, binding = 1) readonly buffer SceneParams {");
+    std::istringstream members(layout_.glsl_members());
+    for (std::string l; std::getline(members, l);) w.line(l);
+    w.line("} P;");
+
+    for (const std::string& t : templates_) write_template(w, t, written);
+
+    w.line("Camera scene_camera() {");
+    w.line("    return Camera(P.camera_position, P.camera_forward, P.camera_right, P.camera_up,");
+    w.line("                  P.camera_tan_half_fov, P.camera_aperture, P.camera_focus_distance);");
+    w.line("}");
+    w.line("World scene_world() {");
+    w.line("    return World(P.sky_top, P.sky_bottom);");
+    w.line("}");
+    w.line("TraceSettings scene_settings() {");
+    w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance);");
+    w.line("}");
+
+    w.line("SceneHit scene_map(vec3 p0) {");
+    w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
+    for (const Statement& s : statements_) {
+      if (s.node < 0) {
+        w.line("    " + s.text);
+        continue;
+      }
+      const Node& n = scene_.nodes[std::size_t(s.node)];
+      w.node_line("    " + s.text + "  // " + n.type + " '" + n.name + "'", scene_.source_file, n.line, n.name);
+    }
+    w.line("    return hit;");
+    w.line("}");
+
+    if (options_.kind == KernelKind::Render) {
+      w.line("ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u) {");
+      w.line("    switch (object) {");
+      for (std::size_t i = 0; i < material_calls_.size(); ++i) {
+        w.line("    case " + std::to_string(i) + ":");
+        w.line("        return " + material_calls_[i] + ";");
+      }
+      w.line("    }");
+      w.line("    return ScatterResult(vec3(0.0), normal, vec3(0.0), false);");
+      w.line("}");
+      write_template(w, "render_kernel.glsl", written);
+    } else {
+      write_template(w, "probe_kernel.glsl", written);
+    }
+    if (!errors_.empty()) return errors_;
+
+    CompiledScene out;
+    out.kind = options_.kind;
+    out.source_name = kGeneratedName;
+    out.source = w.take_source();
+    out.line_origins = w.take_origins();
+    out.layout = layout_;
+    out.params = pack();
+    out.source_hash = fnv1a_64(out.source);
+    return out;
+  }
+
+  ParamBlock pack() const {
+    ParamBlock block(layout_);
+    for (const PendingValue& v : values_) {
+      switch (v.type) {
+        case FieldType::Float: block.set_float(v.offset, float(v.value.x)); break;
+        case FieldType::Int: block.set_int(v.offset, std::int32_t(v.value.x)); break;
+        case FieldType::UInt: block.set_uint(v.offset, std::uint32_t(v.value.x)); break;
+        case FieldType::Vec3: block.set_vec3(v.offset, float(v.value.x), float(v.value.y), float(v.value.z)); break;
+        case FieldType::Vec4:
+          block.set_vec4(v.offset, float(v.value.x), float(v.value.y), float(v.value.z), float(v.value.w));
+          break;
+      }
+    }
+    return block;
+  }
+
+  const Scene& scene_;
+  GeneratorOptions options_;
+  ParamLayout layout_;
+  std::vector<PendingValue> values_;
+  std::vector<Statement> statements_;
+  std::vector<std::string> templates_;
+  std::vector<std::string> material_calls_;
+  std::map<std::pair<int, int>, std::string> memo_;
+  std::map<int, std::vector<std::string>> node_params_;
+  std::map<int, std::array<std::string, 4>> chain_fields_;
+  int next_value_ = 0;
+  int next_point_ = 1;
+  Diagnostics errors_;
+};
+
+}  // namespace
+
+Result<CompiledScene> compile_scene(const Scene& scene, const GeneratorOptions& options) {
+  Diagnostics problems = validate_scene(scene);
+  if (!problems.empty()) return problems;
+  return Generator(scene, options).run();
+}
+
+Result<ParamBlock> pack_parameters(const Scene& scene, const CompiledScene& compiled) {
+  // Generating is cheap (microseconds for hundreds of nodes); the point is that equal structure
+  // gives equal source, which the hash check confirms, so only the values move.
+  Result<CompiledScene> fresh = compile_scene(scene, GeneratorOptions{compiled.kind});
+  if (!fresh) return fresh.errors();
+  if (fresh->source_hash != compiled.source_hash)
+    return make_error("the scene's structure changed; it needs a new program, not a parameter update",
+                      scene.source_file);
+  return std::move(fresh->params);
+}
+
+}  // namespace procsdf

@@ -1,0 +1,73 @@
+// std430 layout of the parameter block (see param_layout.h).
+#include "procsdf/param_layout.h"
+
+#include "procsdf/compiled_scene.h"
+
+namespace procsdf {
+
+const char* glsl_type_name(FieldType type) {
+  switch (type) {
+    case FieldType::Float: return "float";
+    case FieldType::Int: return "int";
+    case FieldType::UInt: return "uint";
+    case FieldType::Vec3: return "vec3";
+    case FieldType::Vec4: return "vec4";
+  }
+  return "float";
+}
+
+std::uint32_t std430_size(FieldType type) {
+  switch (type) {
+    case FieldType::Vec3: return 12;
+    case FieldType::Vec4: return 16;
+    default: return 4;
+  }
+}
+
+std::uint32_t std430_alignment(FieldType type) {
+  // std430: a vec3 aligns like a vec4 but occupies 12 bytes, so a scalar may follow in its tail.
+  return (type == FieldType::Vec3 || type == FieldType::Vec4) ? 16 : 4;
+}
+
+std::uint32_t ParamLayout::add(std::string name, FieldType type) {
+  const std::uint32_t align = std430_alignment(type);
+  const std::uint32_t offset = (end_ + align - 1) / align * align;
+  fields_.push_back(ParamField{std::move(name), type, offset});
+  end_ = offset + std430_size(type);
+  return offset;
+}
+
+const ParamField* ParamLayout::find(std::string_view name) const {
+  for (const ParamField& f : fields_)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::uint32_t ParamLayout::size_bytes() const {
+  const std::uint32_t size = (end_ + 15) / 16 * 16;
+  return size == 0 ? 16 : size;
+}
+
+std::string ParamLayout::glsl_members() const {
+  std::string out;
+  for (const ParamField& f : fields_) {
+    out += "    ";
+    out += glsl_type_name(f.type);
+    out += ' ';
+    out += f.name;
+    out += ";\n";
+  }
+  if (fields_.empty()) out += "    vec4 unused;\n";
+  return out;
+}
+
+std::uint64_t fnv1a_64(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace procsdf

@@ -1,0 +1,471 @@
+// Scene files: JSON (SCENE_FORMAT.md) to a validated Scene and back. Unknown keys are errors that
+// list the valid names; each message names the file, the line, the node and what was expected.
+#include "procsdf/scene_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "located_json.h"
+
+namespace procsdf {
+namespace {
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string type_name_of(const Json& v) {
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return "null";
+}
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Reads one scene from a located document, collecting every error it meets rather than stopping
+// at the first, so a user fixes a file in one pass.
+class SceneReader {
+ public:
+  SceneReader(const LocatedJson& doc, std::string file) : doc_(doc), file_(std::move(file)) {}
+
+  Result<Scene> read() {
+    const Json& root = doc_.root;
+    scene_.source_file = file_;
+    if (!root.is_object()) {
+      error("", "", "a scene file must hold one JSON object, got " + type_name_of(root));
+      return errors_;
+    }
+    check_keys(root, "", "", "the scene",
+               {"procsdf", "camera", "world", "render", "custom", "materials", "nodes", "objects"});
+    if (root.contains("procsdf")) {
+      const Json& v = root["procsdf"];
+      if (!v.is_number_integer() || v.get<long long>() != 1)
+        error("/procsdf", "", "unsupported format version; expected \"procsdf\": 1");
+    }
+    if (root.contains("camera")) read_camera(root["camera"]);
+    if (root.contains("world")) read_world(root["world"]);
+    if (root.contains("render")) read_render(root["render"]);
+    if (root.contains("custom")) read_custom(root["custom"]);
+    if (root.contains("materials")) read_materials(root["materials"]);
+    if (!root.contains("nodes"))
+      error("", "", "missing \"nodes\": the scene's node graph, an object of named nodes");
+    else
+      read_nodes(root["nodes"]);
+    if (!root.contains("objects"))
+      error("", "", "missing \"objects\": the list of object nodes that make the scene");
+    else
+      read_objects(root["objects"]);
+
+    if (!errors_.empty()) return errors_;
+    Diagnostics graph = validate_scene(scene_);
+    if (!graph.empty()) return graph;
+    return std::move(scene_);
+  }
+
+ private:
+  int line(const std::string& ptr) const {
+    // A value without its own entry (never the case for parsed values) falls back to its parent.
+    std::string p = ptr;
+    for (;;) {
+      if (int l = doc_.line_of(p)) return l;
+      if (p.empty()) return 0;
+      p = p.substr(0, p.rfind('/'));
+    }
+  }
+  void error(const std::string& ptr, const std::string& node, const std::string& message) {
+    errors_.push_back(make_error(message, file_, line(ptr), node));
+  }
+
+  void check_keys(const Json& obj, const std::string& ptr, const std::string& node,
+                  const std::string& what, const std::vector<std::string>& allowed) {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
+        error(ptr + "/" + json_pointer_token(it.key()), node,
+              "unknown key '" + it.key() + "' in " + what + "; expected one of: " + join(allowed));
+    }
+  }
+
+  bool read_number(const Json& v, const std::string& ptr, const std::string& node,
+                   const std::string& what, double min, double max, double& out) {
+    if (!v.is_number()) {
+      error(ptr, node, what + " must be a number, got " + type_name_of(v));
+      return false;
+    }
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) {
+      error(ptr, node, what + " must be a finite number");
+      return false;
+    }
+    if (d < min || d > max) {
+      error(ptr, node, what + " is " + number_text(d) + "; expected a value in [" +
+                           number_text(min) + ", " + number_text(max) + "]");
+      return false;
+    }
+    out = d;
+    return true;
+  }
+
+  bool read_vec3(const Json& v, const std::string& ptr, const std::string& node,
+                 const std::string& what, double min, double max, glm::dvec3& out) {
+    if (!v.is_array() || v.size() != 3) {
+      error(ptr, node, what + " must be an array of 3 numbers [x, y, z], got " + type_name_of(v) +
+                           (v.is_array() ? " of " + std::to_string(v.size()) : std::string()));
+      return false;
+    }
+    glm::dvec3 r;
+    for (int i = 0; i < 3; ++i)
+      if (!read_number(v[i], ptr + "/" + std::to_string(i), node, what + "[" + std::to_string(i) + "]",
+                       min, max, r[i]))
+        return false;
+    out = r;
+    return true;
+  }
+
+  bool read_int(const Json& v, const std::string& ptr, const std::string& what, long long min,
+                long long max, long long& out) {
+    if (!v.is_number_integer()) {
+      error(ptr, "", what + " must be an integer, got " +
+                         (v.is_number() ? "the fraction " + number_text(v.get<double>())
+                                        : type_name_of(v)));
+      return false;
+    }
+    const long long i = v.is_number_unsigned() && v.get<unsigned long long>() > (1ull << 62)
+                            ? max + 1
+                            : v.get<long long>();
+    if (i < min || i > max) {
+      error(ptr, "", what + " is " + std::to_string(i) + "; expected an integer in [" +
+                         std::to_string(min) + ", " + std::to_string(max) + "]");
+      return false;
+    }
+    out = i;
+    return true;
+  }
+
+  bool expect_object(const Json& v, const std::string& ptr, const std::string& node,
+                     const std::string& what) {
+    if (v.is_object()) return true;
+    error(ptr, node, what + " must be a JSON object, got " + type_name_of(v));
+    return false;
+  }
+
+  void read_camera(const Json& c) {
+    if (!expect_object(c, "/camera", "", "\"camera\"")) return;
+    check_keys(c, "/camera", "", "\"camera\"",
+               {"position", "target", "up", "fov_y", "aperture", "focus_distance"});
+    Camera& cam = scene_.camera;
+    const double big = 1e12;
+    if (c.contains("position")) read_vec3(c["position"], "/camera/position", "", "camera position", -big, big, cam.position);
+    if (c.contains("target")) read_vec3(c["target"], "/camera/target", "", "camera target", -big, big, cam.target);
+    if (c.contains("up")) read_vec3(c["up"], "/camera/up", "", "camera up", -big, big, cam.up);
+    if (c.contains("fov_y")) read_number(c["fov_y"], "/camera/fov_y", "", "camera fov_y (degrees)", 0.01, 179, cam.fov_y);
+    if (c.contains("aperture")) read_number(c["aperture"], "/camera/aperture", "", "camera aperture", 0, big, cam.aperture);
+    if (c.contains("focus_distance")) read_number(c["focus_distance"], "/camera/focus_distance", "", "camera focus_distance", 0, big, cam.focus_distance);
+    const glm::dvec3 forward = cam.target - cam.position;
+    if (glm::length(forward) == 0.0)
+      error("/camera", "", "camera position and target are the same point; expected distinct points");
+    else if (glm::length(glm::cross(forward, cam.up)) <= 1e-9 * glm::length(forward) * glm::length(cam.up))
+      error("/camera", "", "camera up is parallel to the view direction (or zero); expected an up "
+                           "vector that is not along target - position");
+  }
+
+  void read_world(const Json& w) {
+    if (!expect_object(w, "/world", "", "\"world\"")) return;
+    check_keys(w, "/world", "", "\"world\"", {"sky_top", "sky_bottom", "sky_strength"});
+    World& world = scene_.world;
+    if (w.contains("sky_top")) read_vec3(w["sky_top"], "/world/sky_top", "", "sky_top", 0, 1e6, world.sky_top);
+    if (w.contains("sky_bottom")) read_vec3(w["sky_bottom"], "/world/sky_bottom", "", "sky_bottom", 0, 1e6, world.sky_bottom);
+    if (w.contains("sky_strength")) read_number(w["sky_strength"], "/world/sky_strength", "", "sky_strength", 0, 1e6, world.sky_strength);
+  }
+
+  void read_render(const Json& r) {
+    if (!expect_object(r, "/render", "", "\"render\"")) return;
+    check_keys(r, "/render", "", "\"render\"",
+               {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
+                "exposure", "tonemap"});
+    RenderSettings& s = scene_.render;
+    long long i = 0;
+    if (r.contains("width") && read_int(r["width"], "/render/width", "render width", 1, 16384, i)) s.width = int(i);
+    if (r.contains("height") && read_int(r["height"], "/render/height", "render height", 1, 16384, i)) s.height = int(i);
+    if (r.contains("samples") && read_int(r["samples"], "/render/samples", "render samples", 1, 1 << 24, i)) s.samples = int(i);
+    if (r.contains("max_bounces") && read_int(r["max_bounces"], "/render/max_bounces", "max_bounces", 0, 1024, i)) s.max_bounces = int(i);
+    if (r.contains("max_steps") && read_int(r["max_steps"], "/render/max_steps", "max_steps", 1, 1 << 20, i)) s.max_steps = int(i);
+    if (r.contains("seed") && read_int(r["seed"], "/render/seed", "seed", 0, 0xffffffffll, i)) s.seed = std::uint32_t(i);
+    if (r.contains("max_distance")) read_number(r["max_distance"], "/render/max_distance", "", "max_distance", 1e-6, 1e12, s.max_distance);
+    if (r.contains("exposure")) read_number(r["exposure"], "/render/exposure", "", "exposure (stops)", -64, 64, s.exposure);
+    if (r.contains("tonemap")) {
+      const Json& t = r["tonemap"];
+      if (!t.is_string() || (t.get<std::string>() != "clamp" && t.get<std::string>() != "filmic"))
+        error("/render/tonemap", "", "tonemap must be \"clamp\" or \"filmic\"");
+      else
+        s.tonemap = t.get<std::string>();
+    }
+  }
+
+  void read_custom(const Json& c) {
+    if (!c.is_array()) {
+      error("/custom", "", "\"custom\" must be an array of file paths, got " + type_name_of(c));
+      return;
+    }
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!c[i].is_string())
+        error("/custom/" + std::to_string(i), "", "each entry of \"custom\" must be a file path string");
+      else
+        scene_.custom.push_back(c[i].get<std::string>());
+    }
+  }
+
+  // Reads the parameters of a node or material: every key but the structural ones must be a
+  // parameter of its type; missing ones take their defaults.
+  ParamValues read_params(const Json& obj, const std::string& ptr, const std::string& owner,
+                          const std::string& type_name, const std::vector<ParamSpec>& specs,
+                          const std::vector<std::string>& structural) {
+    ParamValues values(specs.size());
+    for (std::size_t i = 0; i < specs.size(); ++i) values[i].v = specs[i].default_value;
+    std::vector<std::string> allowed = structural;
+    for (const ParamSpec& p : specs) allowed.push_back(p.name);
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      const std::string& key = it.key();
+      if (std::find(structural.begin(), structural.end(), key) != structural.end()) continue;
+      const std::string kptr = ptr + "/" + json_pointer_token(key);
+      auto spec = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
+      if (spec == specs.end()) {
+        std::vector<std::string> params;
+        for (const ParamSpec& p : specs) params.push_back(p.name);
+        error(kptr, owner, "unknown parameter '" + key + "' for type " + type_name + "; " +
+                               (params.empty() ? std::string("it takes no parameters")
+                                               : "its parameters are: " + join(params)));
+        continue;
+      }
+      ParamValue& out = values[std::size_t(spec - specs.begin())];
+      const std::string what = "parameter '" + key + "'";
+      switch (spec->kind) {
+        case ParamKind::Float: {
+          double d;
+          if (read_number(it.value(), kptr, owner, what, spec->min, spec->max, d)) out.v = glm::dvec3(d, 0, 0);
+          break;
+        }
+        case ParamKind::Vec3:
+          if (read_vec3(it.value(), kptr, owner, what, spec->min, spec->max, out.v) &&
+              spec->nonzero_length && glm::length(out.v) == 0.0)
+            error(kptr, owner, what + " must not be the zero vector");
+          break;
+        case ParamKind::Name:
+          if (!it.value().is_string() || it.value().get<std::string>().empty())
+            error(kptr, owner, what + " must be a name (a non-empty string)");
+          else
+            out.text = it.value().get<std::string>();
+          break;
+      }
+    }
+    (void)allowed;
+    return values;
+  }
+
+  void read_materials(const Json& ms) {
+    if (!expect_object(ms, "/materials", "", "\"materials\"")) return;
+    for (auto it = ms.begin(); it != ms.end(); ++it) {
+      const std::string ptr = "/materials/" + json_pointer_token(it.key());
+      const std::string& name = it.key();
+      const Json& m = it.value();
+      if (!expect_object(m, ptr, name, "a material")) continue;
+      Material mat;
+      mat.name = name;
+      mat.line = line(ptr);
+      if (!m.contains("type") || !m["type"].is_string()) {
+        error(ptr, name, "a material needs \"type\": one of " + known_material_type_names());
+        continue;
+      }
+      mat.type = m["type"].get<std::string>();
+      const MaterialType* type = find_material_type(mat.type);
+      if (!type) {
+        error(ptr + "/type", name, "unknown material type '" + mat.type + "'; known types: " +
+                                       known_material_type_names());
+        continue;
+      }
+      mat.params = read_params(m, ptr, name, mat.type, type->params, {"type"});
+      scene_.materials.push_back(std::move(mat));
+    }
+  }
+
+  void read_nodes(const Json& ns) {
+    if (!expect_object(ns, "/nodes", "", "\"nodes\"")) return;
+    for (auto it = ns.begin(); it != ns.end(); ++it) {
+      const std::string ptr = "/nodes/" + json_pointer_token(it.key());
+      const std::string& name = it.key();
+      const Json& n = it.value();
+      if (name.empty()) {
+        error(ptr, name, "a node name must not be empty");
+        continue;
+      }
+      if (!expect_object(n, ptr, name, "a node")) continue;
+      Node node;
+      node.name = name;
+      node.line = line(ptr);
+      if (!n.contains("type") || !n["type"].is_string()) {
+        error(ptr, name, "a node needs \"type\": one of " + known_node_type_names());
+        continue;
+      }
+      node.type = n["type"].get<std::string>();
+      const NodeType* type = find_node_type(node.type);
+      if (!type) {
+        error(ptr + "/type", name,
+              "unknown node type '" + node.type + "'; known types: " + known_node_type_names());
+        continue;
+      }
+      if (n.contains("input") && n.contains("inputs")) {
+        error(ptr, name, "give either \"input\" (one name) or \"inputs\" (a list), not both");
+        continue;
+      }
+      if (type->max_inputs == 0 && (n.contains("input") || n.contains("inputs"))) {
+        error(ptr + (n.contains("input") ? "/input" : "/inputs"), name,
+              "a " + node.type + " is a primitive and takes no inputs");
+        continue;
+      }
+      if (n.contains("input")) {
+        const Json& in = n["input"];
+        if (!in.is_string()) {
+          error(ptr + "/input", name, "\"input\" must be the name of a node (a string), got " + type_name_of(in));
+          continue;
+        }
+        node.inputs.push_back(in.get<std::string>());
+      } else if (n.contains("inputs")) {
+        const Json& in = n["inputs"];
+        if (!in.is_array()) {
+          error(ptr + "/inputs", name, "\"inputs\" must be a list of node names, got " + type_name_of(in));
+          continue;
+        }
+        bool ok = true;
+        for (std::size_t i = 0; i < in.size(); ++i) {
+          if (!in[i].is_string()) {
+            error(ptr + "/inputs/" + std::to_string(i), name, "each input must be a node name (a string)");
+            ok = false;
+          } else {
+            node.inputs.push_back(in[i].get<std::string>());
+          }
+        }
+        if (!ok) continue;
+      } else if (type->min_inputs > 0) {
+        error(ptr, name, "a " + node.type + " node needs " +
+                             (type->min_inputs == 1 && type->max_inputs == 1
+                                  ? std::string("\"input\": the name of the node it applies to")
+                                  : "\"inputs\": a list of " + std::to_string(type->min_inputs) +
+                                        (type->max_inputs < 0 ? " or more" : "") + " node names"));
+        continue;
+      }
+      node.params = read_params(n, ptr, name, node.type, type->params, {"type", "input", "inputs"});
+      if (type->category == NodeCategory::Object && !n.contains("material"))
+        error(ptr, name, "an object node needs a material; expected \"material\": \"<name of a "
+                         "material in \\\"materials\\\">\"");
+      scene_.nodes.push_back(std::move(node));
+    }
+  }
+
+  void read_objects(const Json& os) {
+    if (!os.is_array()) {
+      error("/objects", "", "\"objects\" must be a list of object node names, got " + type_name_of(os));
+      return;
+    }
+    for (std::size_t i = 0; i < os.size(); ++i) {
+      if (!os[i].is_string())
+        error("/objects/" + std::to_string(i), "", "each entry of \"objects\" must be the name of an object node");
+      else
+        scene_.objects.push_back(os[i].get<std::string>());
+    }
+    if (os.empty()) error("/objects", "", "the scene has no objects; \"objects\" must list at least one object node");
+  }
+
+  const LocatedJson& doc_;
+  std::string file_;
+  Scene scene_;
+  Diagnostics errors_;
+};
+
+Json vec3_json(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
+
+void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamValues& values) {
+  for (std::size_t i = 0; i < specs.size() && i < values.size(); ++i) {
+    switch (specs[i].kind) {
+      case ParamKind::Float: out[specs[i].name] = values[i].v.x; break;
+      case ParamKind::Vec3: out[specs[i].name] = vec3_json(values[i].v); break;
+      case ParamKind::Name: out[specs[i].name] = values[i].text; break;
+    }
+  }
+}
+
+}  // namespace
+
+Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name) {
+  Result<LocatedJson> doc = parse_located_json(text, file_name);
+  if (!doc) return doc.errors();
+  return SceneReader(*doc, file_name).read();
+}
+
+Result<Scene> load_scene_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error("cannot open the scene file", path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return load_scene_from_string(text.str(), path);
+}
+
+std::string save_scene_to_string(const Scene& scene) {
+  Json root;
+  root["procsdf"] = scene.format_version;
+  const Camera& c = scene.camera;
+  root["camera"] = Json{{"position", vec3_json(c.position)}, {"target", vec3_json(c.target)},
+                        {"up", vec3_json(c.up)},             {"fov_y", c.fov_y},
+                        {"aperture", c.aperture},            {"focus_distance", c.focus_distance}};
+  const World& w = scene.world;
+  root["world"] = Json{{"sky_top", vec3_json(w.sky_top)},
+                       {"sky_bottom", vec3_json(w.sky_bottom)},
+                       {"sky_strength", w.sky_strength}};
+  const RenderSettings& r = scene.render;
+  root["render"] = Json{{"width", r.width},         {"height", r.height},
+                        {"samples", r.samples},     {"max_bounces", r.max_bounces},
+                        {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
+                        {"seed", r.seed},           {"exposure", r.exposure},
+                        {"tonemap", r.tonemap}};
+  if (!scene.custom.empty()) root["custom"] = scene.custom;
+  Json materials = Json::object();
+  for (const Material& m : scene.materials) {
+    Json mj;
+    mj["type"] = m.type;
+    if (const MaterialType* t = find_material_type(m.type)) write_params(mj, t->params, m.params);
+    materials[m.name] = std::move(mj);
+  }
+  root["materials"] = std::move(materials);
+  Json nodes = Json::object();
+  for (const Node& n : scene.nodes) {
+    Json nj;
+    nj["type"] = n.type;
+    const NodeType* t = find_node_type(n.type);
+    if (n.inputs.size() == 1 && t && t->max_inputs == 1) nj["input"] = n.inputs[0];
+    else if (!n.inputs.empty()) nj["inputs"] = n.inputs;
+    if (t) write_params(nj, t->params, n.params);
+    nodes[n.name] = std::move(nj);
+  }
+  root["nodes"] = std::move(nodes);
+  root["objects"] = scene.objects;
+  return root.dump(2) + "\n";
+}
+
+Status save_scene_file(const Scene& scene, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return make_error("cannot write the scene file", path);
+  out << save_scene_to_string(scene);
+  if (!out) return make_error("error while writing the scene file", path);
+  return Ok{};
+}
+
+}  // namespace procsdf

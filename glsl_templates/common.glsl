@@ -1,0 +1,54 @@
+#ifndef PROCSDF_COMMON_GLSL
+#define PROCSDF_COMMON_GLSL
+// Types shared by the templates, and prototypes of the functions the generator writes for each
+// scene (their bodies depend on the scene's graph and parameter block).
+
+const float PI = 3.14159265358979323846;
+const float INFINITY = 1.0 / 0.0;
+
+struct Camera {
+    vec3 position;
+    vec3 forward;       // unit
+    vec3 right;         // unit
+    vec3 up;            // unit, true up
+    float tan_half_fov; // tan(fov_y / 2)
+    float aperture;     // lens diameter; 0 = pinhole
+    float focus_distance;
+};
+
+struct World {
+    vec3 sky_top;     // radiance looking straight up (sky_strength folded in)
+    vec3 sky_bottom;  // radiance looking straight down
+};
+
+struct TraceSettings {
+    int max_bounces;
+    int max_steps;
+    float max_distance;
+    uint seed;
+    float min_hit_distance;  // the hit threshold near the camera, relative to the scene's scale
+};
+
+struct SceneHit {
+    float distance;  // signed distance of the closest object
+    int object;      // its index in the scene's objects list
+};
+
+// What a material does with a ray arriving at a surface point.
+struct ScatterResult {
+    vec3 emission;   // radiance the surface emits towards the viewer
+    vec3 direction;  // the continuing ray's direction (unit), when scattered
+    vec3 weight;     // throughput factor: f * cos / pdf
+    bool scattered;  // false: the path ends here
+};
+
+Camera scene_camera();
+World scene_world();
+TraceSettings scene_settings();
+SceneHit scene_map(vec3 p);
+// normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;
+// inside: the ray travels inside the object (it entered through a transmission); u: four
+// uniform random numbers in [0, 1). A direction below the normal's plane crosses the surface.
+ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u);
+
+#endif  // PROCSDF_COMMON_GLSL

@@ -1,0 +1,37 @@
+#ifndef PROCSDF_INTERFACE_GLSL
+#define PROCSDF_INTERFACE_GLSL
+// The fixed shader interface of every procsdf kernel: bindings of set 0 and the push constants.
+// Mirrors core/include/procsdf/shader_interface.h; the backend checks the two agree by reflection.
+// The parameter block (binding 1) is not here: the generator emits it from its C++ ParamLayout.
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+
+layout(set = 0, binding = 0, rgba32f) uniform image2D accumulation;  // rgb = sum, a = count
+
+layout(std430, set = 0, binding = 2) buffer Stats {
+    uint counters[8];  // indices: see shader_interface.h Counter
+} stats;
+
+layout(std430, set = 0, binding = 3) buffer Probe {
+    vec4 probe_points[];  // xyz: point in; w: distance out
+};
+
+layout(push_constant) uniform Push {
+    ivec2 tile_origin;
+    ivec2 tile_size;
+    ivec2 image_size;
+    uint sample_base;
+    uint sample_count;
+    uint view;
+    uint probe_count;
+    uint pad0;
+    uint pad1;
+} push;
+
+const uint COUNTER_NAN_DROPPED = 0u;
+const uint COUNTER_STEPS_EXHAUSTED = 1u;
+const uint COUNTER_BOUNCES_EXHAUSTED = 2u;
+const uint COUNTER_RAYS = 3u;
+const uint COUNTER_STEPS = 4u;
+
+#endif  // PROCSDF_INTERFACE_GLSL

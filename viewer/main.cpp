@@ -1,0 +1,46 @@
+// procsdf: the command line. Dispatches to the subcommands; each returns the process exit code
+// and prints its own diagnostics (the library itself never prints).
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+
+namespace {
+
+void usage(std::FILE* out) {
+  std::fputs(
+      "usage: procsdf <command> [options]\n"
+      "\n"
+      "commands:\n"
+      "  render SCENE -o OUT.png   render a scene (.json) to a PNG (or .hdr, linear)\n"
+      "      --width W --height H  image size (default: the scene's render block)\n"
+      "      --samples N --seed S  samples per pixel and sampler seed (default: the scene's)\n"
+      "      --device D            Vulkan device: index or part of its name (see `devices`)\n"
+      "      --tile N              tile size in pixels (default 256)\n"
+      "      --dump-shader PATH    also write the generated GLSL compute shader\n"
+      "      --validation          enable the Vulkan validation layer when installed\n"
+      "      --quiet               no progress line\n"
+      "  devices                   list the Vulkan devices and which one is chosen by default\n"
+      "  nodes                     print the built-in node types and materials (Markdown)\n",
+      out);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  if (command == "render") return procsdf::cli::render_command(argc, argv);
+  if (command == "devices") return procsdf::cli::devices_command(argc, argv);
+  if (command == "nodes") return procsdf::cli::nodes_command(argc, argv);
+  if (command == "-h" || command == "--help" || command == "help") {
+    usage(stdout);
+    return 0;
+  }
+  std::fprintf(stderr, "procsdf: unknown command '%s'\n\n", command.c_str());
+  usage(stderr);
+  return 2;
+}

@@ -1,0 +1,209 @@
+// procsdf render / devices / nodes: load a scene, generate its shader, render it progressively on
+// a Vulkan device and write the image, with a progress line on a terminal.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "procsdf/generator.h"
+#include "procsdf/image.h"
+#include "procsdf/node_table.h"
+#include "procsdf/scene_io.h"
+#include "procsdf/vk/context.h"
+#include "procsdf/vk/renderer.h"
+
+namespace procsdf::cli {
+namespace {
+
+void print_errors(const Diagnostics& errors) {
+  for (const Diagnostic& d : errors) std::fprintf(stderr, "%s\n", d.format().c_str());
+}
+
+std::string format_seconds(double s) {
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  return buf;
+}
+
+bool unknown_arguments(const Args& args, std::size_t positionals) {
+  if (!args.error().empty()) {
+    std::fprintf(stderr, "procsdf: %s\n", args.error().c_str());
+    return true;
+  }
+  if (args.rest().size() > positionals) {
+    std::fprintf(stderr, "procsdf: unexpected argument '%s'\n", args.rest()[positionals].c_str());
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int render_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  const auto out_path = args.take("--output", "-o");
+  const auto width = args.take_int<int>("--width", 1, 16384);
+  const auto height = args.take_int<int>("--height", 1, 16384);
+  const auto samples = args.take_int<int>("--samples", 1, 1 << 24);
+  const auto seed = args.take_int<std::uint32_t>("--seed", 0, 0xffffffffu);
+  const auto tile = args.take_int<int>("--tile", 8, 16384);
+  const auto device = args.take("--device");
+  const auto dump = args.take("--dump-shader");
+  const bool validation = args.flag("--validation");
+  const bool quiet = args.flag("--quiet");
+  if (unknown_arguments(args, 1)) return 2;
+  if (args.rest().empty()) {
+    std::fprintf(stderr, "procsdf render: missing the scene file\nusage: procsdf render SCENE -o OUT.png [options]\n");
+    return 2;
+  }
+  if (!out_path && !dump) {
+    std::fprintf(stderr, "procsdf render: missing -o OUT.png (or --dump-shader PATH)\n");
+    return 2;
+  }
+
+  Result<Scene> loaded = load_scene_file(args.rest()[0]);
+  if (!loaded) {
+    print_errors(loaded.errors());
+    return 1;
+  }
+  Scene scene = std::move(loaded).value();
+  if (width) scene.render.width = *width;
+  if (height) scene.render.height = *height;
+  if (samples) scene.render.samples = *samples;
+  if (seed) scene.render.seed = *seed;
+
+  Result<CompiledScene> compiled = compile_scene(scene);
+  if (!compiled) {
+    print_errors(compiled.errors());
+    return 1;
+  }
+  if (dump) {
+    std::ofstream f(*dump, std::ios::binary);
+    f << compiled->source;
+    if (!f) {
+      std::fprintf(stderr, "%s: cannot write the shader\n", dump->c_str());
+      return 1;
+    }
+    if (!out_path) return 0;
+  }
+
+  vk::ContextOptions options;
+  options.device = device.value_or("");
+  options.validation = validation;
+  auto context = vk::VulkanContext::create(options);
+  if (!context) {
+    print_errors(context.errors());
+    return 1;
+  }
+  vk::RendererOptions renderer_options;
+  if (tile) renderer_options.tile_size = *tile;
+  auto renderer = vk::Renderer::create(**context, *compiled, scene.render.width, scene.render.height,
+                                       renderer_options);
+  if (!renderer) {
+    print_errors(renderer.errors());
+    return 1;
+  }
+
+  const bool show_progress = !quiet && isatty(fileno(stderr));
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  vk::RenderCallbacks callbacks;
+  callbacks.progress = [&](std::uint32_t done, std::uint32_t total) {
+    if (!show_progress) return;
+    const double t = elapsed();
+    const double left = done > 0 ? t * (double(total) - done) / done : 0;
+    std::fprintf(stderr, "\r%u/%u samples, %s elapsed, %s left   ", done, total,
+                 format_seconds(t).c_str(), format_seconds(left).c_str());
+    std::fflush(stderr);
+  };
+  Status rendered = (*renderer)->render(std::uint32_t(scene.render.samples), callbacks);
+  if (show_progress) std::fprintf(stderr, "\n");
+  if (!rendered) {
+    print_errors(rendered.errors());
+    return 1;
+  }
+  Result<ImageRGBA32F> image = (*renderer)->read_image();
+  if (!image) {
+    print_errors(image.errors());
+    return 1;
+  }
+  const double seconds = elapsed();
+  OutputSettings output;
+  output.exposure = scene.render.exposure;
+  output.tonemap = scene.render.tonemap == "filmic" ? ToneMap::Filmic : ToneMap::Clamp;
+  Status saved = save_image(*image, *out_path, output);
+  if (!saved) {
+    print_errors(saved.errors());
+    return 1;
+  }
+  const vk::RenderStats stats = (*renderer)->stats();
+  const double msamples = double(scene.render.width) * scene.render.height * stats.samples_done / 1e6;
+  std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
+               out_path->c_str(), scene.render.width, scene.render.height, stats.samples_done,
+               seconds, msamples / seconds, (*context)->device().name.c_str());
+  if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
+    std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);
+  if ((*context)->validation_error_count() > 0) {
+    for (const std::string& e : (*context)->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int devices_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  if (unknown_arguments(args, 0)) return 2;
+  auto devices = vk::list_vulkan_devices();
+  if (!devices) {
+    print_errors(devices.errors());
+    return 1;
+  }
+  for (const vk::DeviceInfo& d : *devices)
+    std::printf("%u: %s (%s, %s)\n", d.index, d.name.c_str(), d.type.c_str(), d.driver.c_str());
+  auto context = vk::VulkanContext::create({});
+  if (context) std::printf("default: %u (%s)\n", (*context)->device().index, (*context)->device().name.c_str());
+  return 0;
+}
+
+int nodes_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  if (unknown_arguments(args, 0)) return 2;
+  auto param_text = [](const ParamSpec& p) {
+    char buf[160];
+    switch (p.kind) {
+      case ParamKind::Float: std::snprintf(buf, sizeof buf, "%s = %g", p.name.c_str(), p.default_value.x); break;
+      case ParamKind::Vec3:
+        std::snprintf(buf, sizeof buf, "%s = [%g, %g, %g]", p.name.c_str(), p.default_value.x,
+                      p.default_value.y, p.default_value.z);
+        break;
+      case ParamKind::Name: std::snprintf(buf, sizeof buf, "%s (a name)", p.name.c_str()); break;
+    }
+    return std::string(buf);
+  };
+  std::printf("| node type | category | inputs | parameters (default) | description |\n|---|---|---|---|---|\n");
+  for (const NodeType& t : node_types()) {
+    std::string params;
+    for (const ParamSpec& p : t.params) params += (params.empty() ? "" : "; ") + param_text(p) + " (" + p.doc + ")";
+    const std::string inputs = t.max_inputs == 0 ? "-"
+                               : t.max_inputs < 0 ? std::to_string(t.min_inputs) + "+"
+                                                  : std::to_string(t.max_inputs);
+    std::printf("| %s | %s | %s | %s | %s |\n", t.name.c_str(), category_name(t.category), inputs.c_str(),
+                params.empty() ? "-" : params.c_str(), t.doc.c_str());
+  }
+  std::printf("\n| material | parameters (default) | description |\n|---|---|---|\n");
+  for (const MaterialType& m : material_types()) {
+    std::string params;
+    for (const ParamSpec& p : m.params) params += (params.empty() ? "" : "; ") + param_text(p) + " (" + p.doc + ")";
+    std::printf("| %s | %s | %s |\n", m.name.c_str(), params.c_str(), m.doc.c_str());
+  }
+  return 0;
+}
+
+}  // namespace procsdf::cli

@@ -1,0 +1,69 @@
+// The Vulkan instance and the one device procsdf renders on. Choosing the device is where most
+// "it doesn't run" reports start, so every choice is explained: an unknown --device lists the
+// devices there are, and each rejected device says why. Validation (VK_LAYER_KHRONOS_validation)
+// is optional and its messages are collected, not printed, so tests can assert there are none.
+//
+// This header shows only procsdf types; the Vulkan handles live in VulkanContext::Internals
+// (src/context_internals.h), which only vk_backend code sees.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "procsdf/diagnostics.h"
+
+namespace procsdf::vk {
+
+struct DeviceInfo {
+  std::uint32_t index = 0;  // position in vkEnumeratePhysicalDevices, what --device accepts
+  std::string name;
+  std::string type;    // "cpu", "discrete-gpu", "integrated-gpu", "virtual-gpu" or "other"
+  std::string driver;  // driver name and info where the device reports them
+  std::uint32_t api_version = 0;  // VK_MAKE_API_VERSION-encoded
+  bool is_cpu = false;            // lavapipe/llvmpipe and other software rasterisers
+};
+
+// Every Vulkan device the loader sees. Fails only when there is no Vulkan driver at all.
+Result<std::vector<DeviceInfo>> list_vulkan_devices();
+
+struct ContextOptions {
+  // "" = automatic (discrete GPU, then integrated, then virtual, then CPU); otherwise a device
+  // index ("0") or a case-insensitive substring of the device name. When empty, the environment
+  // variable PROCSDF_DEVICE is used in its place.
+  std::string device;
+  // Enable VK_LAYER_KHRONOS_validation when installed; when it is not, the context is created
+  // without it and validation_enabled() says so.
+  bool validation = false;
+};
+
+class VulkanContext {
+ public:
+  static Result<std::unique_ptr<VulkanContext>> create(const ContextOptions& options);
+  ~VulkanContext();
+  VulkanContext(const VulkanContext&) = delete;
+  VulkanContext& operator=(const VulkanContext&) = delete;
+
+  const DeviceInfo& device() const;
+  bool validation_enabled() const;
+  // Messages of severity ERROR from the validation layer since creation.
+  std::size_t validation_error_count() const;
+  std::vector<std::string> validation_errors() const;
+  // Messages of severity WARNING, performance warnings included (a clean lavapipe run gives one:
+  // copying from an image in GENERAL layout). Kept apart so they never count as errors.
+  std::vector<std::string> validation_warnings() const;
+
+  // The Vulkan objects and helpers, for vk_backend code only (the type is complete only in
+  // src/context_internals.h).
+  struct Internals;
+  Internals& internals() { return *internals_; }
+  const Internals& internals() const { return *internals_; }
+
+ private:
+  explicit VulkanContext(std::unique_ptr<Internals> internals);
+  std::unique_ptr<Internals> internals_;
+};
+
+}  // namespace procsdf::vk

@@ -1,0 +1,24 @@
+// Distance probes: evaluates a scene's distance field on the device at given points. Tests use it
+// to compare the GPU's field with the CPU evaluator; bounds code uses it to sample a field.
+//
+// The probe kernel (KernelKind::Probe) reads probe_points[i].xyz for i < push.probe_count and
+// writes the distance to probe_points[i].w, where i = gl_WorkGroupID.x * 64 +
+// gl_LocalInvocationIndex (workgroups of 8x8 dispatched along x only; push.image_size = {n, 1}).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "procsdf/compiled_scene.h"
+#include "procsdf/diagnostics.h"
+#include "procsdf/vk/context.h"
+
+namespace procsdf::vk {
+
+// Compiles probe_kernel (checking its reflection), runs it once over `points` with its own params,
+// and returns one distance per point. Builds a one-off pipeline: meant for tests and tools, not a
+// per-frame path.
+Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
+                                           const std::vector<std::array<float, 3>>& points);
+
+}  // namespace procsdf::vk

@@ -1,0 +1,96 @@
+// The renderer: one scene on one device. It owns the accumulation image (rgb = sum of samples,
+// a = their count), the parameter buffer, the statistics counters and the current compute
+// pipeline, and renders progressively: each pass adds a few samples to every pixel, tile by tile,
+// and reports progress between passes so a caller can show it or cancel.
+//
+// Programs and parameters are kept apart on purpose: set_program() with the same source (equal
+// structure) only rewrites the parameter buffer, and a SPIR-V cache keyed by source hash makes
+// going back to an earlier structure skip glslang. All work is submitted and waited for inside
+// each call, so nothing is in flight between calls. The VulkanContext must outlive the Renderer.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "procsdf/compiled_scene.h"
+#include "procsdf/diagnostics.h"
+#include "procsdf/image.h"
+#include "procsdf/shader_interface.h"
+#include "procsdf/vk/context.h"
+
+namespace procsdf::vk {
+
+struct RendererOptions {
+  int tile_size = 256;  // pixels per side of a tile (one dispatch); the last tiles are clipped
+};
+
+struct RenderCallbacks {
+  std::function<void(std::uint32_t done, std::uint32_t total)> progress;  // after each pass
+  std::function<bool()> cancelled;  // asked after each pass; true stops with what is done
+  // Samples per pixel in one pass. 0 = automatic: start at 1 and grow so a pass takes about
+  // 100-250 ms, keeping progress reports (and cancellation) flowing.
+  std::uint32_t samples_per_pass = 0;
+};
+
+struct RenderStats {
+  std::uint32_t samples_done = 0;  // per pixel, since the last reset of the accumulation
+  double gpu_ms = 0;    // device time of the passes since the last reset (timestamp queries;
+                        // 0 where the queue has no timestamps)
+  double wall_ms = 0;   // host time of the same passes, submission and waiting included
+  double glslang_ms = 0;         // compile of the current program (0 when it came from the cache)
+  double pipeline_ms = 0;        // vkCreateComputePipelines of the current program
+  double first_dispatch_ms = 0;  // its warm-up dispatch: where lavapipe really compiles (LLVM)
+  std::uint32_t counters[shader_interface::kCounterCount] = {};  // see shader_interface::Counter
+};
+
+class Renderer {
+ public:
+  // Compiles render_kernel (KernelKind::Render) and allocates a width x height image.
+  static Result<std::unique_ptr<Renderer>> create(VulkanContext& context,
+                                                  const CompiledScene& render_kernel, int width,
+                                                  int height, RendererOptions options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Makes `scene` the current program. Same source as now: only its params are written. Otherwise
+  // compile (or take the cached SPIR-V), check reflection, build the pipeline, run a warm-up
+  // dispatch, and reset the accumulation. On error the previous program stays current.
+  Status set_program(const CompiledScene& scene);
+  // Writes a new parameter block (its size must be the current layout's) and resets accumulation.
+  Status update_params(const ParamBlock& params);
+  // Forgets every sample and zeroes the counters. The clear itself is recorded into the next
+  // submission, so this never fails and costs nothing until then.
+  void reset_accumulation();
+  // Reallocates the image at the new size (and resets the accumulation).
+  Status resize(int width, int height);
+  // The debug view (push constant `view`; 0 = beauty) for the following passes. Resets accumulation
+  // when it changes, as the views' samples must not mix.
+  void set_view(std::uint32_t view);
+
+  // Adds `samples` samples per pixel, progressively (see RenderCallbacks). Cancellation is not an
+  // error: samples_done() says how far it got.
+  Status render(std::uint32_t samples, const RenderCallbacks& callbacks = {});
+
+  // The image so far: rgb = sum / count (black where the count is 0), alpha = 1.
+  Result<ImageRGBA32F> read_image();
+  // The raw accumulation: rgb = sum of samples, alpha = their count.
+  Result<ImageRGBA32F> read_accumulation();
+
+  std::uint32_t samples_done() const;
+  RenderStats stats() const;
+  std::size_t pipelines_created() const;
+  int width() const;
+  int height() const;
+
+  struct Internals;  // Vulkan objects; complete only inside vk_backend (for the viewer's blit)
+  Internals& internals() { return *internals_; }
+
+ private:
+  explicit Renderer(std::unique_ptr<Internals> internals);
+  std::unique_ptr<Internals> internals_;
+};
+
+}  // namespace procsdf::vk

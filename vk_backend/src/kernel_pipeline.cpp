@@ -1,0 +1,120 @@
+// The shared descriptor/pipeline layout of procsdf kernels and compute pipeline creation.
+#include "kernel_pipeline.h"
+
+#include <array>
+
+#include "procsdf/shader_interface.h"
+
+namespace procsdf::vk {
+
+namespace si = shader_interface;
+
+Result<KernelLayout> create_kernel_layout(VkDevice device) {
+  KernelLayout out;
+  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+  const std::array<std::pair<std::uint32_t, VkDescriptorType>, 4> kinds = {{
+      {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
+      {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+  }};
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    bindings[i].binding = kinds[i].first;
+    bindings[i].descriptorType = kinds[i].second;
+    bindings[i].descriptorCount = 1;
+    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  set_info.bindingCount = static_cast<std::uint32_t>(bindings.size());
+  set_info.pBindings = bindings.data();
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkResult result = vkCreateDescriptorSetLayout(device, &set_info, nullptr, &set_layout);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateDescriptorSetLayout", result));
+  out.set_layout = UniqueDescriptorSetLayout(device, set_layout);
+
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(si::PushConstants)};
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layout_info.setLayoutCount = 1;
+  layout_info.pSetLayouts = &set_layout;
+  layout_info.pushConstantRangeCount = 1;
+  layout_info.pPushConstantRanges = &push;
+  VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
+  result = vkCreatePipelineLayout(device, &layout_info, nullptr, &pipeline_layout);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreatePipelineLayout", result));
+  out.pipeline_layout = UniquePipelineLayout(device, pipeline_layout);
+
+  const std::array<VkDescriptorPoolSize, 2> sizes = {{
+      {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1},
+      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
+  }};
+  VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pool_info.maxSets = 1;
+  pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+  pool_info.pPoolSizes = sizes.data();
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  result = vkCreateDescriptorPool(device, &pool_info, nullptr, &pool);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateDescriptorPool", result));
+  out.pool = UniqueDescriptorPool(device, pool);
+
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &set_layout;
+  result = vkAllocateDescriptorSets(device, &alloc, &out.set);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkAllocateDescriptorSets", result));
+  return out;
+}
+
+void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& b) {
+  VkDescriptorImageInfo image{VK_NULL_HANDLE, b.accumulation, VK_IMAGE_LAYOUT_GENERAL};
+  const std::array<VkDescriptorBufferInfo, 3> buffers = {{
+      {b.params, 0, b.params_size},
+      {b.stats, 0, b.stats_size},
+      {b.probe, 0, b.probe_size},
+  }};
+  const std::array<std::uint32_t, 3> buffer_bindings = {si::kBindingParams, si::kBindingStats,
+                                                        si::kBindingProbe};
+  std::array<VkWriteDescriptorSet, 4> writes{};
+  writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  writes[0].dstSet = set;
+  writes[0].dstBinding = si::kBindingAccumulation;
+  writes[0].descriptorCount = 1;
+  writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+  writes[0].pImageInfo = &image;
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    VkWriteDescriptorSet& w = writes[i + 1];
+    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.dstBinding = buffer_bindings[i];
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w.pBufferInfo = &buffers[i];
+  }
+  vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
+                         nullptr);
+}
+
+Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
+                                               const std::vector<std::uint32_t>& spirv) {
+  VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  module_info.codeSize = spirv.size() * sizeof(std::uint32_t);
+  module_info.pCode = spirv.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  VkResult result = vkCreateShaderModule(device, &module_info, nullptr, &module);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateShaderModule", result));
+  // The module is only needed while the pipeline is created.
+  UniqueShaderModule owned_module(device, module);
+
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = module;
+  info.stage.pName = "main";
+  info.layout = layout;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  result = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateComputePipelines", result));
+  return UniquePipeline(device, pipeline);
+}
+
+}  // namespace procsdf::vk

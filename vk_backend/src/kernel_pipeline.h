@@ -1,0 +1,44 @@
+// What the render and probe kernels share (private to vk_backend): the one descriptor set layout
+// and pipeline layout of shader_interface (bindings 0-3 of set 0, 48 bytes of push constants),
+// a descriptor set for them, and compute pipeline creation from checked SPIR-V.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "context_internals.h"
+#include "procsdf/diagnostics.h"
+
+namespace procsdf::vk {
+
+struct KernelLayout {
+  UniqueDescriptorSetLayout set_layout;
+  UniquePipelineLayout pipeline_layout;
+  UniqueDescriptorPool pool;
+  VkDescriptorSet set = VK_NULL_HANDLE;  // freed with the pool
+};
+
+// The layouts and one descriptor set allocated from a pool of its own.
+Result<KernelLayout> create_kernel_layout(VkDevice device);
+
+// The resources bound at each shader_interface binding.
+struct KernelBindings {
+  VkImageView accumulation = VK_NULL_HANDLE;
+  VkBuffer params = VK_NULL_HANDLE;
+  VkDeviceSize params_size = 0;
+  VkBuffer stats = VK_NULL_HANDLE;
+  VkDeviceSize stats_size = 0;
+  VkBuffer probe = VK_NULL_HANDLE;
+  VkDeviceSize probe_size = 0;
+};
+
+// Points every binding of `set` at `bindings`. Only when no submitted work uses the set.
+void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& bindings);
+
+// A compute pipeline for SPIR-V that check_reflection has accepted.
+Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
+                                               const std::vector<std::uint32_t>& spirv);
+
+}  // namespace procsdf::vk

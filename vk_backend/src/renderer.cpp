@@ -1,0 +1,392 @@
+// The progressive tiled renderer: program switching with a SPIR-V cache and a warm-up dispatch,
+// the parameter buffer, passes of tiles with timestamps and counters, and image readback.
+#include "procsdf/vk/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "procsdf/vk/shader_compiler.h"
+#include "renderer_internals.h"
+
+namespace procsdf::vk {
+namespace {
+
+namespace si = shader_interface;
+
+constexpr double kTargetPassMs = 150;  // automatic pass size aims here (100-250 ms wanted)
+constexpr VkDeviceSize kStatsBytes = si::kCounterCount * sizeof(std::uint32_t);
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::uint32_t groups_for(std::int32_t pixels) {
+  return (static_cast<std::uint32_t>(pixels) + si::kWorkgroupSize - 1) / si::kWorkgroupSize;
+}
+
+Status check_size(int width, int height) {
+  if (width <= 0 || height <= 0) {
+    return make_error("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                      " must be positive");
+  }
+  return Ok{};
+}
+
+}  // namespace
+
+bool Renderer::Internals::record_pending_clear(VkCommandBuffer cmd) {
+  if (!clear_pending) return false;
+  full_memory_barrier(cmd);  // earlier passes' writes finish before the clear overwrites them
+  const VkClearColorValue zero{};
+  const VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdClearColorImage(cmd, image.image.get(), VK_IMAGE_LAYOUT_GENERAL, &zero, 1, &range);
+  vkCmdFillBuffer(cmd, stats.buffer.get(), 0, VK_WHOLE_SIZE, 0);
+  full_memory_barrier(cmd);
+  return true;
+}
+
+void Renderer::Internals::bind_resources() {
+  KernelBindings b;
+  b.accumulation = image.view.get();
+  b.params = params.buffer.get();
+  b.params_size = params.size;
+  b.stats = stats.buffer.get();
+  b.stats_size = stats.size;
+  b.probe = probe_dummy.buffer.get();
+  b.probe_size = probe_dummy.size;
+  write_kernel_bindings(vk.vk_device(), layout.set, b);
+}
+
+Renderer::Renderer(std::unique_ptr<Internals> internals) : internals_(std::move(internals)) {}
+Renderer::~Renderer() = default;
+
+Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
+                                                   const CompiledScene& render_kernel, int width,
+                                                   int height, RendererOptions options) {
+  if (Status s = check_size(width, height); !s) return s.errors();
+  if (options.tile_size <= 0) {
+    return make_error("tile size " + std::to_string(options.tile_size) + " must be positive");
+  }
+  auto in = std::make_unique<Internals>(context, options);
+  VulkanContext::Internals& vk = in->vk;
+
+  Result<KernelLayout> layout = create_kernel_layout(vk.vk_device());
+  if (!layout) return layout.errors();
+  in->layout = std::move(layout.value());
+
+  Result<StorageImage> image = vk.create_storage_image(static_cast<std::uint32_t>(width),
+                                                       static_cast<std::uint32_t>(height),
+                                                       VK_FORMAT_R32G32B32A32_SFLOAT);
+  if (!image) return image.errors();
+  in->image = std::move(image.value());
+
+  Result<Buffer> stats = vk.create_buffer(kStatsBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                          MemoryUse::Device);
+  if (!stats) return stats.errors();
+  in->stats = std::move(stats.value());
+  Result<Buffer> readback =
+      vk.create_buffer(kStatsBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
+  if (!readback) return readback.errors();
+  in->stats_readback = std::move(readback.value());
+  Result<Buffer> probe = vk.create_buffer(16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
+  if (!probe) return probe.errors();
+  in->probe_dummy = std::move(probe.value());
+
+  if (vk.timestamp_valid_bits > 0) {
+    VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    info.queryCount = 2;
+    VkQueryPool pool = VK_NULL_HANDLE;
+    VkResult result = vkCreateQueryPool(vk.vk_device(), &info, nullptr, &pool);
+    if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateQueryPool", result));
+    in->timestamps = UniqueQueryPool(vk.vk_device(), pool);
+  }
+
+  std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
+  if (Status s = renderer->set_program(render_kernel); !s) return s.errors();
+  return renderer;
+}
+
+Status Renderer::set_program(const CompiledScene& scene) {
+  Internals& in = *internals_;
+  if (scene.kind != KernelKind::Render) {
+    return make_error("the renderer needs a render kernel; this is a probe kernel",
+                      scene.source_name);
+  }
+  if (scene.params.size() != scene.layout.size_bytes()) {
+    return make_error("parameter block is " + std::to_string(scene.params.size()) +
+                          " bytes; its layout says " + std::to_string(scene.layout.size_bytes()),
+                      scene.source_name);
+  }
+  // Hand-made scenes may leave source_hash unset; hash them here rather than treat them all alike.
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  if (in.has_program && key == in.program.key && scene.source == in.program.source) {
+    return update_params(scene.params);
+  }
+
+  // Everything that can fail on a bad program happens before the current one is touched.
+  Internals::Program next;
+  next.key = key;
+  next.source = scene.source;
+  next.layout = scene.layout;
+  const std::vector<std::uint32_t>* spirv = nullptr;
+  auto cached = in.spirv_cache.find(key);
+  if (cached != in.spirv_cache.end() && cached->second.source == scene.source) {
+    spirv = &cached->second.spirv;
+    // The same source may come with another layout only through a generator bug; cheap to check.
+    if (Status s = check_reflection(*spirv, scene); !s) return s.errors();
+  } else {
+    Result<CompileResult> compiled = compile_glsl(scene);
+    if (!compiled) return compiled.errors();
+    next.glslang_ms = compiled->glslang_ms;
+    // Checked before caching, so the cache only holds SPIR-V that matched its layout.
+    if (Status s = check_reflection(compiled->spirv, scene); !s) return s.errors();
+    Internals::CachedSpirv& entry = in.spirv_cache[key];
+    entry.source = scene.source;
+    entry.spirv = std::move(compiled->spirv);
+    spirv = &entry.spirv;
+  }
+
+  const auto pipeline_start = std::chrono::steady_clock::now();
+  Result<UniquePipeline> pipeline =
+      create_compute_pipeline(in.vk.vk_device(), in.layout.pipeline_layout.get(), *spirv);
+  if (!pipeline) return pipeline.errors();
+  next.pipeline_ms = ms_since(pipeline_start);
+  next.pipeline = std::move(pipeline.value());
+  ++in.pipelines_created;
+
+  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(scene.layout.size_bytes(), 16);
+  if (!in.params.buffer || in.params.size != params_bytes) {
+    Result<Buffer> params =
+        in.vk.create_buffer(params_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
+    if (!params) return params.errors();
+    in.params = std::move(params.value());
+    in.bind_resources();
+  }
+  if (Status s = in.vk.write_buffer(in.params, scene.params.data(), scene.params.size()); !s) {
+    return s.errors();
+  }
+  in.program = std::move(next);
+  in.has_program = true;
+
+  // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation; one
+  // workgroup with sample_count 0 (nothing accumulated) moves that cost here, out of the first
+  // pass and its timings.
+  const auto dispatch_start = std::chrono::steady_clock::now();
+  Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.program.pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.layout.pipeline_layout.get(), 0,
+                            1, &in.layout.set, 0, nullptr);
+    si::PushConstants push{};
+    push.tile_size[0] = std::min<std::int32_t>(si::kWorkgroupSize, static_cast<std::int32_t>(in.image.width));
+    push.tile_size[1] = std::min<std::int32_t>(si::kWorkgroupSize, static_cast<std::int32_t>(in.image.height));
+    push.image_size[0] = static_cast<std::int32_t>(in.image.width);
+    push.image_size[1] = static_cast<std::int32_t>(in.image.height);
+    push.view = in.view;
+    vkCmdPushConstants(cmd, in.layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                       sizeof(push), &push);
+    vkCmdDispatch(cmd, 1, 1, 1);
+  });
+  if (!warmed) return warmed.errors();
+  in.program.first_dispatch_ms = ms_since(dispatch_start);
+  reset_accumulation();
+  return Ok{};
+}
+
+Status Renderer::update_params(const ParamBlock& params) {
+  Internals& in = *internals_;
+  if (params.size() != in.program.layout.size_bytes()) {
+    return make_error("parameter block is " + std::to_string(params.size()) +
+                      " bytes; the current program's layout is " +
+                      std::to_string(in.program.layout.size_bytes()));
+  }
+  // No submitted work is ever in flight between calls, so the buffer can be written directly.
+  if (Status s = in.vk.write_buffer(in.params, params.data(), params.size()); !s) return s.errors();
+  reset_accumulation();
+  return Ok{};
+}
+
+void Renderer::reset_accumulation() {
+  Internals& in = *internals_;
+  in.clear_pending = true;
+  in.samples_done = 0;
+  in.gpu_ms = 0;
+  in.wall_ms = 0;
+  std::fill(std::begin(in.counters), std::end(in.counters), 0u);
+}
+
+Status Renderer::resize(int width, int height) {
+  if (Status s = check_size(width, height); !s) return s;
+  Internals& in = *internals_;
+  if (static_cast<std::uint32_t>(width) == in.image.width &&
+      static_cast<std::uint32_t>(height) == in.image.height) {
+    return Ok{};
+  }
+  Result<StorageImage> image = in.vk.create_storage_image(
+      static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height),
+      VK_FORMAT_R32G32B32A32_SFLOAT);
+  if (!image) return image.errors();
+  in.image = std::move(image.value());
+  in.bind_resources();
+  reset_accumulation();
+  return Ok{};
+}
+
+void Renderer::set_view(std::uint32_t view) {
+  if (view == internals_->view) return;
+  internals_->view = view;
+  reset_accumulation();
+}
+
+Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks) {
+  Internals& in = *internals_;
+  const VkPipelineLayout pipeline_layout = in.layout.pipeline_layout.get();
+  const auto width = static_cast<std::int32_t>(in.image.width);
+  const auto height = static_cast<std::int32_t>(in.image.height);
+  const std::int32_t tile = in.options.tile_size;
+  const bool automatic = callbacks.samples_per_pass == 0;
+  std::uint32_t per_pass = automatic ? 1 : callbacks.samples_per_pass;
+  std::uint32_t done = 0;
+
+  while (done < samples) {
+    const std::uint32_t count = std::min(per_pass, samples - done);
+    bool cleared = false;
+    const auto start = std::chrono::steady_clock::now();
+    Status submitted = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
+      cleared = in.record_pending_clear(cmd);
+      // The previous pass (another submission) wrote the same pixels; a fence wait alone does not
+      // make those writes visible to this pass's reads.
+      full_memory_barrier(cmd);
+      if (in.timestamps) {
+        vkCmdResetQueryPool(cmd, in.timestamps.get(), 0, 2);
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, in.timestamps.get(), 0);
+      }
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.program.pipeline.get());
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1,
+                              &in.layout.set, 0, nullptr);
+      // Tiles of one pass touch disjoint pixels and the counters only by atomics, so they need no
+      // barriers between them and may overlap on a GPU.
+      for (std::int32_t y = 0; y < height; y += tile) {
+        for (std::int32_t x = 0; x < width; x += tile) {
+          si::PushConstants push{};
+          push.tile_origin[0] = x;
+          push.tile_origin[1] = y;
+          push.tile_size[0] = std::min(tile, width - x);
+          push.tile_size[1] = std::min(tile, height - y);
+          push.image_size[0] = width;
+          push.image_size[1] = height;
+          push.sample_base = in.samples_done;
+          push.sample_count = count;
+          push.view = in.view;
+          push.probe_count = 0;
+          vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
+                             &push);
+          // The kernel skips the invocations past tile_size in the last, partial workgroups.
+          vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
+        }
+      }
+      if (in.timestamps) {
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, in.timestamps.get(), 1);
+      }
+      full_memory_barrier(cmd);
+      const VkBufferCopy region{0, 0, kStatsBytes};
+      vkCmdCopyBuffer(cmd, in.stats.buffer.get(), in.stats_readback.buffer.get(), 1, &region);
+      full_memory_barrier(cmd);
+    });
+    const double pass_ms = ms_since(start);
+    if (!submitted) return submitted.errors();
+    if (cleared) in.clear_pending = false;
+
+    if (in.timestamps) {
+      std::uint64_t stamps[2] = {};
+      const VkResult result = vkGetQueryPoolResults(
+          in.vk.vk_device(), in.timestamps.get(), 0, 2, sizeof(stamps), stamps,
+          sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+      if (result == VK_SUCCESS) {
+        const std::uint32_t bits = in.vk.timestamp_valid_bits;
+        const std::uint64_t mask = bits >= 64 ? ~0ull : (1ull << bits) - 1;
+        const std::uint64_t ticks = (stamps[1] - stamps[0]) & mask;
+        in.gpu_ms += static_cast<double>(ticks) * in.vk.timestamp_period_ns * 1e-6;
+      }
+    }
+    std::memcpy(in.counters, in.stats_readback.mapped, kStatsBytes);
+    in.samples_done += count;
+    in.wall_ms += pass_ms;
+    done += count;
+
+    if (callbacks.progress) callbacks.progress(done, samples);
+    if (callbacks.cancelled && callbacks.cancelled()) break;
+    if (automatic) {
+      // Grow towards the target (at most 4x a pass, as one fast pass may be noise on a shared
+      // machine); shrink at once when a pass ran long.
+      const double ideal = pass_ms > 0 ? count * kTargetPassMs / pass_ms : 4.0 * per_pass;
+      per_pass = static_cast<std::uint32_t>(
+          std::clamp(std::floor(ideal), 1.0, 4.0 * static_cast<double>(per_pass)));
+    }
+  }
+  return Ok{};
+}
+
+Result<ImageRGBA32F> Renderer::read_accumulation() {
+  Internals& in = *internals_;
+  const VkDeviceSize bytes = VkDeviceSize(in.image.width) * in.image.height * 4 * sizeof(float);
+  Result<Buffer> readback = in.vk.create_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
+  if (!readback) return readback.errors();
+  bool cleared = false;
+  Status copied = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
+    cleared = in.record_pending_clear(cmd);
+    full_memory_barrier(cmd);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {in.image.width, in.image.height, 1};
+    // Copying from GENERAL draws one performance warning from the validation layer; a layout
+    // transition per readback is not worth it for an image that shaders use in GENERAL.
+    vkCmdCopyImageToBuffer(cmd, in.image.image.get(), VK_IMAGE_LAYOUT_GENERAL,
+                           readback->buffer.get(), 1, &region);
+    full_memory_barrier(cmd);
+  });
+  if (!copied) return copied.errors();
+  if (cleared) in.clear_pending = false;
+
+  ImageRGBA32F out;
+  out.width = static_cast<int>(in.image.width);
+  out.height = static_cast<int>(in.image.height);
+  out.pixels.resize(static_cast<std::size_t>(bytes / sizeof(float)));
+  std::memcpy(out.pixels.data(), readback->mapped, bytes);
+  return out;
+}
+
+Result<ImageRGBA32F> Renderer::read_image() {
+  Result<ImageRGBA32F> image = read_accumulation();
+  if (!image) return image;
+  for (std::size_t i = 0; i < image->pixels.size(); i += 4) {
+    float* p = &image->pixels[i];
+    const float count = p[3];
+    for (int c = 0; c < 3; ++c) p[c] = count > 0 ? p[c] / count : 0.0f;
+    p[3] = 1.0f;
+  }
+  return image;
+}
+
+std::uint32_t Renderer::samples_done() const { return internals_->samples_done; }
+
+RenderStats Renderer::stats() const {
+  const Internals& in = *internals_;
+  RenderStats s;
+  s.samples_done = in.samples_done;
+  s.gpu_ms = in.gpu_ms;
+  s.wall_ms = in.wall_ms;
+  s.glslang_ms = in.program.glslang_ms;
+  s.pipeline_ms = in.program.pipeline_ms;
+  s.first_dispatch_ms = in.program.first_dispatch_ms;
+  std::copy(std::begin(in.counters), std::end(in.counters), s.counters);
+  return s;
+}
+
+std::size_t Renderer::pipelines_created() const { return internals_->pipelines_created; }
+int Renderer::width() const { return static_cast<int>(internals_->image.width); }
+int Renderer::height() const { return static_cast<int>(internals_->image.height); }
+
+}  // namespace procsdf::vk
