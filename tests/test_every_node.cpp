@@ -1,0 +1,156 @@
+// The every-node sweep (tier b/c of STYLE.md): for each row of the node table, a scene that uses
+// it is generated, compiled by glslang (no device needed), and its distance field evaluated on the
+// device at 1,000 random points must match the CPU evaluator in double precision to 1e-4 relative.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "procsdf/cpu_field.h"
+#include "procsdf/generator.h"
+#include "procsdf/vk/probe.h"
+#include "procsdf/vk/shader_compiler.h"
+#include "test_support.h"
+
+using namespace procsdf;
+
+namespace {
+
+// A parameter value inside the type's range but in the few-units scale of the test volume.
+glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
+  double lo = std::max(spec.min, -1.5), hi = std::min(spec.max, 1.5);
+  if (spec.name.find("degrees") != std::string::npos || spec.name == "angle") {
+    lo = std::max(spec.min, -80.0);
+    hi = std::min(spec.max, 80.0);
+    if (spec.name == "angle") lo = std::max(lo, 10.0);
+  }
+  if (spec.name == "size" || spec.name == "factor" || spec.name == "height") lo = std::max(lo, 0.3);
+  std::uniform_real_distribution<double> u(lo, hi);
+  glm::dvec3 v(u(rng), u(rng), u(rng));
+  if (spec.kind == ParamKind::Float) v.y = v.z = 0;
+  return v;
+}
+
+Node make_node(const NodeType& type, std::string name, std::vector<std::string> inputs,
+               std::mt19937* rng) {
+  Node n;
+  n.name = std::move(name);
+  n.type = type.name;
+  n.inputs = std::move(inputs);
+  for (const ParamSpec& p : type.params) {
+    ParamValue v;
+    v.v = rng ? random_value(p, *rng) : p.default_value;
+    n.params.push_back(v);
+  }
+  return n;
+}
+
+// A scene whose one object is a node of `type`, fed by simple primitives where it needs inputs.
+Scene scene_for(const NodeType& type, std::mt19937* rng) {
+  Scene s;
+  Material m;
+  m.name = "m";
+  m.type = "diffuse";
+  m.params = {ParamValue{glm::dvec3(0.5), {}}};
+  s.materials.push_back(m);
+  const NodeType& sphere = *find_node_type("sphere");
+  const NodeType& box = *find_node_type("box");
+  const NodeType& translate = *find_node_type("translate");
+  std::vector<std::string> inputs;
+  if (type.min_inputs > 0) {
+    s.nodes.push_back(make_node(box, "in0", {}, nullptr));
+    s.nodes.back().params[0].v = glm::dvec3(1.2, 0.8, 1.0);
+    inputs.push_back("in0");
+  }
+  if (type.min_inputs > 1) {
+    s.nodes.push_back(make_node(sphere, "in1_shape", {}, nullptr));
+    s.nodes.push_back(make_node(translate, "in1", {"in1_shape"}, nullptr));
+    s.nodes.back().params[0].v = glm::dvec3(0.5, 0.3, -0.2);
+    inputs.push_back("in1");
+  }
+  if (type.min_inputs > 1 && type.max_inputs < 0) {
+    s.nodes.push_back(make_node(sphere, "in2_shape", {}, nullptr));
+    s.nodes.back().params[0].v = glm::dvec3(0.6);
+    s.nodes.push_back(make_node(translate, "in2", {"in2_shape"}, nullptr));
+    s.nodes.back().params[0].v = glm::dvec3(-0.7, 0.1, 0.4);
+    inputs.push_back("in2");
+  }
+  s.nodes.push_back(make_node(type, "node", inputs, rng));
+  Node object = make_node(*find_node_type("object"), "obj", {"node"}, nullptr);
+  object.params[0].text = "m";
+  s.nodes.push_back(object);
+  s.objects = {"obj"};
+  return s;
+}
+
+void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint32_t seed) {
+  INFO(format_diagnostics(validate_scene(scene)));
+  REQUIRE(validate_scene(scene).empty());
+  auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
+  REQUIRE(probe.ok());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<std::array<float, 3>> points(1000);
+  for (auto& p : points) p = {float(u(rng)), float(u(rng)), float(u(rng))};
+  auto gpu = vk::probe_distances(context, *probe, points);
+  INFO(gpu.error_text());
+  REQUIRE(gpu.ok());
+  const CpuField field(scene);
+  double worst = 0;
+  glm::dvec3 worst_point{};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 p(points[i][0], points[i][1], points[i][2]);  // the same float points
+    const double cpu = field.evaluate(p).distance;
+    const double err = std::abs(double((*gpu)[i]) - cpu) / std::max(1.0, std::abs(cpu));
+    if (err > worst) {
+      worst = err;
+      worst_point = p;
+    }
+  }
+  INFO("worst relative error " << worst << " at (" << worst_point.x << ", " << worst_point.y << ", "
+                               << worst_point.z << ")");
+  CHECK(worst <= 1e-4);
+}
+
+}  // namespace
+
+TEST_CASE("every node type: GLSL compiles with glslang, no device needed") {
+  for (const NodeType& type : node_types()) {
+    if (type.category == NodeCategory::Object) continue;
+    CAPTURE(type.name);
+    auto render = compile_scene(scene_for(type, nullptr));
+    REQUIRE(render.ok());
+    auto spirv = vk::compile_glsl(*render);
+    INFO(spirv.error_text());
+    CHECK(spirv.ok());
+    if (spirv.ok()) CHECK(vk::check_reflection(spirv->spirv, *render).ok());
+  }
+}
+
+TEST_CASE("every node type: GPU distance matches the double-precision CPU evaluator") {
+  auto context = test::make_context();
+  std::mt19937 rng(2024);
+  for (const NodeType& type : node_types()) {
+    if (type.category == NodeCategory::Object) continue;
+    CAPTURE(type.name);
+    check_against_cpu(*context, scene_for(type, nullptr), 1);
+    for (int variant = 0; variant < 3; ++variant) {
+      CAPTURE(variant);
+      check_against_cpu(*context, scene_for(type, &rng), 100 + variant);
+    }
+  }
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("the every-node sample matches the CPU evaluator on the device") {
+  auto context = test::make_context();
+  const Scene scene = test::load_sample("every_node.json");
+  // The sample must use every built-in node type at least once.
+  for (const NodeType& type : node_types()) {
+    CAPTURE(type.name);
+    CHECK(std::any_of(scene.nodes.begin(), scene.nodes.end(), [&](const Node& n) { return n.type == type.name; }));
+  }
+  check_against_cpu(*context, scene, 7);
+  test::check_validation_clean(*context);
+}

@@ -1,0 +1,166 @@
+// The generator with no device: what it emits for a graph, and that structure alone decides the
+// source while values only reach the parameter block.
+#include <doctest/doctest.h>
+
+#include <regex>
+
+#include "procsdf/generator.h"
+#include "test_support.h"
+
+using namespace procsdf;
+
+namespace {
+
+int count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (std::size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
+
+const char* kShared = R"({
+  "materials": { "m": { "type": "diffuse" }, "n": { "type": "metal" } },
+  "nodes": {
+    "core":  { "type": "sphere", "radius": 1 },
+    "cube":  { "type": "box", "size": [1.5, 1.5, 1.5] },
+    "both":  { "type": "union", "inputs": ["core", "cube"] },
+    "cut":   { "type": "subtraction", "inputs": ["both", "core"] },
+    "up":    { "type": "translate", "input": "cut", "offset": [0, 1, 0] },
+    "turn":  { "type": "rotate_y", "input": "up", "degrees": 30 },
+    "big":   { "type": "scale", "input": "turn", "factor": 2 },
+    "a":     { "type": "object", "input": "big", "material": "m" },
+    "b":     { "type": "object", "input": "both", "material": "n" }
+  },
+  "objects": ["a", "b"]
+})";
+
+}  // namespace
+
+TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once") {
+  const Scene scene = test::load_text(kShared);
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  const std::string& src = compiled->source;
+  // "core" feeds "both" and "cut" at the transformed point, and "both" again at the world point
+  // (object b): two points, so two evaluations of the sphere and of the union — not three.
+  CHECK(count(src, "sdf_sphere(p") == 2);
+  CHECK(count(src, "= op_union(") == 2);
+  CHECK(count(src, "= op_subtraction(") == 1);
+}
+
+TEST_CASE("generator: a chain of transforms becomes one similarity") {
+  const Scene scene = test::load_text(kShared);
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  // translate, rotate_y and scale above "cut": one composed call, one matrix in the block.
+  CHECK(count(compiled->source, "= apply_similarity(") == 1);
+  CHECK(compiled->layout.find("t0_row0") != nullptr);
+  CHECK(compiled->layout.find("t1_row0") == nullptr);
+  // The composed matrix maps a world point to the chain's local space: check against the CPU.
+  const ParamField* row0 = compiled->layout.find("t0_row0");
+  const ParamField* scale = compiled->layout.find("t0_scale");
+  REQUIRE(row0);
+  REQUIRE(scale);
+  CHECK(compiled->params.get_float(scale->offset) == doctest::Approx(2.0));
+  // world = 2 * Ry(30) * (local + (0,1,0)); local x of world point (0,2,0) is 0, so row0 . (0,2,0,1) = 0.
+  float r[4];
+  for (int i = 0; i < 4; ++i) r[i] = compiled->params.get_float(row0->offset + 4 * i);
+  CHECK(r[0] * 0 + r[1] * 2 + r[2] * 0 + r[3] == doctest::Approx(0.0).epsilon(1e-6));
+}
+
+TEST_CASE("generator: only the functions of used node types and materials are emitted") {
+  const Scene scene = test::load_text(kShared);
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  const std::string& src = compiled->source;
+  CHECK(count(src, "float sdf_sphere(") == 1);
+  CHECK(count(src, "float sdf_box(") == 1);
+  CHECK(count(src, "float op_union(") == 1);
+  for (const char* absent : {"sdf_torus", "sdf_cone", "sdf_plane", "op_smooth_union", "op_onion",
+                             "dielectric_scatter", "emissive_scatter"})
+    CHECK_MESSAGE(src.find(absent) == std::string::npos, absent);
+  CHECK(src.find("diffuse_scatter(") != std::string::npos);
+  CHECK(src.find("metal_scatter(") != std::string::npos);
+}
+
+TEST_CASE("generator: a parameter change keeps the source; a structural change does not") {
+  Scene scene = test::load_sample("every_node.json");
+  const auto before = compile_scene(scene);
+  REQUIRE(before.ok());
+
+  Scene edited = scene;
+  REQUIRE(set_parameter(edited, "ball", "radius", glm::dvec3(0.4)).ok());
+  REQUIRE(set_parameter(edited, "ring_tilt", "degrees", glm::dvec3(10)).ok());
+  REQUIRE(set_parameter(edited, "steel", "color", glm::dvec3(0.2, 0.3, 0.4)).ok());
+  edited.camera.position = glm::dvec3(1, 2, 8);
+  edited.render.max_bounces = 3;
+  const auto after = compile_scene(edited);
+  REQUIRE(after.ok());
+  CHECK(after->source == before->source);
+  CHECK(after->source_hash == before->source_hash);
+  CHECK_FALSE(after->params == before->params);
+  const auto packed = pack_parameters(edited, *before);
+  REQUIRE(packed.ok());
+  CHECK(*packed == after->params);
+
+  Scene restructured = scene;
+  restructured.find_node("stone_group")->inputs.pop_back();
+  const auto changed = compile_scene(restructured);
+  REQUIRE(changed.ok());
+  CHECK(changed->source_hash != before->source_hash);
+  CHECK_FALSE(pack_parameters(restructured, *before).ok());
+
+  Scene material_swap = scene;
+  material_swap.find_node("frame_obj")->params[0].text = "clay";
+  CHECK(compile_scene(material_swap)->source_hash != before->source_hash);
+}
+
+TEST_CASE("generator: #line markers tie node statements to the scene file") {
+  const Scene scene = test::load_sample("default.json");
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  const Node* ball = scene.find_node("ball");
+  REQUIRE(ball);
+  REQUIRE(ball->line > 0);
+  const std::string marker = "#line " + std::to_string(ball->line) + " \"" + scene.source_file + "\"";
+  const std::size_t at = compiled->source.find(marker);
+  REQUIRE(at != std::string::npos);
+  const std::size_t next = compiled->source.find('\n', at) + 1;
+  const std::string statement = compiled->source.substr(next, compiled->source.find('\n', next) - next);
+  CHECK(statement.find("sdf_sphere") != std::string::npos);
+  CHECK(statement.find("'ball'") != std::string::npos);
+  // Line origins describe every line, and the statement's origin is the node.
+  REQUIRE(compiled->line_origins.size() == std::size_t(count(compiled->source, "\n")));
+  bool found = false;
+  for (const LineOrigin& o : compiled->line_origins)
+    if (o.node == "ball" && o.line == ball->line) found = true;
+  CHECK(found);
+}
+
+TEST_CASE("generator: the parameter block follows std430 and the source declares it") {
+  const Scene scene = test::load_sample("every_node.json");
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  const ParamLayout& layout = compiled->layout;
+  for (const ParamField& f : layout.fields()) {
+    CHECK(f.offset % std430_alignment(f.type) == 0);
+    CHECK(compiled->source.find(std::string(glsl_type_name(f.type)) + " " + f.name + ";") != std::string::npos);
+  }
+  CHECK(layout.size_bytes() % 16 == 0);
+  CHECK(compiled->params.size() == layout.size_bytes());
+}
+
+TEST_CASE("generator: the same scene gives the same source, whatever its node names") {
+  const Scene a = test::load_text(kShared);
+  std::string renamed_text = kShared;
+  renamed_text = std::regex_replace(renamed_text, std::regex("\"core\""), "\"kernel\"");
+  const Scene b = test::load_text(renamed_text);
+  auto ca = compile_scene(a), cb = compile_scene(b);
+  REQUIRE(ca.ok());
+  REQUIRE(cb.ok());
+  // Names appear only in comments; strip those and the file name, and the code is identical.
+  auto code = [](std::string s) {
+    s = std::regex_replace(s, std::regex("//[^\n]*"), "");
+    return s;
+  };
+  CHECK(code(ca->source) == code(cb->source));
+}

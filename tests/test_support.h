@@ -1,0 +1,55 @@
+// Shared helpers for the test suite: sample scenes, a Vulkan context per test (with the validation
+// layer when the environment asks for it and it is installed), and checks on its messages.
+#pragma once
+
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "procsdf/scene_io.h"
+#include "procsdf/vk/context.h"
+
+namespace procsdf::test {
+
+inline std::string source_path(const std::string& relative) {
+  return std::string(PROCSDF_SOURCE_DIR) + "/" + relative;
+}
+
+inline Scene load_sample(const std::string& name) {
+  Result<Scene> s = load_scene_file(source_path("samples/scenes/" + name));
+  INFO(s.error_text());
+  REQUIRE(s.ok());
+  return std::move(s).value();
+}
+
+inline Scene load_text(const std::string& text) {
+  Result<Scene> s = load_scene_from_string(text, "test.json");
+  INFO(s.error_text());
+  REQUIRE(s.ok());
+  return std::move(s).value();
+}
+
+// The Vulkan context of a test: lavapipe here, and validation on when PROCSDF_TEST_VALIDATION=1
+// (ctest sets it). A validation error anywhere in the test fails it at the end (see
+// ValidationGuard).
+inline std::unique_ptr<vk::VulkanContext> make_context() {
+  vk::ContextOptions options;
+  const char* v = std::getenv("PROCSDF_TEST_VALIDATION");
+  options.validation = v && std::string(v) == "1";
+  auto context = vk::VulkanContext::create(options);
+  INFO(context.error_text());
+  REQUIRE(context.ok());
+  return std::move(context).value();
+}
+
+inline void check_validation_clean(const vk::VulkanContext& context) {
+  const auto errors = context.validation_errors();
+  std::string all;
+  for (const std::string& e : errors) all += e + "\n";
+  INFO(all);
+  CHECK(context.validation_error_count() == 0);
+}
+
+}  // namespace procsdf::test
