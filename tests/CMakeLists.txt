@@ -36,3 +36,8 @@ add_test(NAME "procsdf render rejects a bad scene with its location"
          COMMAND procsdf render ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/unknown_node_type.json -o ${CMAKE_CURRENT_BINARY_DIR}/bad.png)
 set_tests_properties("procsdf render rejects a bad scene with its location" PROPERTIES
   WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "unknown_node_type.json:[0-9]+: node 'ring': unknown node type 'tours'")
+
+# docs/NODES.md is generated from the node table; it must match what `procsdf nodes` prints now.
+add_test(NAME "docs/NODES.md is up to date with the node table"
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DDOC=${PROJECT_SOURCE_DIR}/docs/NODES.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_nodes_doc.cmake)

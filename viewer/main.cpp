@@ -20,6 +20,7 @@ void usage(std::FILE* out) {
       "      --dump-shader PATH    also write the generated GLSL compute shader\n"
       "      --validation          enable the Vulkan validation layer when installed\n"
       "      --quiet               no progress line\n"
+      "      --timings             print compile, first-dispatch and device times\n"
       "  devices                   list the Vulkan devices and which one is chosen by default\n"
       "  nodes                     print the built-in node types and materials (Markdown)\n",
       out);

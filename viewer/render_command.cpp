@@ -56,6 +56,7 @@ int render_command(int argc, char** argv) {
   const auto dump = args.take("--dump-shader");
   const bool validation = args.flag("--validation");
   const bool quiet = args.flag("--quiet");
+  const bool timings = args.flag("--timings");
   if (unknown_arguments(args, 1)) return 2;
   if (args.rest().empty()) {
     std::fprintf(stderr, "procsdf render: missing the scene file\nusage: procsdf render SCENE -o OUT.png [options]\n");
@@ -148,6 +149,17 @@ int render_command(int argc, char** argv) {
   std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
                out_path->c_str(), scene.render.width, scene.render.height, stats.samples_done,
                seconds, msamples / seconds, (*context)->device().name.c_str());
+  if (timings) {
+    std::fprintf(stderr,
+                 "timings: glslang %.1f ms, pipeline %.1f ms, first dispatch %.1f ms, device %.1f ms "
+                 "(%u samples), %u rays, %.1f steps per ray\n",
+                 stats.glslang_ms, stats.pipeline_ms, stats.first_dispatch_ms, stats.gpu_ms,
+                 stats.samples_done, stats.counters[shader_interface::kCounterRays],
+                 stats.counters[shader_interface::kCounterRays]
+                     ? double(stats.counters[shader_interface::kCounterSteps]) /
+                           stats.counters[shader_interface::kCounterRays]
+                     : 0.0);
+  }
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);
   if ((*context)->validation_error_count() > 0) {

@@ -199,6 +199,10 @@ std::vector<NodeType> build_node_types() {
              point("b", dvec3(0, 0.5, 0), "centre of the second cap; must differ from a"),
              length("radius", 0.5, "radius")},
             sd_cylinder, "A capped cylinder from a to b.");
+  t.back().check_params = [](const ParamValues& v) {
+    return glm::length(v[1].v - v[0].v) > 0.0 ? std::string()
+                                              : std::string("a cylinder's ends a and b must differ");
+  };
   primitive("plane",
             {vec3_param("normal", dvec3(0, 1, 0), -kBig, kBig, "normal (normalised on use)", true),
              float_param("offset", 0, -kBig, kBig, "signed distance of the plane from the origin")},

@@ -98,6 +98,9 @@ Diagnostics validate_scene(const Scene& scene) {
     }
     if (type->params.size() != n.params.size())
       error("internal: parameter count does not match the node type", n.line, n.name);
+    else if (type->check_params)
+      if (std::string problem = type->check_params(n.params); !problem.empty())
+        error(problem, n.line, n.name);
   }
 
   // Cycles: depth-first search, reporting the loop it closes.
@@ -183,7 +186,16 @@ Status set_parameter(Scene& scene, std::string_view owner, std::string_view para
   if (spec->nonzero_length && glm::length(value) == 0.0)
     return make_error("parameter '" + spec->name + "' must not be the zero vector",
                       scene.source_file, 0, owner_name);
+  const ParamValue previous = *slot;
   slot->v = components == 3 ? value : glm::dvec3(value.x, 0, 0);
+  if (Node* n = scene.find_node(owner)) {
+    const NodeType* t = find_node_type(n->type);
+    if (t && t->check_params)
+      if (std::string problem = t->check_params(n->params); !problem.empty()) {
+        *slot = previous;
+        return make_error(problem, scene.source_file, n->line, owner_name);
+      }
+  }
   return Ok{};
 }
 

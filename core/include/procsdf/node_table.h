@@ -69,6 +69,9 @@ struct NodeType {
   CpuTransform cpu_transform;
   bool exact_distance = true;  // false: a bound only (smooth operations, round of a bound, ...)
   std::string doc;
+  // A check across parameters that per-parameter ranges cannot express (a cylinder's ends must
+  // differ); returns what was expected, or "" when the values are fine.
+  std::function<std::string(const ParamValues&)> check_params;
 
   const ParamSpec* find_param(std::string_view param) const;
   int param_index(std::string_view param) const;
