@@ -27,6 +27,11 @@ struct TraceSettings {
     float max_distance;
     uint seed;
     float min_hit_distance;  // the hit threshold near the camera, relative to the scene's scale
+    bool russian_roulette;   // terminate paths at random after a few bounces (unbiased)
+    bool next_event_estimation;  // sample lights directly, combined with MIS
+    vec4 debug_bounces_color;    // w > 0: a path cut by max_bounces returns rgb
+    vec4 debug_distance_color;   // w > 0: a ray passing max_distance returns rgb
+    vec4 debug_steps_color;      // w > 0: a ray out of steps returns rgb
 };
 
 struct SceneHit {
@@ -38,8 +43,25 @@ struct SceneHit {
 struct ScatterResult {
     vec3 emission;   // radiance the surface emits towards the viewer
     vec3 direction;  // the continuing ray's direction (unit), when scattered
-    vec3 weight;     // throughput factor: f * cos / pdf
+    vec3 weight;     // throughput factor: f * cos / pdf (for a delta choice, its weight)
+    float pdf;       // solid-angle density of `direction`; unused when specular
     bool scattered;  // false: the path ends here
+    bool specular;   // chosen from a delta distribution: no light sampling, no MIS at this vertex
+};
+
+// A material's response to a given pair of directions, for next-event estimation and MIS.
+struct MaterialEval {
+    vec3 f_cos;  // BSDF times |cos| at wi
+    float pdf;   // the density scatter_material would sample wi with
+};
+
+// An emissive sphere the integrator samples directly (recognised by the generator through any
+// chain of translate, rotate and uniform scale above a sphere).
+struct SphereLight {
+    vec3 center;
+    float radius;
+    vec3 radiance;
+    int object;
 };
 
 Camera scene_camera();
@@ -50,5 +72,12 @@ SceneHit scene_map(vec3 p);
 // inside: the ray travels inside the object (it entered through a transmission); u: four
 // uniform random numbers in [0, 1). A direction below the normal's plane crosses the surface.
 ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u);
+MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside);
+// The material's base colour, for the albedo view.
+vec3 material_albedo(int object);
+// Lights: how many, each one, and which light an object is (-1: none).
+int scene_light_count();
+SphereLight scene_light(int index);
+int light_of_object(int object);
 
 #endif  // PROCSDF_COMMON_GLSL

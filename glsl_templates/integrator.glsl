@@ -1,14 +1,27 @@
 #ifndef PROCSDF_INTEGRATOR_GLSL
 #define PROCSDF_INTEGRATOR_GLSL
 #include "common.glsl"
+#include "lights.glsl"
 #include "sampler.glsl"
 #include "sampling.glsl"
 #include "sky.glsl"
 #include "trace.glsl"
-// The path tracer: camera rays, then material sampling bounce by bounce up to max_bounces.
+// The path tracer. From the camera, each vertex samples its material; at non-specular vertices
+// it also samples one emissive sphere directly (next-event estimation), and the two strategies
+// are combined by multiple importance sampling with the power heuristic. Russian roulette from
+// the fourth bounce on ends paths with probability 1 - q and divides survivors by q, so the
+// estimate stays unbiased. Random numbers: group 0 the pixel and lens, then per bounce k group
+// 1 + 2k for the material and group 2 + 2k for the light and the roulette.
 
 // The hit threshold is this fraction of a pixel's footprint at the hit's distance.
 const float HIT_FRACTION_OF_PIXEL = 0.25;
+const int ROULETTE_FROM_BOUNCE = 3;
+
+const uint VIEW_BEAUTY = 0u;
+const uint VIEW_NORMALS = 1u;
+const uint VIEW_DEPTH = 2u;
+const uint VIEW_STEPS = 3u;
+const uint VIEW_ALBEDO = 4u;
 
 struct PathStats {
     uint rays;
@@ -17,11 +30,27 @@ struct PathStats {
     uint bounces_exhausted;
 };
 
+// Whether the segment from p along dir reaches the light's object at about `dist`.
+bool light_visible(vec3 p, vec3 dir, float dist, SphereLight l, float footprint, TraceSettings s,
+                   inout PathStats stats) {
+    TraceSettings shadow = s;
+    shadow.max_distance = dist + l.radius;
+    TraceResult tr = sphere_trace(p, dir, 1.0, footprint, shadow);
+    stats.rays += 1u;
+    stats.steps += uint(tr.steps);
+    return tr.hit && tr.object == l.object;
+}
+
 vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, World world,
                 TraceSettings s, inout PathStats stats) {
     vec3 radiance = vec3(0.0);
     vec3 throughput = vec3(1.0);
     bool inside = false;
+    // The previous vertex, for weighting light that a sampled direction finds by MIS.
+    bool previous_specular = true;
+    float previous_pdf = 0.0;
+    vec3 previous_position = origin;
+    int light_count = scene_light_count();
     for (int bounce = 0;; ++bounce) {
         float side = inside ? -1.0 : 1.0;
         TraceResult tr = sphere_trace(origin, direction, side, footprint, s);
@@ -30,6 +59,11 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
         if (!tr.hit) {
             if (tr.steps_exhausted) {
                 stats.steps_exhausted += 1u;
+                if (s.debug_steps_color.w > 0.0) {
+                    return s.debug_steps_color.rgb;
+                }
+            } else if (s.debug_distance_color.w > 0.0) {
+                return s.debug_distance_color.rgb;
             }
             if (!inside) {
                 radiance += throughput * sky_radiance(world, direction);
@@ -39,36 +73,100 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
         vec3 p = origin + tr.t * direction;
         // The field's gradient points out of the object; face it towards the ray's side.
         vec3 n = side * scene_normal(p, tr.epsilon, -side * direction);
-        ScatterResult sc = scatter_material(tr.object, n, -direction, inside,
-                                            sample_group(ps, uint(bounce) + 1u));
-        radiance += throughput * sc.emission;
+        vec3 wo = -direction;
+        ScatterResult sc = scatter_material(tr.object, n, wo, inside,
+                                            sample_group(ps, 1u + 2u * uint(bounce)));
+        if (sc.emission != vec3(0.0)) {
+            float weight = 1.0;
+            int light = light_of_object(tr.object);
+            if (s.next_event_estimation && light >= 0 && !previous_specular) {
+                float light_pdf = sphere_light_pdf(previous_position, scene_light(light)) /
+                                  float(light_count);
+                weight = power_heuristic(previous_pdf, light_pdf);
+            }
+            radiance += throughput * sc.emission * weight;
+        }
         if (!sc.scattered) {
             break;
         }
         if (bounce >= s.max_bounces) {
             stats.bounces_exhausted += 1u;
+            if (s.debug_bounces_color.w > 0.0) {
+                return s.debug_bounces_color.rgb;
+            }
             break;
+        }
+        vec4 u_light = sample_group(ps, 2u + 2u * uint(bounce));
+        vec3 leave = p + n * (2.0 * tr.epsilon);
+        if (s.next_event_estimation && !sc.specular && light_count > 0) {
+            int pick = min(int(u_light.z * float(light_count)), light_count - 1);
+            SphereLight l = scene_light(pick);
+            float light_pdf, dist;
+            vec3 wi = sample_sphere_light(leave, l, u_light.xy, light_pdf, dist);
+            if (light_pdf > 0.0 && dot(wi, n) > 0.0) {
+                MaterialEval e = evaluate_material(tr.object, n, wo, wi, inside);
+                if (e.f_cos != vec3(0.0) && light_visible(leave, wi, dist, l, footprint, s, stats)) {
+                    light_pdf /= float(light_count);
+                    radiance += throughput * e.f_cos * l.radiance *
+                                (power_heuristic(light_pdf, e.pdf) / light_pdf);
+                }
+            }
         }
         throughput *= sc.weight;
         if (throughput == vec3(0.0)) {
             break;
         }
-        bool crosses = dot(sc.direction, n) < 0.0;
-        if (crosses) {
-            inside = !inside;
+        if (s.russian_roulette && bounce >= ROULETTE_FROM_BOUNCE) {
+            float q = min(0.95, max(throughput.r, max(throughput.g, throughput.b)));
+            if (u_light.w >= q) {
+                break;
+            }
+            throughput /= q;
         }
+        bool crosses = dot(sc.direction, n) < 0.0;
+        previous_specular = sc.specular;
+        previous_pdf = sc.pdf;
         // Leave the surface on the side the new ray travels into, far enough that the next
         // march starts beyond its own hit threshold.
-        origin = p + (crosses ? -n : n) * (2.0 * tr.epsilon);
+        origin = crosses ? p - n * (2.0 * tr.epsilon) : leave;
         direction = sc.direction;
+        previous_position = origin;
+        if (crosses) {
+            // Which side the ray now travels on is the sign of the field where it starts, not a
+            // toggle that one missed crossing would invert for the rest of the path.
+            inside = scene_map(origin).distance < 0.0;
+        }
     }
     return radiance;
 }
 
+// The debug views: what the first hit of the camera ray looks like.
+vec3 debug_view(uint view, vec3 origin, vec3 direction, float footprint, TraceSettings s,
+                inout PathStats stats) {
+    TraceResult tr = sphere_trace(origin, direction, 1.0, footprint, s);
+    stats.rays += 1u;
+    stats.steps += uint(tr.steps);
+    if (view == VIEW_STEPS) {
+        float x = float(tr.steps) / float(s.max_steps);
+        return vec3(x, x * x, tr.steps_exhausted ? 1.0 : 0.0);
+    }
+    if (!tr.hit) {
+        return vec3(0.0);
+    }
+    vec3 p = origin + tr.t * direction;
+    if (view == VIEW_NORMALS) {
+        return 0.5 * scene_normal(p, tr.epsilon, -direction) + 0.5;
+    }
+    if (view == VIEW_DEPTH) {
+        return vec3(1.0 - clamp(tr.t / s.max_distance, 0.0, 1.0));
+    }
+    return material_albedo(tr.object);
+}
+
 // One sample of pixel `pixel`: a camera ray through a uniform position in the pixel (box filter),
 // with a thin lens when the camera has an aperture.
-vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, Camera cam, World world,
-                   TraceSettings s, inout PathStats stats) {
+vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, Camera cam,
+                   World world, TraceSettings s, inout PathStats stats) {
     PixelSampler ps = make_pixel_sampler(pixel, sample_index, s.seed);
     vec4 u = sample_group(ps, 0u);
     float x = 2.0 * (float(pixel.x) + u.x) / float(image_size.x) - 1.0;
@@ -84,6 +182,9 @@ vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, Camera cam,
         direction = normalize(focus - origin);
     }
     float footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
+    if (view != VIEW_BEAUTY) {
+        return debug_view(view, origin, direction, footprint, s, stats);
+    }
     return trace_path(origin, direction, ps, footprint, world, s, stats);
 }
 

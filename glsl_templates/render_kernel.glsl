@@ -22,7 +22,7 @@ void main() {
     vec3 sum = vec3(0.0);
     float count = 0.0;
     for (uint i = 0u; i < push.sample_count; ++i) {
-        vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, cam, world,
+        vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, push.view, cam, world,
                                    settings, path_stats);
         if (any(isnan(value)) || any(isinf(value))) {
             dropped += 1u;

@@ -28,6 +28,14 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float side, float footprin
         float eps = max(s.min_hit_distance, t * footprint);
         r.steps = i + 1;
         if (d < eps) {
+            // Within the threshold but moving away from the surface: a grazing ray that passed
+            // its closest point between two steps. The true ray misses there; taking it as a hit
+            // would shade the far side of a silhouette, where a reflection points into the
+            // object (and a mirror then traps the path inside). Step on past it.
+            if (d > 0.0 && side * scene_map(origin + (t + 0.5 * eps) * direction).distance > d) {
+                t += max(d, 0.5 * eps);
+                continue;
+            }
             r.hit = true;
             r.steps_exhausted = false;
             r.object = h.object;

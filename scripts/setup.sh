@@ -10,6 +10,7 @@ packages=(
   spirv-cross libspirv-cross-c-shared-dev spirv-tools
   libglfw3-dev libglm-dev nlohmann-json3-dev libstb-dev doctest-dev
   vulkan-tools vulkan-validationlayers
+  xvfb imagemagick x11-utils
 )
 
 missing=()

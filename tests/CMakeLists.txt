@@ -5,7 +5,7 @@ include(doctest)
 
 file(GLOB PROCSDF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(procsdf_tests ${PROCSDF_TEST_SOURCES})
-target_link_libraries(procsdf_tests PRIVATE procsdf_vk procsdf_core doctest::doctest glm::glm)
+target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_vk procsdf_core doctest::doctest glm::glm)
 target_compile_definitions(procsdf_tests PRIVATE
   PROCSDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PROCSDF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -30,7 +30,7 @@ endif()
 # The command line end to end: render the default scene to a PNG.
 add_test(NAME "procsdf render default scene"
          COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json
-                 -o ${CMAKE_CURRENT_BINARY_DIR}/default.png --width 64 --height 48 --samples 4)
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/default.png --width 64 --height 48 --samples 4 --validation)
 set_tests_properties("procsdf render default scene" PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
 add_test(NAME "procsdf render rejects a bad scene with its location"
          COMMAND procsdf render ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/unknown_node_type.json -o ${CMAKE_CURRENT_BINARY_DIR}/bad.png)
@@ -41,3 +41,43 @@ set_tests_properties("procsdf render rejects a bad scene with its location" PROP
 add_test(NAME "docs/NODES.md is up to date with the node table"
          COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DDOC=${PROJECT_SOURCE_DIR}/docs/NODES.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_nodes_doc.cmake)
+
+# Without any Vulkan driver the command says so instead of crashing.
+add_test(NAME "procsdf render without a Vulkan driver gives a clear error"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json -o ${CMAKE_CURRENT_BINARY_DIR}/none.png)
+set_tests_properties("procsdf render without a Vulkan driver gives a clear error" PROPERTIES
+  ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
+  PASS_REGULAR_EXPRESSION "no Vulkan driver found")
+add_test(NAME "procsdf render --dump-shader writes the generated GLSL"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/every_node.json
+                 --dump-shader ${CMAKE_CURRENT_BINARY_DIR}/every_node.comp)
+add_test(NAME "the dumped shader compiles with glslangValidator"
+         COMMAND ${GLSLANG_VALIDATOR} --client vulkan100 -S comp ${CMAKE_CURRENT_BINARY_DIR}/every_node.comp
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/every_node.spv)
+set_tests_properties("the dumped shader compiles with glslangValidator" PROPERTIES
+  DEPENDS "procsdf render --dump-shader writes the generated GLSL")
+
+# The viewer (issue 5). Without a display it must refuse before touching GLFW, with a message that
+# says what to do; `procsdf render` needs no display (the render tests above run with it unset).
+add_test(NAME "procsdf view without a display exits non-zero"
+         COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                 $<TARGET_FILE:procsdf> view ${PROJECT_SOURCE_DIR}/samples/scenes/default.json)
+set_tests_properties("procsdf view without a display exits non-zero" PROPERTIES
+  WILL_FAIL TRUE)
+add_test(NAME "procsdf view without a display names the problem"
+         COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY
+                 $<TARGET_FILE:procsdf> view ${PROJECT_SOURCE_DIR}/samples/scenes/default.json)
+set_tests_properties("procsdf view without a display names the problem" PROPERTIES
+  PASS_REGULAR_EXPRESSION "no display: DISPLAY is not set.*procsdf render")
+add_test(NAME "procsdf render works without a display"
+         COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY
+                 $<TARGET_FILE:procsdf> render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/no_display.png --width 32 --height 24 --samples 2 --quiet)
+# The window under Xvfb: screenshot against `procsdf render`, then parameter, structural, broken
+# and fixed edits of the scene file (see the script). Skipped (77) only when Xvfb or ImageMagick
+# is missing; scripts/setup.sh installs both, so in CI it runs.
+add_test(NAME "procsdf view under Xvfb: screenshot matches render; hot reload"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_xvfb_test.sh $<TARGET_FILE:procsdf>
+                 ${PROJECT_SOURCE_DIR}/samples/scenes/default.json ${CMAKE_CURRENT_BINARY_DIR}/viewer_xvfb)
+set_tests_properties("procsdf view under Xvfb: screenshot matches render; hot reload" PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")

@@ -21,6 +21,11 @@ void usage(std::FILE* out) {
       "      --validation          enable the Vulkan validation layer when installed\n"
       "      --quiet               no progress line\n"
       "      --timings             print compile, first-dispatch and device times\n"
+      "  view SCENE                open a window that refines the image and follows edits to SCENE\n"
+      "      --width W --height H  window size (default: the scene's render block)\n"
+      "      --max-samples N       stop refining at N samples per pixel (default: the scene's)\n"
+      "      --device D            Vulkan device, as for render\n"
+      "      --validation          enable the Vulkan validation layer when installed\n"
       "  devices                   list the Vulkan devices and which one is chosen by default\n"
       "  nodes                     print the built-in node types and materials (Markdown)\n",
       out);
@@ -35,6 +40,7 @@ int main(int argc, char** argv) {
   }
   const std::string command = argv[1];
   if (command == "render") return procsdf::cli::render_command(argc, argv);
+  if (command == "view") return procsdf::cli::view_command(argc, argv);
   if (command == "devices") return procsdf::cli::devices_command(argc, argv);
   if (command == "nodes") return procsdf::cli::nodes_command(argc, argv);
   if (command == "-h" || command == "--help" || command == "help") {

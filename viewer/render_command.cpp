@@ -152,13 +152,15 @@ int render_command(int argc, char** argv) {
   if (timings) {
     std::fprintf(stderr,
                  "timings: glslang %.1f ms, pipeline %.1f ms, first dispatch %.1f ms, device %.1f ms "
-                 "(%u samples), %u rays, %.1f steps per ray\n",
+                 "(%u samples), %u rays, %.1f steps per ray, %u out of steps, %u cut by max_bounces\n",
                  stats.glslang_ms, stats.pipeline_ms, stats.first_dispatch_ms, stats.gpu_ms,
                  stats.samples_done, stats.counters[shader_interface::kCounterRays],
                  stats.counters[shader_interface::kCounterRays]
                      ? double(stats.counters[shader_interface::kCounterSteps]) /
                            stats.counters[shader_interface::kCounterRays]
-                     : 0.0);
+                     : 0.0,
+                 stats.counters[shader_interface::kCounterStepsExhausted],
+                 stats.counters[shader_interface::kCounterBouncesExhausted]);
   }
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);

@@ -45,7 +45,7 @@ class Generator {
     add_frame_fields();
     flatten_objects();
     if (!errors_.empty()) return errors_;
-    if (options_.kind == KernelKind::Render) add_material_fields();
+    if (options_.kind != KernelKind::Probe) add_material_fields();
     if (!errors_.empty()) return errors_;
     return write();
   }
@@ -89,6 +89,14 @@ class Generator {
     // The hit threshold near the camera scales with the scene's size (camera to target), so a
     // scene scaled with its camera renders the same.
     field("min_hit_distance", 1e-5 * distance);
+    field("russian_roulette", FieldType::Int, glm::dvec4(r.russian_roulette ? 1 : 0, 0, 0, 0));
+    field("next_event_estimation", FieldType::Int, glm::dvec4(r.next_event_estimation ? 1 : 0, 0, 0, 0));
+    auto debug_color = [&](const char* name, const std::optional<glm::dvec3>& c) {
+      field(name, FieldType::Vec4, c ? glm::dvec4(*c, 1) : glm::dvec4(0));
+    };
+    debug_color("debug_bounces_color", r.debug_bounces_color);
+    debug_color("debug_distance_color", r.debug_distance_color);
+    debug_color("debug_steps_color", r.debug_steps_color);
   }
 
   // ---- flattening ----
@@ -219,7 +227,7 @@ class Generator {
 
   // ---- materials ----
   void add_material_fields() {
-    std::map<int, std::string> call_by_material;
+    std::map<int, MaterialCalls> call_by_material;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       const Node& object = *scene_.find_node(scene_.objects[i]);
       const int m = scene_.material_index(object.params[0].text);
@@ -233,13 +241,47 @@ class Generator {
         const MaterialType& type = *find_material_type(mat.type);
         use_template(type.glsl_template);
         const std::string prefix = "m" + std::to_string(call_by_material.size());
-        std::string call = type.glsl_function + "(normal, wo, inside, u";
+        std::string params;
         for (std::size_t p = 0; p < type.params.size(); ++p)
-          call += ", " + param_expression(prefix, type.params[p], mat.params[p]);
-        call_by_material[m] = call + ")";
+          params += ", " + param_expression(prefix, type.params[p], mat.params[p]);
+        MaterialCalls calls;
+        calls.scatter = type.glsl_function + "(normal, wo, inside, u" + params + ")";
+        calls.evaluate = type.name + "_evaluate(normal, wo, wi, inside" + params + ")";
+        // The albedo view shows the material's colour, its first parameter by convention.
+        calls.albedo = !type.params.empty() && type.params[0].kind == ParamKind::Vec3
+                           ? "P." + prefix + "_" + type.params[0].name
+                           : "vec3(0.5)";
+        call_by_material[m] = calls;
       }
       material_calls_.push_back(call_by_material[m]);
+      add_light_if_sphere(int(i), object, scene_.materials[std::size_t(m)]);
     }
+  }
+
+  // An emissive object whose shape is a sphere under any chain of built-in transforms (which are
+  // similarities) is a sphere light the integrator can sample directly.
+  void add_light_if_sphere(int object_index, const Node& object, const Material& material) {
+    if (material.type != "emissive") return;
+    Similarity motion;
+    std::vector<const Node*> chain;
+    const Node* cursor = scene_.find_node(object.inputs[0]);
+    while (cursor && find_node_type(cursor->type)->category == NodeCategory::Transform) {
+      chain.push_back(cursor);
+      cursor = scene_.find_node(cursor->inputs[0]);
+    }
+    if (!cursor || cursor->type != "sphere") return;
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+      motion = motion.then(find_node_type((*it)->type)->cpu_transform((*it)->params));
+    const std::string prefix = "light" + std::to_string(lights_.size());
+    const MaterialType& emissive = *find_material_type("emissive");
+    const glm::dvec3 radiance = material.params[std::size_t(emissive.param_index("color"))].v *
+                                material.params[std::size_t(emissive.param_index("strength"))].v.x;
+    Light light;
+    light.object = object_index;
+    light.center = field(prefix + "_center", motion.apply(glm::dvec3(0)));
+    light.radius = field(prefix + "_radius", motion.scale * cursor->params[0].v.x);
+    light.radiance = field(prefix + "_radiance", radiance);
+    lights_.push_back(light);
   }
 
   // ---- writing ----
@@ -292,7 +334,9 @@ class Generator {
     w.line("    return World(P.sky_top, P.sky_bottom);");
     w.line("}");
     w.line("TraceSettings scene_settings() {");
-    w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance);");
+    w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance,");
+    w.line("                         P.russian_roulette != 0, P.next_event_estimation != 0, P.debug_bounces_color,");
+    w.line("                         P.debug_distance_color, P.debug_steps_color);");
     w.line("}");
 
     w.line("SceneHit scene_map(vec3 p0) {");
@@ -308,17 +352,12 @@ class Generator {
     w.line("    return hit;");
     w.line("}");
 
-    if (options_.kind == KernelKind::Render) {
-      w.line("ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u) {");
-      w.line("    switch (object) {");
-      for (std::size_t i = 0; i < material_calls_.size(); ++i) {
-        w.line("    case " + std::to_string(i) + ":");
-        w.line("        return " + material_calls_[i] + ";");
-      }
-      w.line("    }");
-      w.line("    return ScatterResult(vec3(0.0), normal, vec3(0.0), false);");
-      w.line("}");
-      write_template(w, "render_kernel.glsl", written);
+    if (options_.kind != KernelKind::Probe) {
+      write_material_dispatch(w);
+      write_lights(w);
+      write_template(w, options_.kind == KernelKind::Render ? "render_kernel.glsl"
+                                                            : "material_test_kernel.glsl",
+                     written);
     } else {
       write_template(w, "probe_kernel.glsl", written);
     }
@@ -333,6 +372,51 @@ class Generator {
     out.params = pack();
     out.source_hash = fnv1a_64(out.source);
     return out;
+  }
+
+  // One switch per material entry point, over the objects (each object has one material).
+  void write_material_dispatch(CodeWriter& w) {
+    auto dispatch = [&](const std::string& signature, const std::string& fallback,
+                        std::string MaterialCalls::*call) {
+      w.line(signature + " {");
+      w.line("    switch (object) {");
+      for (std::size_t i = 0; i < material_calls_.size(); ++i) {
+        w.line("    case " + std::to_string(i) + ":");
+        w.line("        return " + material_calls_[i].*call + ";");
+      }
+      w.line("    }");
+      w.line("    return " + fallback + ";");
+      w.line("}");
+    };
+    dispatch("ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u)",
+             "ScatterResult(vec3(0.0), normal, vec3(0.0), 0.0, false, true)", &MaterialCalls::scatter);
+    dispatch("MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside)",
+             "MaterialEval(vec3(0.0), 0.0)", &MaterialCalls::evaluate);
+    dispatch("vec3 material_albedo(int object)", "vec3(0.0)", &MaterialCalls::albedo);
+  }
+
+  void write_lights(CodeWriter& w) {
+    w.line("int scene_light_count() {");
+    w.line("    return " + std::to_string(lights_.size()) + ";");
+    w.line("}");
+    w.line("SphereLight scene_light(int index) {");
+    w.line("    switch (index) {");
+    for (std::size_t i = 0; i < lights_.size(); ++i) {
+      const Light& l = lights_[i];
+      w.line("    case " + std::to_string(i) + ":");
+      w.line("        return SphereLight(" + l.center + ", " + l.radius + ", " + l.radiance + ", " +
+             std::to_string(l.object) + ");");
+    }
+    w.line("    }");
+    w.line("    return SphereLight(vec3(0.0), 0.0, vec3(0.0), -1);");
+    w.line("}");
+    w.line("int light_of_object(int object) {");
+    w.line("    switch (object) {");
+    for (std::size_t i = 0; i < lights_.size(); ++i)
+      w.line("    case " + std::to_string(lights_[i].object) + ": return " + std::to_string(i) + ";");
+    w.line("    }");
+    w.line("    return -1;");
+    w.line("}");
   }
 
   ParamBlock pack() const {
@@ -357,7 +441,15 @@ class Generator {
   std::vector<PendingValue> values_;
   std::vector<Statement> statements_;
   std::vector<std::string> templates_;
-  std::vector<std::string> material_calls_;
+  struct MaterialCalls {
+    std::string scatter, evaluate, albedo;
+  };
+  struct Light {
+    int object;
+    std::string center, radius, radiance;
+  };
+  std::vector<MaterialCalls> material_calls_;
+  std::vector<Light> lights_;
   std::map<std::pair<int, int>, std::string> memo_;
   std::map<int, std::vector<std::string>> node_params_;
   std::map<int, std::array<std::string, 4>> chain_fields_;

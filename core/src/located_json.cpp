@@ -45,6 +45,8 @@ class TrackingIterator {
 
 class LocatingSax {
  public:
+  static constexpr std::size_t kMaxDepth = 256;
+
   LocatingSax(const std::string& text, const std::string& file, std::size_t* read, LocatedJson& out)
       : text_(text), file_(file), read_(read), out_(out) {
     for (std::size_t i = 0; i < text.size(); ++i)
@@ -66,41 +68,106 @@ class LocatingSax {
 
   bool key(Json::string_t& k) {
     Frame& f = stack_.back();
+    f.key = k;
+    f.key_pending = true;
+    f.key_line = current_line();
     if (f.node->contains(k)) {
-      error_ = make_error("duplicate key '" + k + "' (each key may appear once in an object)",
-                          file_, current_line());
+      const int first = out_.line_of(f.pointer + "/" + json_pointer_token(k));
+      failure_.duplicate_key = k;
+      failure_.first_line = first;
+      fail(make_error("duplicate key '" + k + "' (each key may appear once in an object; the first is on line " +
+                          std::to_string(first) + ")",
+                      file_, f.key_line),
+           /*with_pending_key=*/false);
       return false;
     }
-    f.key = k;
-    f.key_line = current_line();
     return true;
   }
 
   bool parse_error(std::size_t position, const std::string& last_token,
                    const nlohmann::json::exception& ex) {
+    // nlohmann's text is "[json.exception.parse_error.101] parse error at line L, column C: what";
+    // the position is in our prefix already, so keep only "what".
     std::string what = ex.what();
-    // nlohmann's message repeats the position as "at line L, column C"; ours is in the prefix.
-    const auto colon = what.find(": ", what.find("parse error"));
-    if (colon != std::string::npos) what = what.substr(colon + 2);
+    if (what.rfind("[json.exception.", 0) == 0) {
+      const auto bracket = what.find("] ");
+      if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    }
+    if (what.rfind("parse error", 0) == 0) {
+      const auto colon = what.find(": ");
+      if (colon != std::string::npos) what = what.substr(colon + 2);
+    }
     if (what.empty()) what = "invalid JSON near '" + last_token + "'";
-    error_ = make_error("invalid JSON: " + what, file_, line_at(position == 0 ? 0 : position - 1));
+
+    // The parser stops at the character that does not fit: the line of the last one it consumed
+    // (blanks skipped, so the end of the input counts as the last line with something on it).
+    const std::ptrdiff_t end = std::ptrdiff_t(std::min(position, text_.size()));
+    const std::ptrdiff_t at = last_significant(end - 1);
+    int line = at < 0 ? 1 : line_at(std::size_t(at));
+    std::string message = "invalid JSON: " + what;
+    if (ex.id == 406) {
+      // nlohmann refuses numbers that overflow a double ("1e999") rather than make them infinite.
+      message = "the number " + last_token + " is too large to be a finite number; expected a finite number";
+    } else if (at >= 0 && (text_[at] == '}' || text_[at] == ']')) {
+      // A closing bracket where a key or value belongs: the mistake is just before it.
+      const std::ptrdiff_t before = last_significant(at - 1);
+      if (before >= 0 && text_[before] == ',') {
+        message += " (a trailing ',' before the '" + std::string(1, text_[at]) + "' on line " +
+                   std::to_string(line) + "; JSON allows none)";
+        line = line_at(std::size_t(before));
+      } else if (before >= 0 && text_[before] == ':') {
+        message += " (a value is missing after the ':')";
+        line = line_at(std::size_t(before));
+      }
+    } else if (!last_token.empty() && end >= std::ptrdiff_t(last_token.size()) &&
+               (what.find("expected '}'") != std::string::npos ||
+                what.find("expected ']'") != std::string::npos) &&
+               what.find("end of input") == std::string::npos &&
+               text_.compare(std::size_t(end) - last_token.size(), last_token.size(), last_token) == 0) {
+      // A value where a separator belongs: most often a ',' left out at the end of a line.
+      const std::ptrdiff_t before = last_significant(end - std::ptrdiff_t(last_token.size()) - 1);
+      if (before >= 0)
+        message += " (is a ',' missing at the end of line " + std::to_string(line_at(std::size_t(before))) + "?)";
+    }
+    fail(make_error(message, file_, line), /*with_pending_key=*/true);
     return false;
   }
 
   const Diagnostic* error() const { return error_.message.empty() ? nullptr : &error_; }
+  const JsonFailure& failure() const { return failure_; }
 
  private:
   struct Frame {
     Json* node;
     std::string pointer;
+    std::string token;  // this container's key or index in its parent, unescaped
     std::string key;
     int key_line = 0;
+    bool key_pending = false;  // a key was read and its value has not started yet
   };
 
-  int line_at(std::size_t offset) const {
-    return int(std::upper_bound(newlines_.begin(), newlines_.end(), offset) - newlines_.begin()) + 1;
+  // Records the error and where the parser stood: the open containers and, when asked, the key
+  // whose value was being read.
+  void fail(Diagnostic d, bool with_pending_key) {
+    error_ = std::move(d);
+    failure_.path.clear();
+    for (std::size_t i = 1; i < stack_.size(); ++i) failure_.path.push_back(stack_[i].token);
+    if (with_pending_key && !stack_.empty() && stack_.back().key_pending)
+      failure_.path.push_back(stack_.back().key);
   }
-  // Line of the last non-blank character read so far.
+
+  // 1-based line of the character at `offset`; a newline belongs to the line it ends.
+  int line_at(std::size_t offset) const {
+    return int(std::lower_bound(newlines_.begin(), newlines_.end(), offset) - newlines_.begin()) + 1;
+  }
+  std::ptrdiff_t last_significant(std::ptrdiff_t i) const {
+    while (i >= 0 && (text_[std::size_t(i)] == ' ' || text_[std::size_t(i)] == '\n' ||
+                      text_[std::size_t(i)] == '\r' || text_[std::size_t(i)] == '\t'))
+      --i;
+    return i;
+  }
+  // Line of the token just read. The lexer reads one character past a number (and may have read a
+  // separator or closing bracket there), so those are skipped back over too.
   int current_line() const {
     std::size_t i = *read_ == 0 ? 0 : *read_ - 1;
     while (i > 0 && (text_[i] == ' ' || text_[i] == '\n' || text_[i] == '\r' || text_[i] == '\t' ||
@@ -109,12 +176,19 @@ class LocatingSax {
     return line_at(i);
   }
 
-  // Places a new value in the current container; returns it and its pointer.
-  std::pair<Json*, std::string> place(Json v) {
+  // Places a new value in the current container; returns it, its pointer and its token.
+  struct Placed {
+    Json* node;
+    std::string pointer;
+    std::string token;
+  };
+  Placed place(Json v) {
+    const int value_line = current_line();
     if (stack_.empty()) {
       out_.root = std::move(v);
-      out_.lines[""] = current_line();
-      return {&out_.root, ""};
+      out_.lines[""] = value_line;
+      out_.value_lines[""] = value_line;
+      return {&out_.root, "", ""};
     }
     Frame& f = stack_.back();
     if (f.node->is_object()) {
@@ -122,12 +196,16 @@ class LocatingSax {
       Json& slot = (*f.node)[f.key];
       slot = std::move(v);
       out_.lines[ptr] = f.key_line;
-      return {&slot, ptr};
+      out_.value_lines[ptr] = value_line;
+      f.key_pending = false;
+      return {&slot, ptr, f.key};
     }
-    const std::string ptr = f.pointer + "/" + std::to_string(f.node->size());
+    const std::string index = std::to_string(f.node->size());
+    const std::string ptr = f.pointer + "/" + index;
     f.node->push_back(std::move(v));
-    out_.lines[ptr] = current_line();
-    return {&f.node->back(), ptr};
+    out_.lines[ptr] = value_line;
+    out_.value_lines[ptr] = value_line;
+    return {&f.node->back(), ptr, index};
   }
 
   template <class V>
@@ -136,8 +214,17 @@ class LocatingSax {
     return true;
   }
   bool open(Json container) {
-    auto [node, ptr] = place(std::move(container));
-    stack_.push_back(Frame{node, ptr, {}, 0});
+    // Every open container keeps its pointer, so depth costs memory quadratically; no scene comes
+    // near this, and a file that does is damaged or hostile.
+    if (stack_.size() >= kMaxDepth) {
+      fail(make_error("invalid JSON: arrays and objects nested deeper than " + std::to_string(kMaxDepth) +
+                          " levels",
+                      file_, current_line()),
+           /*with_pending_key=*/true);
+      return false;
+    }
+    Placed p = place(std::move(container));
+    stack_.push_back(Frame{p.node, std::move(p.pointer), std::move(p.token), {}, 0, false});
     return true;
   }
   bool close() {
@@ -152,6 +239,7 @@ class LocatingSax {
   std::vector<std::size_t> newlines_;
   std::vector<Frame> stack_;
   Diagnostic error_;
+  JsonFailure failure_;
 };
 
 }  // namespace
@@ -166,7 +254,8 @@ std::string json_pointer_token(const std::string& key) {
   return out;
 }
 
-Result<LocatedJson> parse_located_json(const std::string& text, const std::string& file_name) {
+Result<LocatedJson> parse_located_json(const std::string& text, const std::string& file_name,
+                                       JsonFailure* failure) {
   LocatedJson out;
   std::size_t read = 0;
   LocatingSax sax(text, file_name, &read, out);
@@ -176,8 +265,9 @@ Result<LocatedJson> parse_located_json(const std::string& text, const std::strin
   // so no open frame's pointer is invalidated by a parent's reallocation.
   const bool ok = Json::sax_parse(first, last, &sax);
   if (!ok || sax.error()) {
+    if (failure) *failure = sax.failure();
     if (sax.error()) return *sax.error();
-    return make_error("invalid JSON", file_name);
+    return make_error("invalid JSON", file_name, 1);
   }
   return out;
 }

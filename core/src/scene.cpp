@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <map>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
+#include <unordered_map>
+
+#include "scene_checks.h"
 
 namespace procsdf {
 
@@ -36,32 +39,97 @@ int Scene::material_index(std::string_view name) const {
   return -1;
 }
 
-namespace {
+std::string number_text(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
+    return buf;
+  }
+  char buf[40];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string param_value_problem(const ParamSpec& spec, const glm::dvec3& value) {
+  if (spec.kind == ParamKind::Name) return {};
+  const int components = spec.kind == ParamKind::Vec3 ? 3 : 1;
+  for (int c = 0; c < components; ++c) {
+    const std::string what =
+        "parameter '" + spec.name + "'" + (components == 3 ? "[" + std::to_string(c) + "]" : "");
+    if (!std::isfinite(value[c])) return what + " must be a finite number";
+    if (value[c] < spec.min || value[c] > spec.max)
+      return what + " is " + number_text(value[c]) + "; expected a value in [" + number_text(spec.min) +
+             ", " + number_text(spec.max) + "]";
+  }
+  if (spec.nonzero_length && glm::length(value) == 0.0)
+    return "parameter '" + spec.name + "' must not be the zero vector";
+  return {};
+}
 
 std::string input_count_text(const NodeType& t) {
+  if (t.max_inputs == 0) return "no inputs";
   if (t.max_inputs < 0) return std::to_string(t.min_inputs) + " or more inputs";
   if (t.min_inputs == t.max_inputs)
     return t.min_inputs == 1 ? "exactly 1 input" : "exactly " + std::to_string(t.min_inputs) + " inputs";
   return std::to_string(t.min_inputs) + " to " + std::to_string(t.max_inputs) + " inputs";
 }
 
+namespace {
+
+std::string param_names(const std::vector<ParamSpec>& specs) {
+  std::string out;
+  for (const ParamSpec& p : specs) out += (out.empty() ? "" : ", ") + p.name;
+  return out;
+}
+
 }  // namespace
 
-Diagnostics validate_scene(const Scene& scene) {
+Diagnostics validate_scene(const Scene& scene) { return validate_scene(scene, SceneLines{}); }
+
+Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
   Diagnostics errors;
   const std::string& file = scene.source_file;
   auto error = [&](const std::string& message, int line, const std::string& node) {
     errors.push_back(make_error(message, file, line, node));
   };
 
-  std::set<std::string> names;
+  std::set<std::string> material_names;
   for (const Material& m : scene.materials) {
-    if (!find_material_type(m.type))
+    if (m.name.empty()) error("a material name must not be empty", m.line, m.name);
+    if (!material_names.insert(m.name).second) error("a second material of the same name", m.line, m.name);
+    const MaterialType* type = find_material_type(m.type);
+    if (!type) {
       error("unknown material type '" + m.type + "'; known types: " + known_material_type_names(),
             m.line, m.name);
+      continue;
+    }
+    if (type->params.size() != m.params.size()) {
+      error("has " + std::to_string(m.params.size()) + " parameter values; a " + type->name +
+                " material takes " + std::to_string(type->params.size()) + " (" + param_names(type->params) + ")",
+            m.line, m.name);
+      continue;
+    }
+    for (std::size_t i = 0; i < type->params.size(); ++i)
+      if (std::string p = param_value_problem(type->params[i], m.params[i].v); !p.empty())
+        error(p, lines.material(m, i), m.name);
   }
+
+  // Nodes by name, once, so that large graphs validate in linear time.
+  std::unordered_map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& n = scene.nodes[i];
+    if (n.name.empty()) error("a node name must not be empty", n.line, n.name);
+    if (!index.emplace(n.name, i).second) error("a second node of the same name", n.line, n.name);
+  }
+  auto find = [&](const std::string& name) -> const Node* {
+    auto it = index.find(name);
+    return it == index.end() ? nullptr : &scene.nodes[it->second];
+  };
+
   for (const Node& n : scene.nodes) {
-    if (!names.insert(n.name).second) error("a second node of the same name", n.line, n.name);
     const NodeType* type = find_node_type(n.type);
     if (!type) {
       error("unknown node type '" + n.type + "'; known types: " + known_node_type_names(), n.line,
@@ -69,76 +137,98 @@ Diagnostics validate_scene(const Scene& scene) {
       continue;
     }
     const int count = int(n.inputs.size());
-    if (count < type->min_inputs || (type->max_inputs >= 0 && count > type->max_inputs)) {
-      error("a " + type->name + " node takes " +
-                (type->max_inputs == 0 ? std::string("no inputs") : input_count_text(*type)) +
-                ", got " + std::to_string(count),
-            n.line, n.name);
-    }
-    for (const std::string& in : n.inputs) {
-      const Node* target = scene.find_node(in);
+    if (count < type->min_inputs || (type->max_inputs >= 0 && count > type->max_inputs))
+      error("a " + type->name + " node takes " + input_count_text(*type) + ", got " + std::to_string(count),
+            lines.inputs(n), n.name);
+    for (std::size_t i = 0; i < n.inputs.size(); ++i) {
+      const std::string& in = n.inputs[i];
+      const Node* target = find(in);
       if (!target) {
-        error("input '" + in + "' names no node of this scene", n.line, n.name);
+        error("input '" + in + "' names no node of this scene", lines.input(n, i), n.name);
       } else if (target->type == "object") {
         error("input '" + in + "' is an object node; objects are the roots of the scene and "
-              "cannot feed other nodes (use the shape below it instead)", n.line, n.name);
+              "cannot feed other nodes (use the shape below it instead)", lines.input(n, i), n.name);
       }
     }
-    if (type->category == NodeCategory::Object && type->params.size() == n.params.size()) {
-      const std::string& material = n.params[0].text;
-      if (material.empty())
-        error("an object node needs a material; expected \"material\": \"<name>\"", n.line, n.name);
-      else if (!scene.find_material(material)) {
+    if (type->params.size() != n.params.size()) {
+      error("has " + std::to_string(n.params.size()) + " parameter values; a " + type->name +
+                " node takes " + std::to_string(type->params.size()) +
+                (type->params.empty() ? std::string() : " (" + param_names(type->params) + ")"),
+            n.line, n.name);
+      continue;
+    }
+    for (std::size_t i = 0; i < type->params.size(); ++i) {
+      const ParamSpec& spec = type->params[i];
+      if (spec.kind != ParamKind::Name) {
+        if (std::string p = param_value_problem(spec, n.params[i].v); !p.empty())
+          error(p, lines.param(n, i), n.name);
+        continue;
+      }
+      // The only name parameter is an object's material.
+      const std::string& material = n.params[i].text;
+      if (material.empty()) {
+        error("an object node needs a material; expected \"material\": \"<name>\"", lines.param(n, i), n.name);
+      } else if (!scene.find_material(material)) {
         std::string known;
         for (const Material& m : scene.materials) known += (known.empty() ? "" : ", ") + m.name;
         error("material '" + material + "' is not defined in \"materials\"" +
                   (known.empty() ? std::string(" (there are none)") : "; defined: " + known),
-              n.line, n.name);
+              lines.param(n, i), n.name);
       }
     }
-    if (type->params.size() != n.params.size())
-      error("internal: parameter count does not match the node type", n.line, n.name);
-    else if (type->check_params)
-      if (std::string problem = type->check_params(n.params); !problem.empty())
-        error(problem, n.line, n.name);
   }
 
-  // Cycles: depth-first search, reporting the loop it closes.
-  std::map<std::string, int> state;  // 0 unvisited, 1 on the stack, 2 done
-  std::vector<std::string> path;
-  std::function<void(const Node&)> visit = [&](const Node& n) {
-    state[n.name] = 1;
-    path.push_back(n.name);
-    for (const std::string& in : n.inputs) {
-      const Node* target = scene.find_node(in);
-      if (!target) continue;
-      if (state[in] == 1) {
+  // Cycles: an iterative depth-first search (a long chain of transforms must not exhaust the call
+  // stack), reporting each loop at the node whose input closes it.
+  enum : char { Unvisited, OnPath, Done };
+  std::vector<char> state(scene.nodes.size(), Unvisited);
+  struct Step {
+    std::size_t node;
+    std::size_t next_input;
+  };
+  std::vector<Step> path;
+  for (std::size_t root = 0; root < scene.nodes.size(); ++root) {
+    if (state[root] != Unvisited) continue;
+    state[root] = OnPath;
+    path.push_back({root, 0});
+    while (!path.empty()) {
+      Step& step = path.back();
+      const Node& n = scene.nodes[step.node];
+      if (step.next_input == n.inputs.size()) {
+        state[step.node] = Done;
+        path.pop_back();
+        continue;
+      }
+      const std::size_t input = step.next_input++;
+      auto it = index.find(n.inputs[input]);
+      if (it == index.end()) continue;
+      const std::size_t target = it->second;
+      if (state[target] == OnPath) {
         std::string loop;
-        auto start = std::find(path.begin(), path.end(), in);
-        for (auto it = start; it != path.end(); ++it) loop += *it + " -> ";
-        error("the graph has a cycle: " + loop + in, n.line, n.name);
-      } else if (state[in] == 0) {
-        visit(*target);
+        auto start = std::find_if(path.begin(), path.end(), [&](const Step& s) { return s.node == target; });
+        for (auto s = start; s != path.end(); ++s) loop += scene.nodes[s->node].name + " -> ";
+        error("the graph has a cycle: " + loop + scene.nodes[target].name, lines.input(n, input), n.name);
+      } else if (state[target] == Unvisited) {
+        state[target] = OnPath;
+        path.push_back({target, 0});  // `step` is not used after this
       }
     }
-    path.pop_back();
-    state[n.name] = 2;
-  };
-  for (const Node& n : scene.nodes)
-    if (state[n.name] == 0) visit(n);
+  }
 
   if (scene.objects.empty())
-    error("the scene has no objects; \"objects\" must list at least one object node", 0, "");
+    error("the scene has no objects; \"objects\" must list at least one object node", lines.objects(), "");
   std::set<std::string> listed;
-  for (const std::string& o : scene.objects) {
-    const Node* n = scene.find_node(o);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const std::string& o = scene.objects[i];
+    const Node* n = find(o);
+    const int line = lines.object(i) ? lines.object(i) : (n ? n->line : 0);
     if (!n) {
-      error("\"objects\" names '" + o + "', which is no node of this scene", 0, o);
+      error("\"objects\" names '" + o + "', which is no node of this scene", line, o);
     } else if (n->type != "object") {
       error("\"objects\" names '" + o + "', a " + n->type +
-                " node; it must name object nodes (type \"object\")", n->line, o);
+                " node; it must name object nodes (type \"object\")", line, o);
     } else if (!listed.insert(o).second) {
-      error("\"objects\" lists '" + o + "' twice", n->line, o);
+      error("\"objects\" lists '" + o + "' twice", line, o);
     }
   }
   return errors;
@@ -148,54 +238,47 @@ Status set_parameter(Scene& scene, std::string_view owner, std::string_view para
                      const glm::dvec3& value) {
   const ParamSpec* spec = nullptr;
   ParamValue* slot = nullptr;
-  std::string owner_name(owner);
+  int line = 0;
+  const std::string owner_name(owner);
+  // Nodes and materials have separate names; where both use one, the node is meant.
   if (Node* n = scene.find_node(owner)) {
     const NodeType* t = find_node_type(n->type);
-    const int i = t ? t->param_index(param) : -1;
-    if (i < 0) {
-      std::string known;
-      if (t)
-        for (const ParamSpec& p : t->params) known += (known.empty() ? "" : ", ") + p.name;
-      return make_error("no parameter '" + std::string(param) + "'; " +
-                            (known.empty() ? "this node has none" : "parameters: " + known),
+    if (!t || t->params.size() != n->params.size())
+      return make_error("the node does not match its type '" + n->type + "'; validate the scene first",
                         scene.source_file, n->line, owner_name);
-    }
-    spec = &t->params[i];
-    slot = &n->params[i];
-  } else if (Material* m = const_cast<Material*>(scene.find_material(owner))) {
-    const MaterialType* t = find_material_type(m->type);
-    const int i = t ? t->param_index(param) : -1;
+    const int i = t->param_index(param);
     if (i < 0)
-      return make_error("material has no parameter '" + std::string(param) + "'",
-                        scene.source_file, m->line, owner_name);
-    spec = &t->params[i];
-    slot = &m->params[i];
+      return make_error("no parameter '" + std::string(param) + "' for a " + t->name + " node; " +
+                            (t->params.empty() ? std::string("it takes no parameters")
+                                               : "its parameters are: " + param_names(t->params)),
+                        scene.source_file, n->line, owner_name);
+    spec = &t->params[std::size_t(i)];
+    slot = &n->params[std::size_t(i)];
+    line = n->line;
+  } else if (const Material* found = scene.find_material(owner)) {
+    Material& m = scene.materials[std::size_t(found - scene.materials.data())];
+    const MaterialType* t = find_material_type(m.type);
+    if (!t || t->params.size() != m.params.size())
+      return make_error("the material does not match its type '" + m.type + "'; validate the scene first",
+                        scene.source_file, m.line, owner_name);
+    const int i = t->param_index(param);
+    if (i < 0)
+      return make_error("no parameter '" + std::string(param) + "' for a " + t->name + " material; " +
+                            "its parameters are: " + param_names(t->params),
+                        scene.source_file, m.line, owner_name);
+    spec = &t->params[std::size_t(i)];
+    slot = &m.params[std::size_t(i)];
+    line = m.line;
   } else {
     return make_error("no node or material named '" + owner_name + "'", scene.source_file);
   }
   if (spec->kind == ParamKind::Name)
     return make_error("parameter '" + spec->name + "' names a material; changing it changes the "
-                      "scene's structure", scene.source_file, 0, owner_name);
-  const int components = spec->kind == ParamKind::Vec3 ? 3 : 1;
-  for (int c = 0; c < components; ++c) {
-    if (!std::isfinite(value[c]) || value[c] < spec->min || value[c] > spec->max)
-      return make_error("parameter '" + spec->name + "' must be in [" + std::to_string(spec->min) +
-                            ", " + std::to_string(spec->max) + "]",
-                        scene.source_file, 0, owner_name);
-  }
-  if (spec->nonzero_length && glm::length(value) == 0.0)
-    return make_error("parameter '" + spec->name + "' must not be the zero vector",
-                      scene.source_file, 0, owner_name);
-  const ParamValue previous = *slot;
-  slot->v = components == 3 ? value : glm::dvec3(value.x, 0, 0);
-  if (Node* n = scene.find_node(owner)) {
-    const NodeType* t = find_node_type(n->type);
-    if (t && t->check_params)
-      if (std::string problem = t->check_params(n->params); !problem.empty()) {
-        *slot = previous;
-        return make_error(problem, scene.source_file, n->line, owner_name);
-      }
-  }
+                      "scene's structure", scene.source_file, line, owner_name);
+  const glm::dvec3 v = spec->kind == ParamKind::Vec3 ? value : glm::dvec3(value.x, 0, 0);
+  if (std::string problem = param_value_problem(*spec, v); !problem.empty())
+    return make_error(problem, scene.source_file, line, owner_name);
+  slot->v = v;
   return Ok{};
 }
 

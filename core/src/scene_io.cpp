@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "located_json.h"
+#include "scene_checks.h"
 
 namespace procsdf {
 namespace {
@@ -27,12 +29,6 @@ std::string type_name_of(const Json& v) {
   return "null";
 }
 
-std::string number_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 // Reads one scene from a located document, collecting every error it meets rather than stopping
 // at the first, so a user fixes a file in one pass.
 class SceneReader {
@@ -50,8 +46,11 @@ class SceneReader {
                {"procsdf", "camera", "world", "render", "custom", "materials", "nodes", "objects"});
     if (root.contains("procsdf")) {
       const Json& v = root["procsdf"];
-      if (!v.is_number_integer() || v.get<long long>() != 1)
-        error("/procsdf", "", "unsupported format version; expected \"procsdf\": 1");
+      if (!v.is_number())
+        value_error("/procsdf", "", "the format version must be a number (\"procsdf\": 1), got " + type_name_of(v));
+      else if (v.get<double>() != 1.0)
+        value_error("/procsdf", "", "format version " + v.dump() +
+                                        " is not supported; this procsdf reads \"procsdf\": 1");
     }
     if (root.contains("camera")) read_camera(root["camera"]);
     if (root.contains("world")) read_world(root["world"]);
@@ -68,7 +67,7 @@ class SceneReader {
       read_objects(root["objects"]);
 
     if (!errors_.empty()) return errors_;
-    Diagnostics graph = validate_scene(scene_);
+    Diagnostics graph = validate_scene(scene_, FileLines(*this));
     if (!graph.empty()) return graph;
     return std::move(scene_);
   }
@@ -83,9 +82,59 @@ class SceneReader {
       p = p.substr(0, p.rfind('/'));
     }
   }
+  // The line where a value starts, which differs from its key's when it sits on the next line.
+  int value_line(const std::string& ptr) const {
+    if (doc_.value_lines.count(ptr)) return doc_.value_line_of(ptr);
+    return line(ptr);
+  }
+  // An error about a key or about an object as a whole: at the key's line.
   void error(const std::string& ptr, const std::string& node, const std::string& message) {
     errors_.push_back(make_error(message, file_, line(ptr), node));
   }
+  // An error about a value (its type, its range): at the value's own line.
+  void value_error(const std::string& ptr, const std::string& node, const std::string& message) {
+    errors_.push_back(make_error(message, file_, value_line(ptr), node));
+  }
+
+  // The lines validate_scene points at: each input, parameter and "objects" entry where it is.
+  class FileLines : public SceneLines {
+   public:
+    explicit FileLines(const SceneReader& r) : r_(r) {}
+    int inputs(const Node& n) const override {
+      const std::string ptr = node_ptr(n);
+      if (r_.doc_.lines.count(ptr + "/inputs")) return r_.line(ptr + "/inputs");
+      if (r_.doc_.lines.count(ptr + "/input")) return r_.line(ptr + "/input");
+      return n.line;
+    }
+    int input(const Node& n, std::size_t i) const override {
+      const std::string ptr = node_ptr(n);
+      if (r_.doc_.lines.count(ptr + "/input")) return r_.value_line(ptr + "/input");
+      const std::string element = ptr + "/inputs/" + std::to_string(i);
+      return r_.doc_.lines.count(element) ? r_.value_line(element) : n.line;
+    }
+    int param(const Node& n, std::size_t i) const override {
+      const NodeType* t = find_node_type(n.type);
+      if (!t || i >= t->params.size()) return n.line;
+      const std::string ptr = node_ptr(n) + "/" + json_pointer_token(t->params[i].name);
+      return r_.doc_.lines.count(ptr) ? r_.value_line(ptr) : n.line;
+    }
+    int material(const Material& m, std::size_t i) const override {
+      const MaterialType* t = find_material_type(m.type);
+      if (!t || i >= t->params.size()) return m.line;
+      const std::string ptr =
+          "/materials/" + json_pointer_token(m.name) + "/" + json_pointer_token(t->params[i].name);
+      return r_.doc_.lines.count(ptr) ? r_.value_line(ptr) : m.line;
+    }
+    int objects() const override { return r_.line("/objects"); }
+    int object(std::size_t i) const override {
+      const std::string ptr = "/objects/" + std::to_string(i);
+      return r_.doc_.lines.count(ptr) ? r_.value_line(ptr) : r_.line("/objects");
+    }
+
+   private:
+    static std::string node_ptr(const Node& n) { return "/nodes/" + json_pointer_token(n.name); }
+    const SceneReader& r_;
+  };
 
   void check_keys(const Json& obj, const std::string& ptr, const std::string& node,
                   const std::string& what, const std::vector<std::string>& allowed) {
@@ -99,17 +148,17 @@ class SceneReader {
   bool read_number(const Json& v, const std::string& ptr, const std::string& node,
                    const std::string& what, double min, double max, double& out) {
     if (!v.is_number()) {
-      error(ptr, node, what + " must be a number, got " + type_name_of(v));
+      value_error(ptr, node, what + " must be a number, got " + type_name_of(v));
       return false;
     }
     const double d = v.get<double>();
     if (!std::isfinite(d)) {
-      error(ptr, node, what + " must be a finite number");
+      value_error(ptr, node, what + " must be a finite number");
       return false;
     }
     if (d < min || d > max) {
-      error(ptr, node, what + " is " + number_text(d) + "; expected a value in [" +
-                           number_text(min) + ", " + number_text(max) + "]");
+      value_error(ptr, node, what + " is " + number_text(d) + "; expected a value in [" +
+                                 number_text(min) + ", " + number_text(max) + "]");
       return false;
     }
     out = d;
@@ -119,8 +168,8 @@ class SceneReader {
   bool read_vec3(const Json& v, const std::string& ptr, const std::string& node,
                  const std::string& what, double min, double max, glm::dvec3& out) {
     if (!v.is_array() || v.size() != 3) {
-      error(ptr, node, what + " must be an array of 3 numbers [x, y, z], got " + type_name_of(v) +
-                           (v.is_array() ? " of " + std::to_string(v.size()) : std::string()));
+      value_error(ptr, node, what + " must be an array of 3 numbers [x, y, z], got " + type_name_of(v) +
+                                 (v.is_array() ? " of " + std::to_string(v.size()) : std::string()));
       return false;
     }
     glm::dvec3 r;
@@ -132,30 +181,47 @@ class SceneReader {
     return true;
   }
 
+  // An integer; a number with a zero fraction ("640.0", as some writers emit) counts as one.
   bool read_int(const Json& v, const std::string& ptr, const std::string& what, long long min,
                 long long max, long long& out) {
-    if (!v.is_number_integer()) {
-      error(ptr, "", what + " must be an integer, got " +
-                         (v.is_number() ? "the fraction " + number_text(v.get<double>())
-                                        : type_name_of(v)));
+    const bool integral = v.is_number_integer() ||
+                          (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                           v.get<double>() == std::floor(v.get<double>()));
+    if (!integral) {
+      value_error(ptr, "", what + " must be an integer, got " +
+                               (v.is_number() ? number_text(v.get<double>()) : type_name_of(v)));
       return false;
     }
-    const long long i = v.is_number_unsigned() && v.get<unsigned long long>() > (1ull << 62)
-                            ? max + 1
-                            : v.get<long long>();
-    if (i < min || i > max) {
-      error(ptr, "", what + " is " + std::to_string(i) + "; expected an integer in [" +
-                         std::to_string(min) + ", " + std::to_string(max) + "]");
+    // Range-check in the number's own representation, so nothing out of range is converted (that
+    // would wrap or be undefined), and print it as the file wrote it.
+    long long value = 0;
+    bool in_range;
+    if (v.is_number_float()) {
+      const double d = v.get<double>();
+      in_range = d >= double(min) && d <= double(max);
+      if (in_range) value = static_cast<long long>(d);
+    } else if (v.is_number_unsigned()) {
+      const unsigned long long u = v.get<unsigned long long>();
+      in_range = u <= static_cast<unsigned long long>(max) && static_cast<long long>(u) >= min;
+      if (in_range) value = static_cast<long long>(u);
+    } else {
+      value = v.get<long long>();
+      in_range = value >= min && value <= max;
+    }
+    if (!in_range) {
+      value_error(ptr, "", what + " is " + (v.is_number_float() ? number_text(v.get<double>()) : v.dump()) +
+                               "; expected an integer in [" + std::to_string(min) + ", " +
+                               std::to_string(max) + "]");
       return false;
     }
-    out = i;
+    out = value;
     return true;
   }
 
   bool expect_object(const Json& v, const std::string& ptr, const std::string& node,
                      const std::string& what) {
     if (v.is_object()) return true;
-    error(ptr, node, what + " must be a JSON object, got " + type_name_of(v));
+    value_error(ptr, node, what + " must be a JSON object, got " + type_name_of(v));
     return false;
   }
 
@@ -165,18 +231,23 @@ class SceneReader {
                {"position", "target", "up", "fov_y", "aperture", "focus_distance"});
     Camera& cam = scene_.camera;
     const double big = 1e12;
-    if (c.contains("position")) read_vec3(c["position"], "/camera/position", "", "camera position", -big, big, cam.position);
-    if (c.contains("target")) read_vec3(c["target"], "/camera/target", "", "camera target", -big, big, cam.target);
-    if (c.contains("up")) read_vec3(c["up"], "/camera/up", "", "camera up", -big, big, cam.up);
+    bool ok = true;
+    if (c.contains("position")) ok &= read_vec3(c["position"], "/camera/position", "", "camera position", -big, big, cam.position);
+    if (c.contains("target")) ok &= read_vec3(c["target"], "/camera/target", "", "camera target", -big, big, cam.target);
+    if (c.contains("up")) ok &= read_vec3(c["up"], "/camera/up", "", "camera up", -big, big, cam.up);
     if (c.contains("fov_y")) read_number(c["fov_y"], "/camera/fov_y", "", "camera fov_y (degrees)", 0.01, 179, cam.fov_y);
     if (c.contains("aperture")) read_number(c["aperture"], "/camera/aperture", "", "camera aperture", 0, big, cam.aperture);
     if (c.contains("focus_distance")) read_number(c["focus_distance"], "/camera/focus_distance", "", "camera focus_distance", 0, big, cam.focus_distance);
+    if (!ok) return;  // the vectors are not all known; their errors are reported already
+    // Point at the key that made the camera degenerate: target (or position), then up.
+    const std::string view_key = c.contains("target") ? "/camera/target" : c.contains("position") ? "/camera/position" : "/camera";
     const glm::dvec3 forward = cam.target - cam.position;
     if (glm::length(forward) == 0.0)
-      error("/camera", "", "camera position and target are the same point; expected distinct points");
+      error(view_key, "", "camera position and target are the same point; expected distinct points");
     else if (glm::length(glm::cross(forward, cam.up)) <= 1e-9 * glm::length(forward) * glm::length(cam.up))
-      error("/camera", "", "camera up is parallel to the view direction (or zero); expected an up "
-                           "vector that is not along target - position");
+      error(c.contains("up") ? "/camera/up" : view_key, "",
+            "camera up is parallel to the view direction (or zero); expected an up "
+            "vector that is not along target - position");
   }
 
   void read_world(const Json& w) {
@@ -192,7 +263,8 @@ class SceneReader {
     if (!expect_object(r, "/render", "", "\"render\"")) return;
     check_keys(r, "/render", "", "\"render\"",
                {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
-                "exposure", "tonemap"});
+                "exposure", "tonemap", "russian_roulette", "next_event_estimation",
+                "debug_bounces_color", "debug_distance_color", "debug_steps_color"});
     RenderSettings& s = scene_.render;
     long long i = 0;
     if (r.contains("width") && read_int(r["width"], "/render/width", "render width", 1, 16384, i)) s.width = int(i);
@@ -206,34 +278,54 @@ class SceneReader {
     if (r.contains("tonemap")) {
       const Json& t = r["tonemap"];
       if (!t.is_string() || (t.get<std::string>() != "clamp" && t.get<std::string>() != "filmic"))
-        error("/render/tonemap", "", "tonemap must be \"clamp\" or \"filmic\"");
+        value_error("/render/tonemap", "", "tonemap must be \"clamp\" or \"filmic\", got " + t.dump());
       else
         s.tonemap = t.get<std::string>();
     }
+    if (r.contains("russian_roulette")) read_bool(r["russian_roulette"], "/render/russian_roulette", "russian_roulette", s.russian_roulette);
+    if (r.contains("next_event_estimation")) read_bool(r["next_event_estimation"], "/render/next_event_estimation", "next_event_estimation", s.next_event_estimation);
+    // A debug colour is off when absent (or null); given, it replaces the radiance of such paths.
+    const std::pair<const char*, std::optional<glm::dvec3>*> debug_colors[] = {
+        {"debug_bounces_color", &s.debug_bounces_color},
+        {"debug_distance_color", &s.debug_distance_color},
+        {"debug_steps_color", &s.debug_steps_color}};
+    for (const auto& [key, slot] : debug_colors) {
+      if (!r.contains(key) || r[key].is_null()) continue;
+      glm::dvec3 color;
+      if (read_vec3(r[key], std::string("/render/") + key, "", key, 0, 1e6, color)) *slot = color;
+    }
+  }
+
+  bool read_bool(const Json& v, const std::string& ptr, const std::string& what, bool& out) {
+    if (!v.is_boolean()) {
+      value_error(ptr, "", what + " must be true or false, got " + type_name_of(v));
+      return false;
+    }
+    out = v.get<bool>();
+    return true;
   }
 
   void read_custom(const Json& c) {
     if (!c.is_array()) {
-      error("/custom", "", "\"custom\" must be an array of file paths, got " + type_name_of(c));
+      value_error("/custom", "", "\"custom\" must be an array of file paths, got " + type_name_of(c));
       return;
     }
     for (std::size_t i = 0; i < c.size(); ++i) {
       if (!c[i].is_string())
-        error("/custom/" + std::to_string(i), "", "each entry of \"custom\" must be a file path string");
+        value_error("/custom/" + std::to_string(i), "", "each entry of \"custom\" must be a file path string, got " + type_name_of(c[i]));
       else
         scene_.custom.push_back(c[i].get<std::string>());
     }
   }
 
-  // Reads the parameters of a node or material: every key but the structural ones must be a
-  // parameter of its type; missing ones take their defaults.
+  // Reads the parameters of a node or material: every key but the structural ones ("type",
+  // "input", ...) must be a parameter of its type; missing ones take their defaults. `what_owner`
+  // names the owner's kind in messages ("a sphere node", "a metal material").
   ParamValues read_params(const Json& obj, const std::string& ptr, const std::string& owner,
-                          const std::string& type_name, const std::vector<ParamSpec>& specs,
+                          const std::string& what_owner, const std::vector<ParamSpec>& specs,
                           const std::vector<std::string>& structural) {
     ParamValues values(specs.size());
     for (std::size_t i = 0; i < specs.size(); ++i) values[i].v = specs[i].default_value;
-    std::vector<std::string> allowed = structural;
-    for (const ParamSpec& p : specs) allowed.push_back(p.name);
     for (auto it = obj.begin(); it != obj.end(); ++it) {
       const std::string& key = it.key();
       if (std::find(structural.begin(), structural.end(), key) != structural.end()) continue;
@@ -242,8 +334,8 @@ class SceneReader {
       if (spec == specs.end()) {
         std::vector<std::string> params;
         for (const ParamSpec& p : specs) params.push_back(p.name);
-        error(kptr, owner, "unknown parameter '" + key + "' for type " + type_name + "; " +
-                               (params.empty() ? std::string("it takes no parameters")
+        error(kptr, owner, "unknown parameter '" + key + "' for " + what_owner + "; " +
+                               (params.empty() ? "it takes no parameters (its keys are: " + join(structural) + ")"
                                                : "its parameters are: " + join(params)));
         continue;
       }
@@ -258,17 +350,17 @@ class SceneReader {
         case ParamKind::Vec3:
           if (read_vec3(it.value(), kptr, owner, what, spec->min, spec->max, out.v) &&
               spec->nonzero_length && glm::length(out.v) == 0.0)
-            error(kptr, owner, what + " must not be the zero vector");
+            value_error(kptr, owner, what + " must not be the zero vector");
           break;
         case ParamKind::Name:
           if (!it.value().is_string() || it.value().get<std::string>().empty())
-            error(kptr, owner, what + " must be a name (a non-empty string)");
+            value_error(kptr, owner, what + " must be a name (a non-empty string), got " +
+                                         (it.value().is_string() ? std::string("\"\"") : type_name_of(it.value())));
           else
             out.text = it.value().get<std::string>();
           break;
       }
     }
-    (void)allowed;
     return values;
   }
 
@@ -278,12 +370,17 @@ class SceneReader {
       const std::string ptr = "/materials/" + json_pointer_token(it.key());
       const std::string& name = it.key();
       const Json& m = it.value();
+      if (name.empty()) {
+        error(ptr, name, "a material name must not be empty");
+        continue;
+      }
       if (!expect_object(m, ptr, name, "a material")) continue;
       Material mat;
       mat.name = name;
       mat.line = line(ptr);
       if (!m.contains("type") || !m["type"].is_string()) {
-        error(ptr, name, "a material needs \"type\": one of " + known_material_type_names());
+        error(m.contains("type") ? ptr + "/type" : ptr, name,
+              "a material needs \"type\": one of " + known_material_type_names());
         continue;
       }
       mat.type = m["type"].get<std::string>();
@@ -293,7 +390,7 @@ class SceneReader {
                                        known_material_type_names());
         continue;
       }
-      mat.params = read_params(m, ptr, name, mat.type, type->params, {"type"});
+      mat.params = read_params(m, ptr, name, "a " + mat.type + " material", type->params, {"type"});
       scene_.materials.push_back(std::move(mat));
     }
   }
@@ -313,7 +410,8 @@ class SceneReader {
       node.name = name;
       node.line = line(ptr);
       if (!n.contains("type") || !n["type"].is_string()) {
-        error(ptr, name, "a node needs \"type\": one of " + known_node_type_names());
+        error(n.contains("type") ? ptr + "/type" : ptr, name,
+              "a node needs \"type\": one of " + known_node_type_names());
         continue;
       }
       node.type = n["type"].get<std::string>();
@@ -324,7 +422,9 @@ class SceneReader {
         continue;
       }
       if (n.contains("input") && n.contains("inputs")) {
-        error(ptr, name, "give either \"input\" (one name) or \"inputs\" (a list), not both");
+        // At whichever of the two comes second: that is where the user added the conflict.
+        const std::string second = line(ptr + "/input") > line(ptr + "/inputs") ? "/input" : "/inputs";
+        error(ptr + second, name, "give either \"input\" (one name) or \"inputs\" (a list), not both");
         continue;
       }
       if (type->max_inputs == 0 && (n.contains("input") || n.contains("inputs"))) {
@@ -335,20 +435,21 @@ class SceneReader {
       if (n.contains("input")) {
         const Json& in = n["input"];
         if (!in.is_string()) {
-          error(ptr + "/input", name, "\"input\" must be the name of a node (a string), got " + type_name_of(in));
+          value_error(ptr + "/input", name, "\"input\" must be the name of a node (a string), got " + type_name_of(in));
           continue;
         }
         node.inputs.push_back(in.get<std::string>());
       } else if (n.contains("inputs")) {
         const Json& in = n["inputs"];
         if (!in.is_array()) {
-          error(ptr + "/inputs", name, "\"inputs\" must be a list of node names, got " + type_name_of(in));
+          value_error(ptr + "/inputs", name, "\"inputs\" must be a list of node names, got " + type_name_of(in));
           continue;
         }
         bool ok = true;
         for (std::size_t i = 0; i < in.size(); ++i) {
           if (!in[i].is_string()) {
-            error(ptr + "/inputs/" + std::to_string(i), name, "each input must be a node name (a string)");
+            value_error(ptr + "/inputs/" + std::to_string(i), name,
+                        "each input must be a node name (a string), got " + type_name_of(in[i]));
             ok = false;
           } else {
             node.inputs.push_back(in[i].get<std::string>());
@@ -363,22 +464,27 @@ class SceneReader {
                                         (type->max_inputs < 0 ? " or more" : "") + " node names"));
         continue;
       }
-      node.params = read_params(n, ptr, name, node.type, type->params, {"type", "input", "inputs"});
+      // Primitives with an input were refused above; any other type may name its inputs either way.
+      const std::vector<std::string> structural = type->max_inputs == 0
+                                                      ? std::vector<std::string>{"type"}
+                                                      : std::vector<std::string>{"type", "input", "inputs"};
+      node.params = read_params(n, ptr, name, "a " + node.type + " node", type->params, structural);
       if (type->category == NodeCategory::Object && !n.contains("material"))
-        error(ptr, name, "an object node needs a material; expected \"material\": \"<name of a "
-                         "material in \\\"materials\\\">\"");
+        error(ptr, name, "an object node needs a material; expected \"material\": the name of one of "
+                         "\"materials\"");
       scene_.nodes.push_back(std::move(node));
     }
   }
 
   void read_objects(const Json& os) {
     if (!os.is_array()) {
-      error("/objects", "", "\"objects\" must be a list of object node names, got " + type_name_of(os));
+      value_error("/objects", "", "\"objects\" must be a list of object node names, got " + type_name_of(os));
       return;
     }
     for (std::size_t i = 0; i < os.size(); ++i) {
       if (!os[i].is_string())
-        error("/objects/" + std::to_string(i), "", "each entry of \"objects\" must be the name of an object node");
+        value_error("/objects/" + std::to_string(i), "",
+                    "each entry of \"objects\" must be the name of an object node, got " + type_name_of(os[i]));
       else
         scene_.objects.push_back(os[i].get<std::string>());
     }
@@ -393,6 +499,12 @@ class SceneReader {
 
 Json vec3_json(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
 
+Json camera_json(const Camera& c) {
+  return Json{{"position", vec3_json(c.position)}, {"target", vec3_json(c.target)},
+              {"up", vec3_json(c.up)},             {"fov_y", c.fov_y},
+              {"aperture", c.aperture},            {"focus_distance", c.focus_distance}};
+}
+
 void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamValues& values) {
   for (std::size_t i = 0; i < specs.size() && i < values.size(); ++i) {
     switch (specs[i].kind) {
@@ -406,8 +518,23 @@ void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamVal
 }  // namespace
 
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name) {
-  Result<LocatedJson> doc = parse_located_json(text, file_name);
-  if (!doc) return doc.errors();
+  JsonFailure failure;
+  Result<LocatedJson> doc = parse_located_json(text, file_name, &failure);
+  if (!doc) {
+    // Name the node or material the parse stopped in; a key repeated in "nodes" or "materials" is
+    // a repeated name, and says so.
+    Diagnostic d = doc.errors().front();
+    const std::vector<std::string>& path = failure.path;
+    const bool in_named = !path.empty() && (path[0] == "nodes" || path[0] == "materials");
+    if (in_named && path.size() >= 2) d.node = path[1];
+    if (in_named && path.size() == 1 && !failure.duplicate_key.empty()) {
+      const std::string kind = path[0] == "nodes" ? "node" : "material";
+      d.node = failure.duplicate_key;
+      d.message = "a second " + kind + " named '" + failure.duplicate_key + "' (the first is on line " +
+                  std::to_string(failure.first_line) + "); " + kind + " names must be unique";
+    }
+    return d;
+  }
   return SceneReader(*doc, file_name).read();
 }
 
@@ -419,13 +546,14 @@ Result<Scene> load_scene_file(const std::string& path) {
   return load_scene_from_string(text.str(), path);
 }
 
+std::string camera_to_json(const Camera& camera) {
+  return "\"camera\": " + camera_json(camera).dump();
+}
+
 std::string save_scene_to_string(const Scene& scene) {
   Json root;
   root["procsdf"] = scene.format_version;
-  const Camera& c = scene.camera;
-  root["camera"] = Json{{"position", vec3_json(c.position)}, {"target", vec3_json(c.target)},
-                        {"up", vec3_json(c.up)},             {"fov_y", c.fov_y},
-                        {"aperture", c.aperture},            {"focus_distance", c.focus_distance}};
+  root["camera"] = camera_json(scene.camera);
   const World& w = scene.world;
   root["world"] = Json{{"sky_top", vec3_json(w.sky_top)},
                        {"sky_bottom", vec3_json(w.sky_bottom)},
@@ -435,7 +563,12 @@ std::string save_scene_to_string(const Scene& scene) {
                         {"samples", r.samples},     {"max_bounces", r.max_bounces},
                         {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
                         {"seed", r.seed},           {"exposure", r.exposure},
-                        {"tonemap", r.tonemap}};
+                        {"tonemap", r.tonemap},     {"russian_roulette", r.russian_roulette},
+                        {"next_event_estimation", r.next_event_estimation}};
+  // Debug colours are off unless set; an unset one is left out rather than written as null.
+  if (r.debug_bounces_color) root["render"]["debug_bounces_color"] = vec3_json(*r.debug_bounces_color);
+  if (r.debug_distance_color) root["render"]["debug_distance_color"] = vec3_json(*r.debug_distance_color);
+  if (r.debug_steps_color) root["render"]["debug_steps_color"] = vec3_json(*r.debug_steps_color);
   if (!scene.custom.empty()) root["custom"] = scene.custom;
   Json materials = Json::object();
   for (const Material& m : scene.materials) {

@@ -7,11 +7,26 @@ World scene_world() {
     return World(vec3(1.0), vec3(0.0));
 }
 TraceSettings scene_settings() {
-    return TraceSettings(4, 64, 100.0, 1u, 1e-4);
+    return TraceSettings(4, 64, 100.0, 1u, 1e-4, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
 SceneHit scene_map(vec3 p) {
     return SceneHit(length(p) - 1.0, 0);
 }
 ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u) {
-    return ScatterResult(vec3(0.0), normal, vec3(0.5), true);
+    return ScatterResult(vec3(0.0), normal, vec3(0.5), 1.0, true, false);
+}
+MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside) {
+    return MaterialEval(vec3(0.1), 1.0);
+}
+vec3 material_albedo(int object) {
+    return vec3(0.5);
+}
+int scene_light_count() {
+    return 1;
+}
+SphereLight scene_light(int index) {
+    return SphereLight(vec3(0.0, 3.0, 0.0), 0.5, vec3(4.0), 1);
+}
+int light_of_object(int object) {
+    return object == 1 ? 0 : -1;
 }

@@ -106,9 +106,10 @@ VkDebugUtilsMessengerCreateInfoEXT messenger_info(ValidationMessages* store) {
   return info;
 }
 
-// Creates the instance; with `store`, also enables validation if the layer is installed and
-// reports whether it did through `validation_on`.
-Result<UniqueInstance> create_instance(ValidationMessages* store, bool* validation_on) {
+// Creates the instance with `wanted_extensions` (each must exist); with `store`, also enables
+// validation if the layer is installed and reports whether it did through `validation_on`.
+Result<UniqueInstance> create_instance(ValidationMessages* store, bool* validation_on,
+                                       const std::vector<std::string>& wanted_extensions = {}) {
   std::uint32_t loader_version = VK_API_VERSION_1_0;
   vkEnumerateInstanceVersion(&loader_version);
   if (loader_version < kRequiredApi) {
@@ -129,6 +130,13 @@ Result<UniqueInstance> create_instance(ValidationMessages* store, bool* validati
   if (instance_extension_available(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
     extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
     info.flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
+  }
+  for (const std::string& name : wanted_extensions) {
+    if (!instance_extension_available(name.c_str())) {
+      return make_error("the Vulkan instance lacks the extension " + name +
+                        ", which showing a window needs");
+    }
+    extensions.push_back(name.c_str());
   }
   VkDebugUtilsMessengerCreateInfoEXT debug_info{};
   if (store != nullptr && instance_layer_available(kValidationLayer) &&
@@ -203,8 +211,8 @@ std::optional<std::uint32_t> pick_queue_family(VkPhysicalDevice device) {
   return compute_only;
 }
 
-// Why a device cannot be used, or "" when it can.
-std::string rejection_reason(VkPhysicalDevice device) {
+// Why a device cannot be used, or "" when it can. `presentation`: it must also have swapchains.
+std::string rejection_reason(VkPhysicalDevice device, bool presentation) {
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(device, &props);
   if (props.apiVersion < kRequiredApi) {
@@ -215,6 +223,9 @@ std::string rejection_reason(VkPhysicalDevice device) {
   vkGetPhysicalDeviceFormatProperties(device, VK_FORMAT_R32G32B32A32_SFLOAT, &format);
   if (!(format.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT)) {
     return "cannot use rgba32f as a storage image";
+  }
+  if (presentation && !device_extension_available(device, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) {
+    return "has no VK_KHR_swapchain, so it cannot show a window";
   }
   return {};
 }
@@ -298,7 +309,8 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
 
   bool validation_on = false;
   Result<UniqueInstance> instance =
-      create_instance(options.validation ? &in->validation_messages : nullptr, &validation_on);
+      create_instance(options.validation ? &in->validation_messages : nullptr, &validation_on,
+                      options.instance_extensions);
   if (!instance) return instance.errors();
   in->instance = std::move(instance.value());
   in->validation = validation_on;
@@ -326,7 +338,7 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
   std::vector<VkPhysicalDeviceType> types;
   for (std::uint32_t i = 0; i < devices.size(); ++i) {
     infos.push_back(describe(devices[i], i));
-    reasons.push_back(rejection_reason(devices[i]));
+    reasons.push_back(rejection_reason(devices[i], options.presentation));
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(devices[i], &props);
     types.push_back(props.deviceType);
@@ -370,6 +382,11 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
   device_info.queueCreateInfoCount = 1;
   device_info.pQueueCreateInfos = &queue_info;
   device_info.pEnabledFeatures = &enabled;
+  const char* swapchain_extension = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+  if (options.presentation) {
+    device_info.enabledExtensionCount = 1;
+    device_info.ppEnabledExtensionNames = &swapchain_extension;
+  }
   VkDevice device = VK_NULL_HANDLE;
   VkResult result = vkCreateDevice(in->physical_device, &device_info, nullptr, &device);
   if (result != VK_SUCCESS) {
@@ -560,7 +577,8 @@ Result<StorageImage> VulkanContext::Internals::create_storage_image(std::uint32_
   return out;
 }
 
-Status VulkanContext::Internals::submit_and_wait(const std::function<void(VkCommandBuffer)>& record) {
+Status VulkanContext::Internals::submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
+                                                 const SubmitSemaphores& semaphores) {
   std::lock_guard lock(submit_mutex);
   VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   alloc.commandPool = command_pool.get();
@@ -590,12 +608,26 @@ Status VulkanContext::Internals::submit_and_wait(const std::function<void(VkComm
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd;
+  if (semaphores.wait != VK_NULL_HANDLE) {
+    submit.waitSemaphoreCount = 1;
+    submit.pWaitSemaphores = &semaphores.wait;
+    submit.pWaitDstStageMask = &semaphores.wait_stage;
+  }
+  if (semaphores.signal != VK_NULL_HANDLE) {
+    submit.signalSemaphoreCount = 1;
+    submit.pSignalSemaphores = &semaphores.signal;
+  }
   result = vkQueueSubmit(queue, 1, &submit, f);
   if (result != VK_SUCCESS) return make_error(vk_failure("vkQueueSubmit", result));
   // No timeout: a long pass on a slow CPU device is legitimate; a hung GPU reports device loss.
   result = vkWaitForFences(vk_device(), 1, &f, VK_TRUE, UINT64_MAX);
   if (result != VK_SUCCESS) return make_error(vk_failure("waiting for the device", result));
   return Ok{};
+}
+
+VkResult VulkanContext::Internals::queue_present(const VkPresentInfoKHR& info) {
+  std::lock_guard lock(submit_mutex);
+  return vkQueuePresentKHR(queue, &info);
 }
 
 void full_memory_barrier(VkCommandBuffer cmd) {

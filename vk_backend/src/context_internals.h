@@ -39,6 +39,14 @@ struct StorageImage {
   std::uint32_t height = 0;
 };
 
+// Semaphores a submission waits on and signals: how presentation orders itself against the
+// swapchain (acquire -> our copy -> present). Empty for every other submission.
+struct SubmitSemaphores {
+  VkSemaphore wait = VK_NULL_HANDLE;
+  VkPipelineStageFlags wait_stage = 0;  // where the commands first need what `wait` guards
+  VkSemaphore signal = VK_NULL_HANDLE;
+};
+
 enum class MemoryUse {
   // Read and written by shaders. Device-local; also mapped when the device-local memory is
   // host-visible (lavapipe, integrated GPUs, resizable BAR), so uploads skip a staging copy.
@@ -76,7 +84,11 @@ struct VulkanContext::Internals {
   Result<StorageImage> create_storage_image(std::uint32_t width, std::uint32_t height,
                                             VkFormat format);
   // Records commands into a fresh primary command buffer, submits it and waits for it.
-  Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+  Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
+                         const SubmitSemaphores& semaphores = {});
+  // vkQueuePresentKHR on the one queue, under the same lock as submissions (the queue needs
+  // external synchronisation). Returns the VkResult, as OUT_OF_DATE/SUBOPTIMAL are not errors.
+  VkResult queue_present(const VkPresentInfoKHR& info);
 };
 
 // A barrier making every earlier shader or transfer write visible to every later shader or

@@ -13,22 +13,24 @@ namespace procsdf::vk {
 
 namespace si = shader_interface;
 
-Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
-                                           const std::vector<std::array<float, 3>>& points) {
-  if (probe_kernel.kind != KernelKind::Probe) {
-    return make_error("probe_distances needs a probe kernel; this is a render kernel",
-                      probe_kernel.source_name);
+Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& context,
+                                                            const CompiledScene& kernel,
+                                                            std::vector<std::array<float, 4>> buffer,
+                                                            std::uint32_t invocations,
+                                                            std::uint32_t view) {
+  if (kernel.kind == KernelKind::Render) {
+    return make_error("run_buffer_kernel needs a probe or material-test kernel; this is a render kernel",
+                      kernel.source_name);
   }
-  if (probe_kernel.params.size() != probe_kernel.layout.size_bytes()) {
-    return make_error("parameter block is " + std::to_string(probe_kernel.params.size()) +
-                          " bytes; its layout says " +
-                          std::to_string(probe_kernel.layout.size_bytes()),
-                      probe_kernel.source_name);
+  if (kernel.params.size() != kernel.layout.size_bytes()) {
+    return make_error("parameter block is " + std::to_string(kernel.params.size()) +
+                          " bytes; its layout says " + std::to_string(kernel.layout.size_bytes()),
+                      kernel.source_name);
   }
-  Result<CompileResult> compiled = compile_glsl(probe_kernel);
+  Result<CompileResult> compiled = compile_glsl(kernel);
   if (!compiled) return compiled.errors();
-  if (Status s = check_reflection(compiled->spirv, probe_kernel); !s) return s.errors();
-  if (points.empty()) return std::vector<float>{};
+  if (Status s = check_reflection(compiled->spirv, kernel); !s) return s.errors();
+  if (buffer.empty() || invocations == 0) return buffer;
 
   VulkanContext::Internals& vk = context.internals();
   Result<KernelLayout> layout = create_kernel_layout(vk.vk_device());
@@ -37,31 +39,27 @@ Result<std::vector<float>> probe_distances(VulkanContext& context, const Compile
       create_compute_pipeline(vk.vk_device(), layout->pipeline_layout.get(), compiled->spirv);
   if (!pipeline) return pipeline.errors();
 
-  // Every binding must be valid, so the probe gets a 1x1 image and counters it does not read back.
+  // Every binding must be valid, so the kernel gets a 1x1 image and counters it does not read back.
   Result<StorageImage> image = vk.create_storage_image(1, 1, VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!image) return image.errors();
   const VkDeviceSize stats_bytes = si::kCounterCount * sizeof(std::uint32_t);
   Result<Buffer> stats = vk.create_buffer(stats_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                           MemoryUse::Device);
   if (!stats) return stats.errors();
-  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(probe_kernel.layout.size_bytes(), 16);
+  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(kernel.layout.size_bytes(), 16);
   Result<Buffer> params =
       vk.create_buffer(params_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
   if (!params) return params.errors();
-  if (Status s = vk.write_buffer(*params, probe_kernel.params.data(), probe_kernel.params.size()); !s) {
+  if (Status s = vk.write_buffer(*params, kernel.params.data(), kernel.params.size()); !s) {
     return s.errors();
   }
-  // Points go in and distances come out through the same host-visible buffer: probes are few,
+  // Data goes in and comes out through the same host-visible buffer: these kernels move little,
   // so reading it over the bus on a discrete GPU costs less than two staging copies.
-  const VkDeviceSize points_bytes = points.size() * 4 * sizeof(float);
-  Result<Buffer> probe = vk.create_buffer(points_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+  const VkDeviceSize buffer_bytes = buffer.size() * sizeof(buffer[0]);
+  Result<Buffer> probe = vk.create_buffer(buffer_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                           MemoryUse::Host);
   if (!probe) return probe.errors();
-  std::vector<float> packed(points.size() * 4, 0.0f);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    std::memcpy(&packed[i * 4], points[i].data(), 3 * sizeof(float));
-  }
-  std::memcpy(probe->mapped, packed.data(), points_bytes);
+  std::memcpy(probe->mapped, buffer.data(), buffer_bytes);
 
   KernelBindings bindings;
   bindings.accumulation = image->view.get();
@@ -73,7 +71,6 @@ Result<std::vector<float>> probe_distances(VulkanContext& context, const Compile
   bindings.probe_size = probe->size;
   write_kernel_bindings(vk.vk_device(), layout->set, bindings);
 
-  const auto count = static_cast<std::uint32_t>(points.size());
   constexpr std::uint32_t kInvocationsPerGroup = si::kWorkgroupSize * si::kWorkgroupSize;
   Status ran = vk.submit_and_wait([&](VkCommandBuffer cmd) {
     vkCmdFillBuffer(cmd, stats->buffer.get(), 0, VK_WHOLE_SIZE, 0);
@@ -82,21 +79,36 @@ Result<std::vector<float>> probe_distances(VulkanContext& context, const Compile
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout->pipeline_layout.get(), 0,
                             1, &layout->set, 0, nullptr);
     si::PushConstants push{};
-    push.tile_size[0] = static_cast<std::int32_t>(count);
+    push.tile_size[0] = static_cast<std::int32_t>(invocations);
     push.tile_size[1] = 1;
-    push.image_size[0] = static_cast<std::int32_t>(count);
+    push.image_size[0] = static_cast<std::int32_t>(invocations);
     push.image_size[1] = 1;
-    push.probe_count = count;
+    push.probe_count = invocations;
+    push.view = view;
     vkCmdPushConstants(cmd, layout->pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                        sizeof(push), &push);
-    vkCmdDispatch(cmd, (count + kInvocationsPerGroup - 1) / kInvocationsPerGroup, 1, 1);
+    vkCmdDispatch(cmd, (invocations + kInvocationsPerGroup - 1) / kInvocationsPerGroup, 1, 1);
     full_memory_barrier(cmd);
   });
   if (!ran) return ran.errors();
+  std::memcpy(buffer.data(), probe->mapped, buffer_bytes);
+  return buffer;
+}
 
-  std::memcpy(packed.data(), probe->mapped, points_bytes);
+Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
+                                           const std::vector<std::array<float, 3>>& points) {
+  if (probe_kernel.kind != KernelKind::Probe) {
+    return make_error("probe_distances needs a probe kernel; this is a render kernel",
+                      probe_kernel.source_name);
+  }
+  std::vector<std::array<float, 4>> buffer(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    buffer[i] = {points[i][0], points[i][1], points[i][2], 0.0f};
+  auto out = run_buffer_kernel(context, probe_kernel, std::move(buffer),
+                               static_cast<std::uint32_t>(points.size()), 0);
+  if (!out) return out.errors();
   std::vector<float> distances(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) distances[i] = packed[i * 4 + 3];
+  for (std::size_t i = 0; i < points.size(); ++i) distances[i] = (*out)[i][3];
   return distances;
 }
 

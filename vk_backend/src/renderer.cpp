@@ -1,4 +1,5 @@
-// The progressive tiled renderer: program switching with a SPIR-V cache and a warm-up dispatch,
+// The progressive tiled renderer: program switching (prepared on any thread, swapped in on the
+// render thread) with a SPIR-V cache and a warm-up dispatch,
 // the parameter buffer, passes of tiles with timestamps and counters, and image readback.
 #include "procsdf/vk/renderer.h"
 
@@ -6,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "procsdf/vk/shader_compiler.h"
 #include "renderer_internals.h"
@@ -111,6 +113,18 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
 
 Status Renderer::set_program(const CompiledScene& scene) {
   Internals& in = *internals_;
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  if (in.has_program && key == in.program.key && scene.source == in.program.source &&
+      scene.kind == KernelKind::Render) {
+    return update_params(scene.params);
+  }
+  Result<PreparedProgram> prepared = prepare_program(scene);
+  if (!prepared) return prepared.errors();
+  return set_program(std::move(prepared.value()));
+}
+
+Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
+  Internals& in = *internals_;
   if (scene.kind != KernelKind::Render) {
     return make_error("the renderer needs a render kernel; this is a probe kernel",
                       scene.source_name);
@@ -122,19 +136,25 @@ Status Renderer::set_program(const CompiledScene& scene) {
   }
   // Hand-made scenes may leave source_hash unset; hash them here rather than treat them all alike.
   const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
-  if (in.has_program && key == in.program.key && scene.source == in.program.source) {
-    return update_params(scene.params);
-  }
 
-  // Everything that can fail on a bad program happens before the current one is touched.
-  Internals::Program next;
+  PreparedProgram out;
+  out.internals_ = std::make_unique<PreparedProgram::Internals>();
+  Internals::Program& next = out.internals_->program;
   next.key = key;
   next.source = scene.source;
   next.layout = scene.layout;
-  const std::vector<std::uint32_t>* spirv = nullptr;
-  auto cached = in.spirv_cache.find(key);
-  if (cached != in.spirv_cache.end() && cached->second.source == scene.source) {
-    spirv = &cached->second.spirv;
+  out.internals_->params = scene.params;
+
+  // A copy, taken under the lock: another thread may be filling the cache meanwhile.
+  std::optional<std::vector<std::uint32_t>> spirv;
+  {
+    std::lock_guard lock(in.spirv_cache_mutex);
+    auto cached = in.spirv_cache.find(key);
+    if (cached != in.spirv_cache.end() && cached->second.source == scene.source) {
+      spirv = cached->second.spirv;
+    }
+  }
+  if (spirv) {
     // The same source may come with another layout only through a generator bug; cheap to check.
     if (Status s = check_reflection(*spirv, scene); !s) return s.errors();
   } else {
@@ -143,12 +163,15 @@ Status Renderer::set_program(const CompiledScene& scene) {
     next.glslang_ms = compiled->glslang_ms;
     // Checked before caching, so the cache only holds SPIR-V that matched its layout.
     if (Status s = check_reflection(compiled->spirv, scene); !s) return s.errors();
+    spirv = std::move(compiled->spirv);
+    std::lock_guard lock(in.spirv_cache_mutex);
     Internals::CachedSpirv& entry = in.spirv_cache[key];
     entry.source = scene.source;
-    entry.spirv = std::move(compiled->spirv);
-    spirv = &entry.spirv;
+    entry.spirv = *spirv;
   }
 
+  // vkCreateComputePipelines needs no external synchronisation: only the device and the
+  // pipeline layout, which never change after create().
   const auto pipeline_start = std::chrono::steady_clock::now();
   Result<UniquePipeline> pipeline =
       create_compute_pipeline(in.vk.vk_device(), in.layout.pipeline_layout.get(), *spirv);
@@ -157,7 +180,50 @@ Status Renderer::set_program(const CompiledScene& scene) {
   next.pipeline = std::move(pipeline.value());
   ++in.pipelines_created;
 
-  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(scene.layout.size_bytes(), 16);
+  // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation (up to
+  // a second for a large scene). One workgroup with sample_count 0 (nothing touched) moves that
+  // cost here, out of the first pass and off the render thread when this runs on a worker. It
+  // binds a descriptor set of its own with stand-in resources, as the renderer's set may be
+  // rewritten meanwhile (resize); a set from an identically defined layout is compatible.
+  const auto dispatch_start = std::chrono::steady_clock::now();
+  Result<KernelLayout> warm_layout = create_kernel_layout(in.vk.vk_device());
+  if (!warm_layout) return warm_layout.errors();
+  Result<StorageImage> warm_image = in.vk.create_storage_image(1, 1, VK_FORMAT_R32G32B32A32_SFLOAT);
+  if (!warm_image) return warm_image.errors();
+  const VkDeviceSize scratch_bytes =
+      std::max<VkDeviceSize>({scene.layout.size_bytes(), kStatsBytes, 16});
+  Result<Buffer> scratch =
+      in.vk.create_buffer(scratch_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
+  if (!scratch) return scratch.errors();
+  KernelBindings stand_ins;
+  stand_ins.accumulation = warm_image->view.get();
+  stand_ins.params = stand_ins.stats = stand_ins.probe = scratch->buffer.get();
+  stand_ins.params_size = stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
+  write_kernel_bindings(in.vk.vk_device(), warm_layout->set, stand_ins);
+  Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, next.pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.layout.pipeline_layout.get(), 0,
+                            1, &warm_layout->set, 0, nullptr);
+    si::PushConstants push{};
+    push.tile_size[0] = push.tile_size[1] = 1;
+    push.image_size[0] = push.image_size[1] = 1;
+    vkCmdPushConstants(cmd, in.layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                       sizeof(push), &push);
+    vkCmdDispatch(cmd, 1, 1, 1);
+  });
+  if (!warmed) return warmed.errors();
+  next.first_dispatch_ms = ms_since(dispatch_start);
+  return out;
+}
+
+Status Renderer::set_program(PreparedProgram prepared) {
+  Internals& in = *internals_;
+  if (!prepared.internals_) return make_error("set_program: this PreparedProgram is empty");
+  Internals::Program& next = prepared.internals_->program;
+  const ParamBlock& values = prepared.internals_->params;
+
+  // Everything that can fail happens before the current program is touched.
+  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(next.layout.size_bytes(), 16);
   if (!in.params.buffer || in.params.size != params_bytes) {
     Result<Buffer> params =
         in.vk.create_buffer(params_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
@@ -165,32 +231,11 @@ Status Renderer::set_program(const CompiledScene& scene) {
     in.params = std::move(params.value());
     in.bind_resources();
   }
-  if (Status s = in.vk.write_buffer(in.params, scene.params.data(), scene.params.size()); !s) {
+  if (Status s = in.vk.write_buffer(in.params, values.data(), values.size()); !s) {
     return s.errors();
   }
   in.program = std::move(next);
   in.has_program = true;
-
-  // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation; one
-  // workgroup with sample_count 0 (nothing accumulated) moves that cost here, out of the first
-  // pass and its timings.
-  const auto dispatch_start = std::chrono::steady_clock::now();
-  Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.program.pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.layout.pipeline_layout.get(), 0,
-                            1, &in.layout.set, 0, nullptr);
-    si::PushConstants push{};
-    push.tile_size[0] = std::min<std::int32_t>(si::kWorkgroupSize, static_cast<std::int32_t>(in.image.width));
-    push.tile_size[1] = std::min<std::int32_t>(si::kWorkgroupSize, static_cast<std::int32_t>(in.image.height));
-    push.image_size[0] = static_cast<std::int32_t>(in.image.width);
-    push.image_size[1] = static_cast<std::int32_t>(in.image.height);
-    push.view = in.view;
-    vkCmdPushConstants(cmd, in.layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                       sizeof(push), &push);
-    vkCmdDispatch(cmd, 1, 1, 1);
-  });
-  if (!warmed) return warmed.errors();
-  in.program.first_dispatch_ms = ms_since(dispatch_start);
   reset_accumulation();
   return Ok{};
 }
@@ -212,6 +257,7 @@ void Renderer::reset_accumulation() {
   Internals& in = *internals_;
   in.clear_pending = true;
   in.samples_done = 0;
+  in.partial_next = 0;
   in.gpu_ms = 0;
   in.wall_ms = 0;
   std::fill(std::begin(in.counters), std::end(in.counters), 0u);
@@ -240,80 +286,99 @@ void Renderer::set_view(std::uint32_t view) {
   reset_accumulation();
 }
 
+std::uint32_t Renderer::Internals::tile_count() const {
+  const auto tile = static_cast<std::uint32_t>(options.tile_size);
+  return ((image.width + tile - 1) / tile) * ((image.height + tile - 1) / tile);
+}
+
+Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint32_t last,
+                                                 std::uint32_t count) {
+  const VkPipelineLayout pipeline_layout = layout.pipeline_layout.get();
+  const auto width = static_cast<std::int32_t>(image.width);
+  const auto height = static_cast<std::int32_t>(image.height);
+  const std::int32_t tile = options.tile_size;
+  const std::uint32_t tiles_x = (image.width + static_cast<std::uint32_t>(tile) - 1) / tile;
+  bool cleared = false;
+  const auto start = std::chrono::steady_clock::now();
+  Status submitted = vk.submit_and_wait([&](VkCommandBuffer cmd) {
+    cleared = record_pending_clear(cmd);
+    // The previous pass (another submission) wrote the same pixels; a fence wait alone does not
+    // make those writes visible to this pass's reads.
+    full_memory_barrier(cmd);
+    if (timestamps) {
+      vkCmdResetQueryPool(cmd, timestamps.get(), 0, 2);
+      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps.get(), 0);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program.pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1, &layout.set,
+                            0, nullptr);
+    // Tiles of one pass touch disjoint pixels and the counters only by atomics, so they need no
+    // barriers between them and may overlap on a GPU. Tiles are numbered row by row.
+    for (std::uint32_t t = first; t < last; ++t) {
+      const std::int32_t x = static_cast<std::int32_t>(t % tiles_x) * tile;
+      const std::int32_t y = static_cast<std::int32_t>(t / tiles_x) * tile;
+      si::PushConstants push{};
+      push.tile_origin[0] = x;
+      push.tile_origin[1] = y;
+      push.tile_size[0] = std::min(tile, width - x);
+      push.tile_size[1] = std::min(tile, height - y);
+      push.image_size[0] = width;
+      push.image_size[1] = height;
+      push.sample_base = samples_done;
+      push.sample_count = count;
+      push.view = view;
+      push.probe_count = 0;
+      vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+      // The kernel skips the invocations past tile_size in the last, partial workgroups.
+      vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
+    }
+    if (timestamps) {
+      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), 1);
+    }
+    full_memory_barrier(cmd);
+    const VkBufferCopy region{0, 0, kStatsBytes};
+    vkCmdCopyBuffer(cmd, stats.buffer.get(), stats_readback.buffer.get(), 1, &region);
+    full_memory_barrier(cmd);
+  });
+  const double pass_ms = ms_since(start);
+  if (!submitted) return submitted.errors();
+  if (cleared) clear_pending = false;
+
+  if (timestamps) {
+    std::uint64_t stamps[2] = {};
+    const VkResult result = vkGetQueryPoolResults(
+        vk.vk_device(), timestamps.get(), 0, 2, sizeof(stamps), stamps, sizeof(std::uint64_t),
+        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+    if (result == VK_SUCCESS) {
+      const std::uint32_t bits = vk.timestamp_valid_bits;
+      const std::uint64_t mask = bits >= 64 ? ~0ull : (1ull << bits) - 1;
+      const std::uint64_t ticks = (stamps[1] - stamps[0]) & mask;
+      gpu_ms += static_cast<double>(ticks) * vk.timestamp_period_ns * 1e-6;
+    }
+  }
+  std::memcpy(counters, stats_readback.mapped, kStatsBytes);
+  wall_ms += pass_ms;
+  return pass_ms;
+}
+
 Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks) {
   Internals& in = *internals_;
-  const VkPipelineLayout pipeline_layout = in.layout.pipeline_layout.get();
-  const auto width = static_cast<std::int32_t>(in.image.width);
-  const auto height = static_cast<std::int32_t>(in.image.height);
-  const std::int32_t tile = in.options.tile_size;
+  if (in.partial_next != 0) {  // finish a pass render_tiles left half done, so passes stay whole
+    if (Result<double> r = in.submit_tiles(in.partial_next, in.tile_count(), in.partial_samples); !r) {
+      return r.errors();
+    }
+    in.samples_done += in.partial_samples;
+    in.partial_next = 0;
+  }
   const bool automatic = callbacks.samples_per_pass == 0;
   std::uint32_t per_pass = automatic ? 1 : callbacks.samples_per_pass;
   std::uint32_t done = 0;
 
   while (done < samples) {
     const std::uint32_t count = std::min(per_pass, samples - done);
-    bool cleared = false;
-    const auto start = std::chrono::steady_clock::now();
-    Status submitted = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
-      cleared = in.record_pending_clear(cmd);
-      // The previous pass (another submission) wrote the same pixels; a fence wait alone does not
-      // make those writes visible to this pass's reads.
-      full_memory_barrier(cmd);
-      if (in.timestamps) {
-        vkCmdResetQueryPool(cmd, in.timestamps.get(), 0, 2);
-        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, in.timestamps.get(), 0);
-      }
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.program.pipeline.get());
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1,
-                              &in.layout.set, 0, nullptr);
-      // Tiles of one pass touch disjoint pixels and the counters only by atomics, so they need no
-      // barriers between them and may overlap on a GPU.
-      for (std::int32_t y = 0; y < height; y += tile) {
-        for (std::int32_t x = 0; x < width; x += tile) {
-          si::PushConstants push{};
-          push.tile_origin[0] = x;
-          push.tile_origin[1] = y;
-          push.tile_size[0] = std::min(tile, width - x);
-          push.tile_size[1] = std::min(tile, height - y);
-          push.image_size[0] = width;
-          push.image_size[1] = height;
-          push.sample_base = in.samples_done;
-          push.sample_count = count;
-          push.view = in.view;
-          push.probe_count = 0;
-          vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
-                             &push);
-          // The kernel skips the invocations past tile_size in the last, partial workgroups.
-          vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
-        }
-      }
-      if (in.timestamps) {
-        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, in.timestamps.get(), 1);
-      }
-      full_memory_barrier(cmd);
-      const VkBufferCopy region{0, 0, kStatsBytes};
-      vkCmdCopyBuffer(cmd, in.stats.buffer.get(), in.stats_readback.buffer.get(), 1, &region);
-      full_memory_barrier(cmd);
-    });
-    const double pass_ms = ms_since(start);
-    if (!submitted) return submitted.errors();
-    if (cleared) in.clear_pending = false;
-
-    if (in.timestamps) {
-      std::uint64_t stamps[2] = {};
-      const VkResult result = vkGetQueryPoolResults(
-          in.vk.vk_device(), in.timestamps.get(), 0, 2, sizeof(stamps), stamps,
-          sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-      if (result == VK_SUCCESS) {
-        const std::uint32_t bits = in.vk.timestamp_valid_bits;
-        const std::uint64_t mask = bits >= 64 ? ~0ull : (1ull << bits) - 1;
-        const std::uint64_t ticks = (stamps[1] - stamps[0]) & mask;
-        in.gpu_ms += static_cast<double>(ticks) * in.vk.timestamp_period_ns * 1e-6;
-      }
-    }
-    std::memcpy(in.counters, in.stats_readback.mapped, kStatsBytes);
+    Result<double> pass_ms = in.submit_tiles(0, in.tile_count(), count);
+    if (!pass_ms) return pass_ms.errors();
     in.samples_done += count;
-    in.wall_ms += pass_ms;
     done += count;
 
     if (callbacks.progress) callbacks.progress(done, samples);
@@ -321,13 +386,37 @@ Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks)
     if (automatic) {
       // Grow towards the target (at most 4x a pass, as one fast pass may be noise on a shared
       // machine); shrink at once when a pass ran long.
-      const double ideal = pass_ms > 0 ? count * kTargetPassMs / pass_ms : 4.0 * per_pass;
+      const double ideal = *pass_ms > 0 ? count * kTargetPassMs / *pass_ms : 4.0 * per_pass;
       per_pass = static_cast<std::uint32_t>(
           std::clamp(std::floor(ideal), 1.0, 4.0 * static_cast<double>(per_pass)));
     }
   }
   return Ok{};
 }
+
+Result<TileProgress> Renderer::render_tiles(std::uint32_t samples, std::uint32_t max_tiles) {
+  Internals& in = *internals_;
+  const std::uint32_t total = in.tile_count();
+  if (in.partial_next == 0) in.partial_samples = std::max(samples, 1u);
+  const std::uint32_t first = in.partial_next;
+  const std::uint32_t last = std::min(total, first + std::max(max_tiles, 1u));
+  Result<double> ms = in.submit_tiles(first, last, in.partial_samples);
+  if (!ms) return ms.errors();
+  TileProgress out;
+  out.tiles = last - first;
+  out.samples = in.partial_samples;
+  out.ms = *ms;
+  if (last == total) {
+    in.samples_done += in.partial_samples;
+    in.partial_next = 0;
+    out.pass_complete = true;
+  } else {
+    in.partial_next = last;
+  }
+  return out;
+}
+
+std::uint32_t Renderer::tile_count() const { return internals_->tile_count(); }
 
 Result<ImageRGBA32F> Renderer::read_accumulation() {
   Internals& in = *internals_;
@@ -385,8 +474,16 @@ RenderStats Renderer::stats() const {
   return s;
 }
 
-std::size_t Renderer::pipelines_created() const { return internals_->pipelines_created; }
+std::size_t Renderer::pipelines_created() const { return internals_->pipelines_created.load(); }
 int Renderer::width() const { return static_cast<int>(internals_->image.width); }
 int Renderer::height() const { return static_cast<int>(internals_->image.height); }
+
+
+PreparedProgram::PreparedProgram() = default;
+PreparedProgram::~PreparedProgram() = default;
+PreparedProgram::PreparedProgram(PreparedProgram&&) noexcept = default;
+PreparedProgram& PreparedProgram::operator=(PreparedProgram&&) noexcept = default;
+std::uint64_t PreparedProgram::source_hash() const { return internals_ ? internals_->program.key : 0; }
+double PreparedProgram::glslang_ms() const { return internals_ ? internals_->program.glslang_ms : 0; }
 
 }  // namespace procsdf::vk

@@ -2,7 +2,9 @@
 // the accumulation image (the viewer's swapchain path) can reach it without a public Vulkan type.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -44,11 +46,17 @@ struct Renderer::Internals {
     std::string source;
     std::vector<std::uint32_t> spirv;
   };
+  // prepare_program may run on another thread than the render loop; these two are all it shares.
+  std::mutex spirv_cache_mutex;
   std::unordered_map<std::uint64_t, CachedSpirv> spirv_cache;
-  std::size_t pipelines_created = 0;
+  std::atomic<std::size_t> pipelines_created = 0;
 
   std::uint32_t view = 0;
   std::uint32_t samples_done = 0;
+  // A pass that render_tiles has begun: the next tile to render (0 = none begun) and the samples
+  // each of its tiles takes. samples_done counts the pass once its last tile is done.
+  std::uint32_t partial_next = 0;
+  std::uint32_t partial_samples = 0;
   bool clear_pending = true;  // the image and counters are cleared at the next submission
   double gpu_ms = 0;
   double wall_ms = 0;
@@ -57,6 +65,16 @@ struct Renderer::Internals {
   // Records the pending clear of the image and the counters, if any. Returns whether it did.
   bool record_pending_clear(VkCommandBuffer cmd);
   void bind_resources();
+  std::uint32_t tile_count() const;
+  // One submission of tiles [first, last) (row by row), each pixel taking `count` samples from
+  // sample index samples_done: the pending clear, the dispatches, timestamps and the counters'
+  // readback. Returns its wall time in ms. Does not advance samples_done.
+  Result<double> submit_tiles(std::uint32_t first, std::uint32_t last, std::uint32_t count);
+};
+
+struct PreparedProgram::Internals {
+  Renderer::Internals::Program program;
+  ParamBlock params;  // the scene's values, written when the program becomes current
 };
 
 }  // namespace procsdf::vk

@@ -55,6 +55,8 @@ using UniqueDescriptorPool = DeviceHandle<VkDescriptorPool, vkDestroyDescriptorP
 using UniqueCommandPool = DeviceHandle<VkCommandPool, vkDestroyCommandPool>;  // frees its buffers
 using UniqueQueryPool = DeviceHandle<VkQueryPool, vkDestroyQueryPool>;
 using UniqueFence = DeviceHandle<VkFence, vkDestroyFence>;
+using UniqueSemaphore = DeviceHandle<VkSemaphore, vkDestroySemaphore>;
+using UniqueSwapchain = DeviceHandle<VkSwapchainKHR, vkDestroySwapchainKHR>;  // frees its images
 
 // The instance and device are the roots and have their own destroy signatures.
 class UniqueInstance {
@@ -109,6 +111,35 @@ class UniqueDevice {
 
  private:
   VkDevice device_ = VK_NULL_HANDLE;
+};
+
+// A window surface belongs to the instance, not the device.
+class UniqueSurface {
+ public:
+  UniqueSurface() = default;
+  UniqueSurface(VkInstance instance, VkSurfaceKHR surface) : instance_(instance), surface_(surface) {}
+  UniqueSurface(const UniqueSurface&) = delete;
+  UniqueSurface& operator=(const UniqueSurface&) = delete;
+  UniqueSurface(UniqueSurface&& o) noexcept
+      : instance_(o.instance_), surface_(std::exchange(o.surface_, VK_NULL_HANDLE)) {}
+  UniqueSurface& operator=(UniqueSurface&& o) noexcept {
+    if (this != &o) {
+      reset();
+      instance_ = o.instance_;
+      surface_ = std::exchange(o.surface_, VK_NULL_HANDLE);
+    }
+    return *this;
+  }
+  ~UniqueSurface() { reset(); }
+  void reset() {
+    if (surface_ != VK_NULL_HANDLE) vkDestroySurfaceKHR(instance_, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
+  }
+  VkSurfaceKHR get() const { return surface_; }
+
+ private:
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
 };
 
 // The debug messenger is an instance-level extension object whose destroy function must be

@@ -14,6 +14,7 @@ namespace procsdf {
 enum class KernelKind {
   Render,  // path-traces tiles into the accumulation image
   Probe,   // evaluates the scene's distance field at points of the probe buffer (tests, bounds)
+  MaterialTest,  // samples or evaluates object 0's material in a fixed frame (sampling tests)
 };
 
 // Where a line of generated source came from, so compile errors can name a node or a file.

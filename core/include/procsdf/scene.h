@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,13 @@ struct RenderSettings {
   std::uint32_t seed = 1;
   double exposure = 0;
   std::string tonemap = "clamp";  // "clamp" or "filmic"
+  bool russian_roulette = true;       // end paths at random from the fourth bounce (unbiased)
+  bool next_event_estimation = true;  // sample emissive spheres directly, with MIS
+  // ProcSDF's debug colours: when set, a path cut by max_bounces, a ray that passes
+  // max_distance, or a ray out of steps returns this colour instead of its radiance.
+  std::optional<glm::dvec3> debug_bounces_color;
+  std::optional<glm::dvec3> debug_distance_color;
+  std::optional<glm::dvec3> debug_steps_color;
   bool operator==(const RenderSettings&) const = default;
 };
 

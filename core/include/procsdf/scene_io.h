@@ -16,4 +16,8 @@ Result<Scene> load_scene_file(const std::string& path);
 std::string save_scene_to_string(const Scene& scene);
 Status save_scene_file(const Scene& scene, const std::string& path);
 
+// The camera as the scene file's block, on one line: `"camera": {"position": [...], ...}`, ready
+// to paste into a scene (the viewer prints it for the camera a user has orbited to).
+std::string camera_to_json(const Camera& camera);
+
 }  // namespace procsdf

@@ -37,6 +37,12 @@ struct ContextOptions {
   // Enable VK_LAYER_KHRONOS_validation when installed; when it is not, the context is created
   // without it and validation_enabled() says so.
   bool validation = false;
+  // Instance extensions a window system needs for its surface (the viewer passes what
+  // glfwGetRequiredInstanceExtensions names). Each must be available, or creation fails naming it.
+  std::vector<std::string> instance_extensions;
+  // Enable VK_KHR_swapchain on the device, and reject devices without it, so a Presenter can show
+  // the image in a window. Headless use (render, tests) leaves it off and needs no window system.
+  bool presentation = false;
 };
 
 class VulkanContext {

@@ -15,6 +15,16 @@
 
 namespace procsdf::vk {
 
+// Runs a probe or material-test kernel over `invocations` invocations with `buffer` bound as the
+// probe buffer (binding 3), and returns the buffer as the kernel left it. `view` reaches the
+// kernel as push.view (the material-test kernel's mode).
+Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& context,
+                                                            const CompiledScene& kernel,
+                                                            std::vector<std::array<float, 4>> buffer,
+                                                            std::uint32_t invocations,
+                                                            std::uint32_t view);
+
+
 // Compiles probe_kernel (checking its reflection), runs it once over `points` with its own params,
 // and returns one distance per point. Builds a one-off pipeline: meant for tests and tools, not a
 // per-frame path.

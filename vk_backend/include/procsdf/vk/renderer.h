@@ -34,6 +34,14 @@ struct RenderCallbacks {
   std::uint32_t samples_per_pass = 0;
 };
 
+// What one Renderer::render_tiles call did.
+struct TileProgress {
+  std::uint32_t tiles = 0;       // tiles rendered by this call
+  std::uint32_t samples = 0;     // samples each of their pixels took
+  bool pass_complete = false;    // the last tile of the pass: samples_done() grew by `samples`
+  double ms = 0;                 // wall time of the call's one submission
+};
+
 struct RenderStats {
   std::uint32_t samples_done = 0;  // per pixel, since the last reset of the accumulation
   double gpu_ms = 0;    // device time of the passes since the last reset (timestamp queries;
@@ -43,6 +51,25 @@ struct RenderStats {
   double pipeline_ms = 0;        // vkCreateComputePipelines of the current program
   double first_dispatch_ms = 0;  // its warm-up dispatch: where lavapipe really compiles (LLVM)
   std::uint32_t counters[shader_interface::kCounterCount] = {};  // see shader_interface::Counter
+};
+
+// A program compiled (by glslang, or from the SPIR-V cache), checked against its layout, with its
+// pipeline built, but not yet current: the slow half of a program switch, which a viewer runs on
+// a worker thread while the old program keeps rendering. Move-only; Renderer::set_program takes it.
+class PreparedProgram {
+ public:
+  PreparedProgram();
+  ~PreparedProgram();
+  PreparedProgram(PreparedProgram&&) noexcept;
+  PreparedProgram& operator=(PreparedProgram&&) noexcept;
+  std::uint64_t source_hash() const;
+  double glslang_ms() const;  // 0 when the SPIR-V came from the cache
+
+  struct Internals;
+
+ private:
+  friend class Renderer;
+  std::unique_ptr<Internals> internals_;
 };
 
 class Renderer {
@@ -58,7 +85,18 @@ class Renderer {
   // Makes `scene` the current program. Same source as now: only its params are written. Otherwise
   // compile (or take the cached SPIR-V), check reflection, build the pipeline, run a warm-up
   // dispatch, and reset the accumulation. On error the previous program stays current.
+  // Equivalent to prepare_program followed by set_program(PreparedProgram).
   Status set_program(const CompiledScene& scene);
+  // The slow half of set_program: glslang (or the cache), reflection check, pipeline creation and
+  // a warm-up dispatch (where lavapipe really compiles, with LLVM). Safe to call from another
+  // thread while this renderer is used (it shares only the locked SPIR-V cache and queue, and the
+  // pipeline count); the warm-up holds the queue, so a caller's own submissions meanwhile wait
+  // for it. Always builds a new pipeline, even for the current source. The renderer must outlive
+  // the call.
+  Result<PreparedProgram> prepare_program(const CompiledScene& scene);
+  // The quick half, on the render thread: makes `prepared` current with its parameters and resets
+  // the accumulation. On error the previous program stays current.
+  Status set_program(PreparedProgram prepared);
   // Writes a new parameter block (its size must be the current layout's) and resets accumulation.
   Status update_params(const ParamBlock& params);
   // Forgets every sample and zeroes the counters. The clear itself is recorded into the next
@@ -73,6 +111,15 @@ class Renderer {
   // Adds `samples` samples per pixel, progressively (see RenderCallbacks). Cancellation is not an
   // error: samples_done() says how far it got.
   Status render(std::uint32_t samples, const RenderCallbacks& callbacks = {});
+
+  // Part of a pass, for a viewer whose frame budget is shorter than a whole pass: continues the
+  // pass begun by an earlier call (tiles row by row) with up to `max_tiles` more tiles in one
+  // submission, each pixel taking `samples` samples (fixed when a pass begins; later values wait
+  // for the next pass). Pixels of a half-done pass already hold their new samples, which the
+  // per-pixel count in the accumulation keeps exact; samples_done() counts whole passes only.
+  // render() first completes a pass that is half done.
+  Result<TileProgress> render_tiles(std::uint32_t samples, std::uint32_t max_tiles);
+  std::uint32_t tile_count() const;  // tiles per pass, for the current size and tile size
 
   // The image so far: rgb = sum / count (black where the count is 0), alpha = 1.
   Result<ImageRGBA32F> read_image();

@@ -1,0 +1,184 @@
+// Light transport on lavapipe, held to independent truth: white furnaces (energy is neither lost
+// nor made), a clear glass sphere that returns the sky, next-event estimation with MIS against
+// material sampling alone, and error that falls like 1/sqrt(samples). Tolerances come from the
+// sample count or from the measured spread of the pixels, as stated at each check.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "procsdf/generator.h"
+#include "procsdf/vk/renderer.h"
+#include "test_support.h"
+
+using namespace procsdf;
+
+namespace {
+
+ImageRGBA32F render(vk::VulkanContext& context, const Scene& scene, vk::RenderStats* stats = nullptr) {
+  auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
+  INFO(renderer.error_text());
+  REQUIRE(renderer.ok());
+  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
+  auto image = (*renderer)->read_image();
+  REQUIRE(image.ok());
+  if (stats) *stats = (*renderer)->stats();
+  CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
+  return std::move(image).value();
+}
+
+// A closed shape of the given material under a uniform sky of radiance 1, filling most of a
+// small image.
+Scene furnace_scene(const std::string& material, const std::string& shape,
+                    const std::string& extra_nodes = "") {
+  Scene s = test::load_text(R"({
+    "camera": { "position": [0, 1.5, 3.2], "target": [0, 0, 0], "fov_y": 45 },
+    "world": { "sky_top": [1, 1, 1], "sky_bottom": [1, 1, 1], "sky_strength": 1 },
+    "render": { "width": 40, "height": 30, "samples": 16, "max_bounces": 256, "seed": 5 },
+    "materials": { "m": )" + material + R"( },
+    "nodes": { )" + extra_nodes + R"( "shape": )" + shape + R"(, "obj": { "type": "object", "input": "shape", "material": "m" } },
+    "objects": ["obj"] })");
+  return s;
+}
+
+const char* kTorus = R"({ "type": "torus", "major_radius": 1, "minor_radius": 0.45 })";
+
+// Without roulette, every path that escapes carries exactly 1: any pixel off 1 by more than float
+// rounding is energy lost or made.
+void check_exactly_one(const ImageRGBA32F& image, const vk::RenderStats& stats) {
+  double worst = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); i += 4)
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(double(image.pixels[i + c]) - 1.0));
+  INFO("worst |pixel - 1| = " << worst << ", paths cut by the bounce limit: "
+                              << stats.counters[shader_interface::kCounterBouncesExhausted]);
+  CHECK(stats.counters[shader_interface::kCounterBouncesExhausted] == 0);
+  CHECK(worst < 1e-4);
+}
+
+double mean_channel(const ImageRGBA32F& image, int c = 0) {
+  double sum = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); i += 4) sum += image.pixels[i + c];
+  return sum / double(image.pixels.size() / 4);
+}
+
+double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(a.pixels[i]) - double(b.pixels[i]);
+    sum += d * d;
+    ++n;
+  }
+  return std::sqrt(sum / double(n));
+}
+
+}  // namespace
+
+TEST_CASE("light transport: white furnace, a concave diffuse torus of albedo 1 gives 1 everywhere") {
+  auto context = test::make_context();
+  Scene scene = furnace_scene(R"({ "type": "diffuse", "color": [1, 1, 1] })", kTorus);
+  scene.render.russian_roulette = false;
+  vk::RenderStats stats;
+  check_exactly_one(render(*context, scene, &stats), stats);
+
+  // With roulette the paths are cut at random and survivors reweighted: the mean stays 1. Each
+  // pixel's value has a spread we measure from the image itself; the image mean must lie within
+  // 5 standard errors of 1.
+  scene.render.russian_roulette = true;
+  scene.render.samples = 32;
+  const ImageRGBA32F rr = render(*context, scene);
+  const double mean = mean_channel(rr);
+  double var = 0;
+  for (std::size_t i = 0; i < rr.pixels.size(); i += 4) var += (rr.pixels[i] - mean) * (rr.pixels[i] - mean);
+  const double pixels = double(rr.pixels.size() / 4);
+  const double standard_error = std::sqrt(var / (pixels - 1) / pixels);
+  INFO("mean " << mean << ", standard error " << standard_error);
+  CHECK(standard_error > 0);  // roulette really ran
+  CHECK(std::abs(mean - 1.0) <= 5 * standard_error);
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("light transport: white furnace, a mirror of colour 1 gives 1 everywhere") {
+  auto context = test::make_context();
+  // Two blended spheres: concave at the neck, and convex silhouettes where grazing rays must not
+  // be taken as hits on the far side (which would trap a mirror's path inside it).
+  Scene scene = furnace_scene(R"({ "type": "metal", "color": [1, 1, 1], "roughness": 0 })",
+                              R"({ "type": "smooth_union", "inputs": ["a", "b"], "k": 0.4 })",
+                              R"("a0": { "type": "sphere", "radius": 0.8 },
+                                 "a": { "type": "translate", "input": "a0", "offset": [-0.6, 0, 0] },
+                                 "b": { "type": "translate", "input": "a0", "offset": [0.6, 0, 0] },)");
+  scene.render.russian_roulette = false;
+  vk::RenderStats stats;
+  check_exactly_one(render(*context, scene, &stats), stats);
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("light transport: a clear glass sphere under a uniform sky returns the sky") {
+  auto context = test::make_context();
+  for (const char* ior : {"1.5", "2.4", "1.0"}) {
+    CAPTURE(ior);
+    Scene scene = furnace_scene(std::string(R"({ "type": "dielectric", "color": [1, 1, 1], "ior": )") + ior + " }",
+                                R"({ "type": "sphere", "radius": 1.2 })");
+    scene.render.russian_roulette = false;
+    vk::RenderStats stats;
+    check_exactly_one(render(*context, scene, &stats), stats);
+  }
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("light transport: next-event estimation with MIS cuts the error of the Lights scene 4x") {
+  auto context = test::make_context();
+  Scene scene = test::load_sample("lights.json");
+  scene.render.width = 64;
+  scene.render.height = 40;
+  // The reference: many samples, another seed, so its noise is independent of the test renders.
+  scene.render.samples = 1024;
+  scene.render.seed = 1000;
+  const ImageRGBA32F reference = render(*context, scene);
+  scene.render.samples = 16;
+  scene.render.seed = 1;
+  const ImageRGBA32F with_nee = render(*context, scene);
+  scene.render.next_event_estimation = false;
+  const ImageRGBA32F without = render(*context, scene);
+  const double e_nee = rmse(with_nee, reference), e_plain = rmse(without, reference);
+  INFO("RMSE at 16 samples: with NEE+MIS " << e_nee << ", material sampling only " << e_plain);
+  CHECK(e_plain >= 4 * e_nee);
+  // Both estimate the same image: their means agree with the reference's.
+  CHECK(mean_channel(with_nee) == doctest::Approx(mean_channel(reference)).epsilon(0.05));
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("light transport: error against a converged reference falls like 1/sqrt(samples)") {
+  auto context = test::make_context();
+  Scene scene = test::load_sample("lights.json");
+  scene.render.width = 48;
+  scene.render.height = 30;
+  scene.render.samples = 4096;
+  scene.render.seed = 77;
+  const ImageRGBA32F reference = render(*context, scene);
+  // Least-squares slope of log(RMSE) against log(samples), over 8 to 128 samples.
+  std::vector<double> xs, ys;
+  scene.render.seed = 1;
+  for (int n : {8, 16, 32, 64, 128}) {
+    scene.render.samples = n;
+    xs.push_back(std::log(double(n)));
+    ys.push_back(std::log(rmse(render(*context, scene), reference)));
+  }
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    mx += xs[i] / xs.size();
+    my += ys[i] / ys.size();
+  }
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    sxy += (xs[i] - mx) * (ys[i] - my);
+    sxx += (xs[i] - mx) * (xs[i] - mx);
+  }
+  const double slope = sxy / sxx;
+  INFO("fitted slope " << slope);
+  CHECK(slope >= -0.6);
+  CHECK(slope <= -0.4);
+  test::check_validation_clean(*context);
+}

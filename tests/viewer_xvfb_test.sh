@@ -1,0 +1,209 @@
+#!/usr/bin/env bash
+# The viewer end to end under Xvfb (issue 5): start `procsdf view` on a copy of the default scene,
+# wait until it reports N samples, screenshot its window (ImageMagick `import`) and compare it with
+# `procsdf render` of the same scene at the same samples; then edit the file while it runs:
+#   1. a parameter (the ball's radius): "parameters updated", no recompile, the window changed;
+#   2. the structure (a second ball): exactly one "recompiled";
+#   3. invalid JSON: the viewer stays alive, logs the error with file:line, shows it in the title;
+#   4. the fix: "recovered", and no further recompile (same structure as before the error).
+# Finally SIGTERM, which the viewer handles like Q: it must exit 0 (no validation errors).
+#
+# Tolerance of the screenshot comparison: both programs take the same samples (same seed, sample
+# indices 0..N-1, same kernel), so they differ only in float summation order (the viewer adds
+# samples in passes of its own size) and in GPU versus CPU sRGB encoding (pow): each below one
+# 8-bit level. Allowed: peak 2/255 (0.0079), mean 0.5/255 (0.002) — far below the noise of 16 spp,
+# so a wrong exposure, channel order or stale frame fails. lavapipe gave 0 and 0.
+#
+# usage: viewer_xvfb_test.sh PROCSDF SCENE WORKDIR
+# Exits 77 (ctest SKIP_RETURN_CODE) only when Xvfb or ImageMagick is not installed. Every wait is
+# bounded, and the viewer and Xvfb are killed on every way out.
+set -u
+
+procsdf="$1"
+source_scene="$2"
+work="$3"
+samples=16
+width=160
+height=120
+
+for tool in Xvfb import convert compare xwininfo; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "SKIP: $tool is not installed (scripts/setup.sh installs xvfb, imagemagick, x11-utils)"
+    exit 77
+  fi
+done
+
+rm -rf "$work"
+mkdir -p "$work"
+log="$work/viewer.log"
+scene="$work/scene.json"
+xvfb_pid=""
+viewer_pid=""
+start_ns=$(date +%s%N)
+
+cleanup() {
+  [ -n "$viewer_pid" ] && kill -KILL "$viewer_pid" 2>/dev/null
+  [ -n "$xvfb_pid" ] && kill -TERM "$xvfb_pid" 2>/dev/null
+  wait 2>/dev/null
+}
+trap cleanup EXIT
+
+fail() {
+  echo "FAIL: $*"
+  echo "---- viewer log ----"
+  cat "$log" 2>/dev/null
+  exit 1
+}
+
+elapsed_ms() { echo $((($(date +%s%N) - start_ns) / 1000000)); }
+
+# Xvfb picks a free display itself and writes its number to fd 3: no race with other tests.
+Xvfb -displayfd 3 -screen 0 320x240x24 -nolisten tcp 3>"$work/display" >"$work/xvfb.log" 2>&1 &
+xvfb_pid=$!
+for _ in $(seq 100); do
+  [ -s "$work/display" ] && break
+  sleep 0.1
+done
+[ -s "$work/display" ] || fail "Xvfb did not start within 10 s: $(cat "$work/xvfb.log")"
+export DISPLAY=":$(head -n1 "$work/display")"
+
+# count PATTERN: lines of the log matching the extended regex.
+count() { grep -cE "$1" "$log" 2>/dev/null || true; }
+
+# wait_for PATTERN N SECONDS: until the log has N matching lines; fails early if the viewer dies.
+wait_for() {
+  local deadline=$((SECONDS + $3))
+  while [ "$(count "$1")" -lt "$2" ]; do
+    kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer exited while waiting for '$1'"
+    [ "$SECONDS" -ge "$deadline" ] && fail "no '$1' (x$2) within $3 s"
+    sleep 0.1
+  done
+}
+
+window_id() {
+  xwininfo -root -tree | grep -m1 '"procsdf view' | awk '{print $1}'
+}
+
+# shot OUT: the window's contents as a PNG.
+shot() {
+  local id
+  id=$(window_id)
+  [ -n "$id" ] || fail "no procsdf window on $DISPLAY"
+  import -window "$id" "$1" 2>/dev/null || fail "import could not capture window $id"
+}
+
+# metric NAME A B: ImageMagick's normalised metric (0..1) between two images.
+metric() {
+  compare -metric "$1" "$2" "$3" null: 2>&1 | sed -n 's/.*(\([0-9.e+-]*\)).*/\1/p'
+}
+
+less_than() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
+
+cp "$source_scene" "$scene"
+"$procsdf" view "$scene" --width $width --height $height --max-samples $samples --validation \
+  2>"$log" &
+viewer_pid=$!
+
+wait_for "reached $samples samples" 1 30
+"$procsdf" render "$scene" -o "$work/reference.png" --width $width --height $height \
+  --samples $samples --quiet 2>>"$work/render.log" || fail "procsdf render failed: $(cat "$work/render.log")"
+
+# Presentation may land a moment after vkQueuePresentKHR returns (mailbox mode): retry briefly.
+matched=""
+for _ in $(seq 20); do
+  shot "$work/window-1.png"
+  pae=$(metric PAE "$work/window-1.png" "$work/reference.png")
+  mae=$(metric MAE "$work/window-1.png" "$work/reference.png")
+  if [ -n "$pae" ] && less_than "$pae" 0.0079 && less_than "$mae" 0.002; then matched=1; break; fi
+  sleep 0.2
+done
+[ -n "$matched" ] || fail "window differs from procsdf render: peak $pae, mean $mae (allowed 0.0079, 0.002)"
+echo "screenshot matches procsdf render: peak $pae, mean $mae"
+
+# 1. A parameter edit. Written to a temporary and renamed, as editors do, so no half file is read.
+sed 's/"radius": 0.6/"radius": 0.35/' "$scene" >"$work/edit.json" && mv "$work/edit.json" "$scene"
+wait_for "parameters updated" 1 10
+wait_for "reached $samples samples" 2 30
+[ "$(count 'recompiled|structure changed')" -eq 0 ] || fail "a parameter edit recompiled"
+grep "reached $samples samples" "$log" | tail -n1 | grep -q "(pipelines 1)" ||
+  fail "a parameter edit built a new pipeline"
+changed=""
+for _ in $(seq 20); do
+  shot "$work/window-2.png"
+  mae=$(metric MAE "$work/window-1.png" "$work/window-2.png")
+  if [ -n "$mae" ] && less_than 0.005 "$mae"; then changed=1; break; fi
+  sleep 0.2
+done
+[ -n "$changed" ] || fail "the window did not change after the parameter edit (mean difference $mae)"
+echo "parameter edit: updated without a recompile; window changed by $mae"
+
+# 2. A structural edit: a second ball (a node and an object added).
+cat >"$work/edit.json" <<'EOF'
+{
+  "procsdf": 1,
+  "camera": { "position": [0, 1.2, 4.5], "target": [0, 0.6, 0], "up": [0, 1, 0], "fov_y": 40 },
+  "world": { "sky_top": [0.5, 0.7, 1.0], "sky_bottom": [1, 1, 1], "sky_strength": 1 },
+  "render": { "width": 640, "height": 480, "samples": 64, "max_bounces": 8,
+              "max_steps": 256, "max_distance": 100, "seed": 1 },
+  "materials": {
+    "clay":   { "type": "diffuse", "color": [0.8, 0.3, 0.2] },
+    "ground": { "type": "diffuse", "color": [0.6, 0.6, 0.6] }
+  },
+  "nodes": {
+    "ball":       { "type": "sphere", "radius": 0.35 },
+    "lifted":     { "type": "translate", "input": "ball", "offset": [0, 0.6, 0] },
+    "ball2":      { "type": "sphere", "radius": 0.3 },
+    "lifted2":    { "type": "translate", "input": "ball2", "offset": [0.9, 0.3, 0] },
+    "floor":      { "type": "plane", "normal": [0, 1, 0], "offset": 0 },
+    "sphere_obj": { "type": "object", "input": "lifted", "material": "clay" },
+    "ball2_obj":  { "type": "object", "input": "lifted2", "material": "clay" },
+    "floor_obj":  { "type": "object", "input": "floor", "material": "ground" }
+  },
+  "objects": ["sphere_obj", "ball2_obj", "floor_obj"]
+}
+EOF
+cp "$work/edit.json" "$work/structural.json"
+mv "$work/edit.json" "$scene"
+wait_for "recompiled in [0-9]+ ms" 1 30
+wait_for "reached $samples samples" 3 30
+[ "$(count 'recompiled in')" -eq 1 ] || fail "expected one recompile, got $(count 'recompiled in')"
+grep "reached $samples samples" "$log" | tail -n1 | grep -q "(pipelines 2)" ||
+  fail "the structural edit should have built exactly one new pipeline"
+echo "structural edit: $(grep -m1 'recompiled in' "$log" | sed 's/^view: //')"
+
+# 3. Invalid JSON (the comma after the camera block removed): an error with file:line, viewer alive.
+sed '3s/},$/}/' "$work/structural.json" >"$work/edit.json"
+mv "$work/edit.json" "$scene"
+wait_for "error: .*scene\.json:[0-9]+:" 1 10
+sleep 0.5
+kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer died on invalid JSON"
+titled=""
+for _ in $(seq 30); do
+  xwininfo -root -tree | grep '"procsdf view' | grep -q "ERROR .*scene.json:[0-9]*:" && { titled=1; break; }
+  sleep 0.1
+done
+[ -n "$titled" ] || fail "the window title does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
+echo "invalid JSON: $(grep -m1 'error: ' "$log" | sed 's/^view: //')"
+
+# 4. The fix: the structure as before the error, so it recovers without compiling.
+cp "$work/structural.json" "$scene"
+wait_for "recovered" 1 10
+sleep 0.3
+[ "$(count 'recompiled in')" -eq 1 ] || fail "recovering to the last good structure recompiled"
+kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer died after the fix"
+echo "fixed: recovered"
+
+kill -TERM "$viewer_pid"
+status=""
+for _ in $(seq 100); do
+  if ! kill -0 "$viewer_pid" 2>/dev/null; then
+    wait "$viewer_pid"
+    status=$?
+    break
+  fi
+  sleep 0.1
+done
+[ -n "$status" ] || fail "the viewer did not stop within 10 s of SIGTERM"
+viewer_pid=""
+[ "$status" -eq 0 ] || fail "the viewer exited with $status (validation errors?)"
+echo "PASS in $(elapsed_ms) ms"

@@ -1,0 +1,617 @@
+// procsdf view: a window that converges while the scene file is edited. It adds a swapchain
+// (vk::Presenter), input and file watching to the same Renderer `procsdf render` uses, nothing
+// else. Each frame renders as many samples (or tiles of a pass) as fit a frame budget, then
+// presents; camera moves and parameter edits are parameter-buffer writes; structural edits
+// compile on a worker thread while the old image keeps showing. Every event is logged on stderr ("view: ...") so tests can follow.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "orbit_camera.h"
+#include "procsdf/generator.h"
+#include "procsdf/image.h"
+#include "procsdf/scene_io.h"
+#include "procsdf/vk/context.h"
+#include "procsdf/vk/presenter.h"
+#include "procsdf/vk/renderer.h"
+#include "program_worker.h"
+#include "scene_watcher.h"
+
+namespace procsdf::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kFrameBudgetMs = 50;     // render + present per frame: keeps the window responsive
+constexpr double kPollIntervalMs = 100;   // scene file mtime polling
+constexpr double kTitleIntervalMs = 250;  // title updates (X round trips) at most this often
+constexpr std::uint32_t kViewCount = 5;   // debug views 0 (beauty) .. 4
+constexpr double kExposureStep = 0.5;     // stops per key press
+
+double ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+void log_line(const std::string& text) {
+  std::fprintf(stderr, "view: %s\n", text.c_str());
+  std::fflush(stderr);
+}
+
+// What the window system asked for since the last frame; filled by GLFW's callbacks.
+struct InputState {
+  bool left_down = false, pan_down = false;
+  double last_x = 0, last_y = 0;
+  double orbit_dx = 0, orbit_dy = 0, pan_dx = 0, pan_dy = 0, zoom = 0;  // pixels / wheel steps
+  bool resized = false;
+  int width = 0, height = 0;
+  bool refresh = false;
+  // Keys, as counts since the last frame.
+  int save = 0, reset = 0, cycle_view = 0, exposure_steps = 0, pause = 0, print_camera = 0;
+  bool quit = false;
+};
+
+void on_key(GLFWwindow* window, int key, int /*scancode*/, int action, int mods) {
+  if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+  auto* in = static_cast<InputState*>(glfwGetWindowUserPointer(window));
+  switch (key) {
+    case GLFW_KEY_ESCAPE:
+    case GLFW_KEY_Q: in->quit = true; break;
+    case GLFW_KEY_S: ++in->save; break;
+    case GLFW_KEY_R: ++in->reset; break;
+    case GLFW_KEY_V: ++in->cycle_view; break;
+    case GLFW_KEY_SPACE:
+    case GLFW_KEY_P: ++in->pause; break;
+    case GLFW_KEY_C: ++in->print_camera; break;
+    case GLFW_KEY_KP_ADD:
+    case GLFW_KEY_EQUAL: ++in->exposure_steps; break;  // '+' is shift+'=' on most layouts
+    case GLFW_KEY_KP_SUBTRACT:
+    case GLFW_KEY_MINUS: --in->exposure_steps; break;
+    default: break;
+  }
+  (void)mods;
+}
+
+void on_mouse_button(GLFWwindow* window, int button, int action, int /*mods*/) {
+  auto* in = static_cast<InputState*>(glfwGetWindowUserPointer(window));
+  const bool down = action == GLFW_PRESS;
+  if (button == GLFW_MOUSE_BUTTON_LEFT) in->left_down = down;
+  if (button == GLFW_MOUSE_BUTTON_RIGHT || button == GLFW_MOUSE_BUTTON_MIDDLE) in->pan_down = down;
+  glfwGetCursorPos(window, &in->last_x, &in->last_y);
+}
+
+void on_cursor(GLFWwindow* window, double x, double y) {
+  auto* in = static_cast<InputState*>(glfwGetWindowUserPointer(window));
+  const double dx = x - in->last_x, dy = y - in->last_y;
+  in->last_x = x;
+  in->last_y = y;
+  if (in->left_down) {
+    in->orbit_dx += dx;
+    in->orbit_dy += dy;
+  } else if (in->pan_down) {
+    in->pan_dx += dx;
+    in->pan_dy += dy;
+  }
+}
+
+void on_scroll(GLFWwindow* window, double /*x*/, double y) {
+  static_cast<InputState*>(glfwGetWindowUserPointer(window))->zoom += y;
+}
+
+void on_framebuffer_size(GLFWwindow* window, int width, int height) {
+  auto* in = static_cast<InputState*>(glfwGetWindowUserPointer(window));
+  in->resized = true;
+  in->width = width;
+  in->height = height;
+}
+
+void on_refresh(GLFWwindow* window) {
+  static_cast<InputState*>(glfwGetWindowUserPointer(window))->refresh = true;
+}
+
+// SIGINT/SIGTERM end the loop like Q does, so the Vulkan objects are destroyed in order and the
+// validation summary still runs (tests stop the viewer this way).
+volatile std::sig_atomic_t stop_requested = 0;
+void on_stop_signal(int) { stop_requested = 1; }
+
+void on_glfw_error(int code, const char* text) {
+  std::fprintf(stderr, "procsdf view: GLFW error 0x%x: %s\n", code, text);
+}
+
+// glfwInit/glfwTerminate and the window, so every exit path tears them down after the Vulkan
+// objects (declared later, destroyed first) that use the window's surface.
+struct GlfwSession {
+  bool initialised = false;
+  GLFWwindow* window = nullptr;
+  ~GlfwSession() {
+    if (window != nullptr) glfwDestroyWindow(window);
+    if (initialised) glfwTerminate();
+  }
+};
+
+// The scene the renderer shows, and the edit waiting for its new program, if any.
+struct LiveScene {
+  Scene scene;              // the camera in it is the interactive one
+  CompiledScene compiled;   // the renderer's current program: the layout parameters pack into
+  Camera file_camera;       // the camera as the file last said, to tell a file edit from a drag
+  bool in_error = false;    // the last reload failed; the next good one says "recovered"
+
+  struct Pending {
+    Scene scene;
+    CompiledScene compiled;
+    Clock::time_point since;
+    bool started = false;
+  };
+  std::optional<Pending> pending;  // a structural edit whose program is being (or to be) built
+};
+
+OutputSettings output_settings(const Scene& scene, double exposure_offset) {
+  OutputSettings out;
+  out.exposure = scene.render.exposure + exposure_offset;
+  out.tonemap = scene.render.tonemap == "filmic" ? ToneMap::Filmic : ToneMap::Clamp;
+  return out;
+}
+
+void report(const Diagnostics& errors, std::string& title_error) {
+  for (const Diagnostic& d : errors) log_line("error: " + d.format());
+  title_error = errors.empty() ? "error" : errors.front().format();
+}
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+}  // namespace
+
+int view_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  const auto width_arg = args.take_int<int>("--width", 1, 16384);
+  const auto height_arg = args.take_int<int>("--height", 1, 16384);
+  const auto max_samples_arg = args.take_int<int>("--max-samples", 1, 1 << 24);
+  const auto device = args.take("--device");
+  const bool validation = args.flag("--validation");
+  if (!args.error().empty()) {
+    std::fprintf(stderr, "procsdf view: %s\n", args.error().c_str());
+    return 2;
+  }
+  if (args.rest().size() != 1) {
+    std::fprintf(stderr, "usage: procsdf view SCENE [--width W --height H --max-samples N --device D]\n");
+    return 2;
+  }
+  const std::string scene_path = args.rest()[0];
+
+  // GLFW (an X11 build) fails inside glfwInit without a display; say what to do instead.
+  const char* display = std::getenv("DISPLAY");
+  if (display == nullptr || display[0] == '\0') {
+    std::fprintf(stderr,
+                 "procsdf view: no display: DISPLAY is not set, and the viewer needs an X11 display "
+                 "for its window.\nRun it in a desktop session or under Xvfb (xvfb-run procsdf view "
+                 "...), or render without a window: procsdf render %s -o out.png\n",
+                 scene_path.c_str());
+    return 1;
+  }
+
+  Result<Scene> loaded = load_scene_file(scene_path);
+  if (!loaded) {
+    for (const Diagnostic& d : loaded.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  LiveScene live;
+  live.scene = std::move(loaded).value();
+  live.file_camera = live.scene.camera;
+  const auto compile_start = Clock::now();
+  Result<CompiledScene> compiled = compile_scene(live.scene);
+  if (!compiled) {
+    for (const Diagnostic& d : compiled.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  live.compiled = std::move(compiled).value();
+  const double generator_ms = ms_between(compile_start, Clock::now());
+  const int initial_width = width_arg.value_or(live.scene.render.width);
+  const int initial_height = height_arg.value_or(live.scene.render.height);
+  const std::uint32_t max_samples =
+      static_cast<std::uint32_t>(max_samples_arg.value_or(live.scene.render.samples));
+
+  GlfwSession glfw;
+  glfwSetErrorCallback(on_glfw_error);
+  if (!glfwInit()) {
+    std::fprintf(stderr, "procsdf view: cannot open the display '%s' (glfwInit failed)\n", display);
+    return 1;
+  }
+  glfw.initialised = true;
+  if (!glfwVulkanSupported()) {
+    std::fprintf(stderr, "procsdf view: GLFW finds no Vulkan loader with window support\n");
+    return 1;
+  }
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);  // Vulkan draws, not OpenGL
+  const std::string base_title = "procsdf view - " + std::filesystem::path(scene_path).filename().string();
+  glfw.window = glfwCreateWindow(initial_width, initial_height, base_title.c_str(), nullptr, nullptr);
+  if (glfw.window == nullptr) {
+    std::fprintf(stderr, "procsdf view: cannot create a %dx%d window\n", initial_width, initial_height);
+    return 1;
+  }
+  InputState input;
+  glfwSetWindowUserPointer(glfw.window, &input);
+  glfwSetKeyCallback(glfw.window, on_key);
+  glfwSetMouseButtonCallback(glfw.window, on_mouse_button);
+  glfwSetCursorPosCallback(glfw.window, on_cursor);
+  glfwSetScrollCallback(glfw.window, on_scroll);
+  glfwSetFramebufferSizeCallback(glfw.window, on_framebuffer_size);
+  glfwSetWindowRefreshCallback(glfw.window, on_refresh);
+  int fb_width = 0, fb_height = 0;
+  glfwGetFramebufferSize(glfw.window, &fb_width, &fb_height);
+  if (fb_width <= 0 || fb_height <= 0) {
+    fb_width = initial_width;
+    fb_height = initial_height;
+  }
+
+  vk::ContextOptions options;
+  options.device = device.value_or("");
+  options.validation = validation;
+  options.presentation = true;
+  std::uint32_t extension_count = 0;
+  const char** extensions = glfwGetRequiredInstanceExtensions(&extension_count);
+  for (std::uint32_t i = 0; i < extension_count; ++i) options.instance_extensions.emplace_back(extensions[i]);
+  auto context = vk::VulkanContext::create(options);
+  if (!context) {
+    for (const Diagnostic& d : context.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  // Small tiles, so a frame can stop after a part of the image where one pass is too slow for
+  // the frame budget; on lavapipe tiles of any size cost the same per pixel.
+  vk::RendererOptions renderer_options;
+  renderer_options.tile_size = 64;
+  auto renderer = vk::Renderer::create(**context, live.compiled, fb_width, fb_height, renderer_options);
+  if (!renderer) {
+    for (const Diagnostic& d : renderer.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  vk::Renderer& r = **renderer;
+  auto presenter = vk::Presenter::create(
+      **context,
+      [&](VkInstance instance, VkSurfaceKHR* surface) {
+        return glfwCreateWindowSurface(instance, glfw.window, nullptr, surface);
+      },
+      fb_width, fb_height);
+  if (!presenter) {
+    for (const Diagnostic& d : presenter.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  vk::Presenter& screen = **presenter;
+  // After the renderer: destroyed (joined) before it. glfwPostEmptyEvent may be called from any
+  // thread; it ends the main loop's event wait so the program is swapped in at once.
+  ProgramWorker worker(r, [] { glfwPostEmptyEvent(); });
+  SceneWatcher watcher(scene_path);
+  watcher.set_custom_files(live.scene.custom);
+
+  int window_x = 0, window_y = 0;
+  glfwGetWindowPos(glfw.window, &window_x, &window_y);
+  log_line(std::to_string(fb_width) + "x" + std::to_string(fb_height) + " on " +
+           (*context)->device().name + " (" + screen.describe() + "), window at " +
+           std::to_string(window_x) + "," + std::to_string(window_y) + ", max " +
+           std::to_string(max_samples) + " samples");
+  {
+    const vk::RenderStats st = r.stats();
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "compiled in %.0f ms (generator %.1f, glslang %.1f, pipeline %.1f, first dispatch %.1f)",
+                  generator_ms + st.glslang_ms + st.pipeline_ms + st.first_dispatch_ms, generator_ms,
+                  st.glslang_ms, st.pipeline_ms, st.first_dispatch_ms);
+    log_line(text);
+  }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  log_line("keys: drag = orbit, right/middle drag = pan, wheel = zoom, S = save PNG, R = reset, "
+           "V = debug view, +/- = exposure, space = pause, C = print camera, Q/Esc = quit");
+
+  double exposure_offset = 0;
+  std::uint32_t view = 0;
+  bool paused = false;
+  bool reached_logged = false;
+  bool dirty = true;  // the window needs a present
+  std::string title_error;
+  int saved_count = 0;
+  // Each frame's share of work, adapted to the budget: samples per pixel, and tiles of the pass.
+  std::uint32_t per_frame_samples = 1;
+  std::uint32_t per_frame_tiles = 4;
+  double frame_ms = 0, render_ms = 0, present_ms = 0, msamples_per_s = 0;
+  auto last_poll = Clock::now();
+  auto last_title = Clock::now() - std::chrono::seconds(1);
+  std::string last_title_text;
+  bool run = true;
+
+  // A parameter buffer write of the live scene's values: camera moves and parameter edits.
+  auto push_parameters = [&]() -> bool {
+    Result<ParamBlock> block = pack_parameters(live.scene, live.compiled);
+    if (!block) {
+      report(block.errors(), title_error);
+      return false;
+    }
+    if (Status s = r.update_params(*block); !s) {
+      report(s.errors(), title_error);
+      return false;
+    }
+    live.compiled.params = std::move(block.value());
+    if (live.pending) {
+      live.pending->scene.camera = live.scene.camera;
+      if (auto p = pack_parameters(live.pending->scene, live.pending->compiled)) {
+        live.pending->compiled.params = std::move(p.value());
+      }
+    }
+    return true;
+  };
+
+  auto reload = [&] {
+    const auto start = Clock::now();
+    Result<Scene> next_loaded = load_scene_file(scene_path);
+    if (!next_loaded) {
+      report(next_loaded.errors(), title_error);
+      live.in_error = true;
+      dirty = true;
+      return;
+    }
+    Scene next = std::move(next_loaded).value();
+    watcher.set_custom_files(next.custom);
+    // A camera the file did not change stays where the user dragged it.
+    if (next.camera == live.file_camera) {
+      next.camera = live.scene.camera;
+    } else {
+      live.file_camera = next.camera;
+    }
+    Result<CompiledScene> next_compiled = compile_scene(next);
+    if (!next_compiled) {
+      report(next_compiled.errors(), title_error);
+      live.in_error = true;
+      dirty = true;
+      return;
+    }
+    if (live.in_error) {
+      log_line("recovered: " + scene_path + " loads again");
+      live.in_error = false;
+    }
+    title_error.clear();
+    dirty = true;
+    const bool same_structure = next_compiled->source_hash == live.compiled.source_hash &&
+                                next_compiled->source == live.compiled.source;
+    if (same_structure) {
+      live.pending.reset();  // an edit back to the current structure cancels a pending one
+      const bool values_changed = next_compiled->params != live.compiled.params;
+      live.scene = std::move(next);
+      live.compiled = std::move(next_compiled).value();
+      if (values_changed) {
+        if (Status s = r.update_params(live.compiled.params); !s) {
+          report(s.errors(), title_error);
+          return;
+        }
+        log_line("parameters updated");
+      }
+      return;
+    }
+    live.pending = LiveScene::Pending{std::move(next), std::move(next_compiled).value(), start, false};
+    log_line("structure changed; compiling in the background");
+  };
+
+  // Collects a finished program build and swaps it in, and starts the next one wanted.
+  auto service_worker = [&] {
+    if (std::optional<ProgramWorker::Finished> done = worker.take()) {
+      const bool current = live.pending && live.pending->started &&
+                           done->source_hash == live.pending->compiled.source_hash;
+      if (current) {
+        LiveScene::Pending pending = std::move(*live.pending);
+        live.pending.reset();
+        const auto swap_start = Clock::now();
+        if (!done->program) {
+          report(done->program.errors(), title_error);  // bad custom GLSL and the like
+        } else if (Status s = r.set_program(std::move(done->program.value())); !s) {
+          report(s.errors(), title_error);
+        } else {
+          live.scene = std::move(pending.scene);
+          live.compiled = std::move(pending.compiled);
+          // Values edited (or camera moved) while the program was building are the newest.
+          if (Status p = r.update_params(live.compiled.params); !p) report(p.errors(), title_error);
+          // The swap includes the warm-up dispatch, where lavapipe compiles the shader (LLVM).
+          char text[160];
+          std::snprintf(text, sizeof text,
+                        "recompiled in %.0f ms (off the render loop: glslang %.1f, pipeline %.1f, "
+                        "first dispatch %.1f; swap %.1f)",
+                        ms_between(pending.since, Clock::now()), r.stats().glslang_ms,
+                        r.stats().pipeline_ms, r.stats().first_dispatch_ms,
+                        ms_between(swap_start, Clock::now()));
+          log_line(text);
+        }
+        dirty = true;
+      }
+      // Otherwise the job was for an edit superseded since; its program is dropped here.
+    }
+    if (live.pending && !live.pending->started && !worker.busy()) {
+      live.pending->started = true;
+      worker.start(live.pending->compiled);
+    }
+  };
+
+  while (run && !glfwWindowShouldClose(glfw.window) && !stop_requested) {
+    const auto frame_start = Clock::now();
+    // While the worker builds a program it holds the queue for the warm-up dispatch (on lavapipe
+    // the LLVM compile, up to a second): the loop then only takes input and polls files, and the
+    // window keeps the last image, so nothing here waits for the queue.
+    const bool building = worker.busy();
+    const bool refining = !paused && r.samples_done() < max_samples && !building;
+    // Idle (converged, paused or building): sleep in the event wait instead of spinning, waking
+    // for input, for the worker's end (glfwPostEmptyEvent) and for the next file poll.
+    if (refining || (dirty && !building) || (live.pending && !live.pending->started)) {
+      glfwPollEvents();
+    } else {
+      glfwWaitEventsTimeout(kPollIntervalMs / 1000.0);
+    }
+    if (input.quit) break;
+
+    // ---- input ----
+    if (input.resized && !building) {
+      input.resized = false;
+      if (input.width > 0 && input.height > 0) {
+        if (Status s = r.resize(input.width, input.height); !s) report(s.errors(), title_error);
+        log_line("resized to " + std::to_string(input.width) + "x" + std::to_string(input.height));
+        reached_logged = false;
+      }
+      if (Status s = screen.resize(input.width, input.height); !s) report(s.errors(), title_error);
+      dirty = true;
+    }
+    if (input.refresh) {
+      input.refresh = false;
+      dirty = true;
+    }
+    bool camera_moved = false;
+    if (input.orbit_dx != 0 || input.orbit_dy != 0) {
+      // A drag across the window's width turns the camera half way round.
+      const double scale = M_PI / std::max(1, r.width());
+      orbit_camera(live.scene.camera, input.orbit_dx * scale, input.orbit_dy * scale);
+      camera_moved = true;
+    }
+    if (input.pan_dx != 0 || input.pan_dy != 0) {
+      const double scale = 1.0 / std::max(1, r.height());
+      pan_camera(live.scene.camera, input.pan_dx * scale, input.pan_dy * scale);
+      camera_moved = true;
+    }
+    if (input.zoom != 0) {
+      zoom_camera(live.scene.camera, input.zoom);
+      camera_moved = true;
+    }
+    input.orbit_dx = input.orbit_dy = input.pan_dx = input.pan_dy = input.zoom = 0;
+    if (camera_moved && push_parameters()) dirty = true;
+    for (; input.print_camera > 0; --input.print_camera) {
+      std::printf("%s\n", camera_to_json(live.scene.camera).c_str());
+      std::fflush(stdout);
+    }
+    if (input.reset > 0) {
+      input.reset = 0;
+      r.reset_accumulation();
+      log_line("accumulation reset");
+      dirty = true;
+    }
+    if (input.cycle_view > 0) {
+      view = (view + static_cast<std::uint32_t>(input.cycle_view)) % kViewCount;
+      input.cycle_view = 0;
+      r.set_view(view);
+      log_line("debug view " + std::to_string(view));
+      dirty = true;
+    }
+    if (input.exposure_steps != 0) {
+      exposure_offset += kExposureStep * input.exposure_steps;
+      input.exposure_steps = 0;
+      char text[64];
+      std::snprintf(text, sizeof text, "exposure %+.1f stops", live.scene.render.exposure + exposure_offset);
+      log_line(text);
+      dirty = true;  // a display change only: the samples stay
+    }
+    if (input.pause % 2 == 1) {
+      paused = !paused;
+      log_line(paused ? "paused" : "resumed");
+      dirty = true;
+    }
+    input.pause = 0;
+    if (input.save > 0) {
+      input.save = 0;
+      const std::string stem = std::filesystem::path(scene_path).stem().string();
+      std::string path;
+      do {
+        char name[32];
+        std::snprintf(name, sizeof name, "-view-%03d.png", ++saved_count);
+        path = stem + name;
+      } while (std::filesystem::exists(path));
+      Result<ImageRGBA32F> image = r.read_image();
+      Status saved = image ? save_image(*image, path, output_settings(live.scene, exposure_offset))
+                           : Status(image.errors());
+      if (saved) log_line("saved " + path + " (" + std::to_string(r.samples_done()) + " samples)");
+      else report(saved.errors(), title_error);
+    }
+
+    // ---- files ----
+    if (ms_between(last_poll, Clock::now()) >= kPollIntervalMs) {
+      last_poll = Clock::now();
+      if (watcher.poll()) reload();
+    }
+    service_worker();
+
+    // ---- render ----
+    const std::uint32_t done_before = r.samples_done();
+    if (done_before < max_samples && !paused && !worker.busy()) {
+      reached_logged = false;
+      const std::uint32_t samples = std::min(per_frame_samples, max_samples - done_before);
+      Result<vk::TileProgress> step = r.render_tiles(samples, per_frame_tiles);
+      if (!step) {
+        report(step.errors(), title_error);
+        paused = true;  // a failing device would fail every frame; wait for the user
+      } else {
+        // Work in tile-samples: when a whole pass fits the budget, the frame takes several
+        // samples of every tile; when not (lavapipe at 640x480), one sample of as many tiles as
+        // fit. Measured on this frame and, to damp noise on a shared machine, grown at most 2x.
+        const double units = double(step->tiles) * step->samples;
+        const double total = r.tile_count();
+        render_ms = step->ms;
+        msamples_per_s = render_ms > 0 ? double(r.width()) * r.height() * units / total / (render_ms * 1e3) : 0;
+        const double budget = std::max(kFrameBudgetMs - present_ms, kFrameBudgetMs / 5);
+        const double capacity = render_ms > 0 ? budget * units / render_ms : 2 * units;
+        if (capacity >= total) {
+          per_frame_tiles = r.tile_count();
+          per_frame_samples = static_cast<std::uint32_t>(
+              std::clamp(std::floor(capacity / total), 1.0, 2.0 * per_frame_samples));
+        } else {
+          per_frame_samples = 1;
+          per_frame_tiles = static_cast<std::uint32_t>(
+              std::clamp(std::floor(capacity), 1.0, 2.0 * std::max(per_frame_tiles, 1u)));
+        }
+      }
+      dirty = true;
+    }
+
+    // ---- present ----
+    if (dirty && !worker.busy()) {
+      const auto present_start = Clock::now();
+      if (Status s = screen.present(r, output_settings(live.scene, exposure_offset)); !s) {
+        report(s.errors(), title_error);
+        run = false;  // a lost surface or device cannot come back
+      }
+      present_ms = ms_between(present_start, Clock::now());
+      dirty = false;
+      frame_ms = ms_between(frame_start, Clock::now());
+    }
+    // Logged once the converged image is on screen, so a test may take its screenshot at once.
+    if (r.samples_done() >= max_samples && !reached_logged && !dirty) {
+      reached_logged = true;
+      log_line("reached " + std::to_string(r.samples_done()) + " samples (pipelines " +
+               std::to_string(r.pipelines_created()) + ")");
+    }
+
+    if (ms_between(last_title, Clock::now()) >= kTitleIntervalMs) {
+      last_title = Clock::now();
+      char stats[160];
+      std::snprintf(stats, sizeof stats, " - %u/%u spp - %.1f ms/frame - %.2f Msamples/s",
+                    r.samples_done(), max_samples, frame_ms, msamples_per_s);
+      std::string title = base_title + stats;
+      if (view != 0) title += " - view " + std::to_string(view);
+      if (paused) title += " - paused";
+      if (live.pending) title += " - compiling";
+      if (!title_error.empty()) title += " - ERROR " + first_line(title_error);
+      if (title != last_title_text) {
+        glfwSetWindowTitle(glfw.window, title.c_str());
+        last_title_text = title;
+      }
+    }
+  }
+
+  if ((*context)->validation_error_count() > 0) {
+    for (const std::string& e : (*context)->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace procsdf::cli
