@@ -469,9 +469,13 @@ class SceneReader {
                                                       ? std::vector<std::string>{"type"}
                                                       : std::vector<std::string>{"type", "input", "inputs"};
       node.params = read_params(n, ptr, name, "a " + node.type + " node", type->params, structural);
-      if (type->category == NodeCategory::Object && !n.contains("material"))
+      if (type->category == NodeCategory::Object && !n.contains("material")) {
+        // "materials" is read before "nodes", so the names a user can pick from are known here.
+        std::string known;
+        for (const Material& m : scene_.materials) known += (known.empty() ? "" : ", ") + m.name;
         error(ptr, name, "an object node needs a material; expected \"material\": the name of one of "
-                         "\"materials\"");
+                         "\"materials\"" + (known.empty() ? std::string(" (there are none)") : " (" + known + ")"));
+      }
       scene_.nodes.push_back(std::move(node));
     }
   }
