@@ -82,9 +82,9 @@ const std::vector<BadCase>& bad_cases() {
       {"last_key_before_brace.json",
        {"last_key_before_brace.json:12:", "node 'pill'", "unknown parameter 'segments'", "a, b, radius"}},
       {"unknown_material_type.json",
-       {"unknown_material_type.json:5:", "'plastic'", "unknown material type 'glossy'", "diffuse, metal, dielectric, emissive"}},
+       {"unknown_material_type.json:5:", "material 'plastic'", "unknown material type 'glossy'", "diffuse, metal, dielectric, emissive"}},
       {"material_without_type.json",
-       {"material_without_type.json:4:", "'clay'", "needs \"type\"", "diffuse"}},
+       {"material_without_type.json:4:", "material 'clay'", "needs \"type\"", "diffuse"}},
       {"unsupported_version.json", {"unsupported_version.json:2:", "format version 2", "\"procsdf\": 1"}},
 
       // Parameter types and ranges.
@@ -95,7 +95,7 @@ const std::vector<BadCase>& bad_cases() {
       {"negative_radius.json",
        {"negative_radius.json:7:", "node 'ball'", "parameter 'radius' is -1", "expected a value in [0, "}},
       {"roughness_out_of_range.json",
-       {"roughness_out_of_range.json:4:", "'steel'", "parameter 'roughness' is 2", "expected a value in [0, 1]"}},
+       {"roughness_out_of_range.json:4:", "material 'steel'", "parameter 'roughness' is 2", "expected a value in [0, 1]"}},
       {"value_on_next_line.json",  // the value's own line, not its key's
        {"value_on_next_line.json:11:", "node 'frame'", "parameter 'thickness' is -0.05", "[0, "}},
       {"vec3_element_on_own_line.json",

@@ -13,7 +13,7 @@ std::string Diagnostic::format() const {
     out += "line " + std::to_string(line) + ": ";
   }
   if (severity == Severity::Warning) out += "warning: ";
-  if (!node.empty()) out += "node '" + node + "': ";
+  if (!node.empty()) out += subject + " '" + node + "': ";
   out += message;
   return out;
 }

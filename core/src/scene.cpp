@@ -95,26 +95,30 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
   auto error = [&](const std::string& message, int line, const std::string& node) {
     errors.push_back(make_error(message, file, line, node));
   };
+  auto material_error = [&](const std::string& message, int line, const std::string& material) {
+    error(message, line, material);
+    errors.back().subject = "material";
+  };
 
   std::set<std::string> material_names;
   for (const Material& m : scene.materials) {
-    if (m.name.empty()) error("a material name must not be empty", m.line, m.name);
-    if (!material_names.insert(m.name).second) error("a second material of the same name", m.line, m.name);
+    if (m.name.empty()) material_error("a material name must not be empty", m.line, m.name);
+    if (!material_names.insert(m.name).second) material_error("a second material of the same name", m.line, m.name);
     const MaterialType* type = find_material_type(m.type);
     if (!type) {
-      error("unknown material type '" + m.type + "'; known types: " + known_material_type_names(),
+      material_error("unknown material type '" + m.type + "'; known types: " + known_material_type_names(),
             m.line, m.name);
       continue;
     }
     if (type->params.size() != m.params.size()) {
-      error("has " + std::to_string(m.params.size()) + " parameter values; a " + type->name +
+      material_error("has " + std::to_string(m.params.size()) + " parameter values; a " + type->name +
                 " material takes " + std::to_string(type->params.size()) + " (" + param_names(type->params) + ")",
             m.line, m.name);
       continue;
     }
     for (std::size_t i = 0; i < type->params.size(); ++i)
       if (std::string p = param_value_problem(type->params[i], m.params[i].v); !p.empty())
-        error(p, lines.material(m, i), m.name);
+        material_error(p, lines.material(m, i), m.name);
   }
 
   // Nodes by name, once, so that large graphs validate in linear time.

@@ -90,10 +90,12 @@ class SceneReader {
   // An error about a key or about an object as a whole: at the key's line.
   void error(const std::string& ptr, const std::string& node, const std::string& message) {
     errors_.push_back(make_error(message, file_, line(ptr), node));
+    if (ptr.rfind("/materials/", 0) == 0) errors_.back().subject = "material";
   }
   // An error about a value (its type, its range): at the value's own line.
   void value_error(const std::string& ptr, const std::string& node, const std::string& message) {
     errors_.push_back(make_error(message, file_, value_line(ptr), node));
+    if (ptr.rfind("/materials/", 0) == 0) errors_.back().subject = "material";
   }
 
   // The lines validate_scene points at: each input, parameter and "objects" entry where it is.

@@ -21,6 +21,7 @@ struct Diagnostic {
   int line = 0;
   std::string node;  // node or material name, empty when the message is about the scene as a whole
   std::string message;
+  std::string subject = "node";  // what `node` names: "node" or "material"
 
   std::string format() const;
 };
