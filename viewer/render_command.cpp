@@ -2,7 +2,10 @@
 // a Vulkan device and write the image, with a progress line on a terminal.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -57,6 +60,9 @@ int render_command(int argc, char** argv) {
   const bool validation = args.flag("--validation");
   const bool quiet = args.flag("--quiet");
   const bool timings = args.flag("--timings");
+  const auto view_name = args.take("--view");
+  const auto exposure = args.take("--exposure");
+  const auto tonemap = args.take("--tonemap");
   if (unknown_arguments(args, 1)) return 2;
   if (args.rest().empty()) {
     std::fprintf(stderr, "procsdf render: missing the scene file\nusage: procsdf render SCENE -o OUT.png [options]\n");
@@ -65,6 +71,31 @@ int render_command(int argc, char** argv) {
   if (!out_path && !dump) {
     std::fprintf(stderr, "procsdf render: missing -o OUT.png (or --dump-shader PATH)\n");
     return 2;
+  }
+
+  std::uint32_t view = 0;
+  if (view_name) {
+    const char* views[] = {"beauty", "normals", "depth", "steps", "albedo"};
+    auto found = std::find(std::begin(views), std::end(views), *view_name);
+    if (found == std::end(views)) {
+      std::fprintf(stderr, "procsdf render: unknown view '%s'; expected beauty, normals, depth, steps or albedo\n",
+                   view_name->c_str());
+      return 2;
+    }
+    view = std::uint32_t(found - std::begin(views));
+  }
+  if (tonemap && *tonemap != "clamp" && *tonemap != "filmic") {
+    std::fprintf(stderr, "procsdf render: --tonemap expects clamp or filmic, got '%s'\n", tonemap->c_str());
+    return 2;
+  }
+  double exposure_stops = 0;
+  if (exposure) {
+    char* end = nullptr;
+    exposure_stops = std::strtod(exposure->c_str(), &end);
+    if (end == exposure->c_str() || *end != '\0' || !std::isfinite(exposure_stops) || std::abs(exposure_stops) > 64) {
+      std::fprintf(stderr, "procsdf render: --exposure expects stops in [-64, 64], got '%s'\n", exposure->c_str());
+      return 2;
+    }
   }
 
   Result<Scene> loaded = load_scene_file(args.rest()[0]);
@@ -77,6 +108,8 @@ int render_command(int argc, char** argv) {
   if (height) scene.render.height = *height;
   if (samples) scene.render.samples = *samples;
   if (seed) scene.render.seed = *seed;
+  if (exposure) scene.render.exposure = exposure_stops;
+  if (tonemap) scene.render.tonemap = *tonemap;
 
   Result<CompiledScene> compiled = compile_scene(scene);
   if (!compiled) {
@@ -109,6 +142,7 @@ int render_command(int argc, char** argv) {
     print_errors(renderer.errors());
     return 1;
   }
+  (*renderer)->set_view(view);
 
   const bool show_progress = !quiet && isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();

@@ -185,10 +185,19 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   // cost here, out of the first pass and off the render thread when this runs on a worker. It
   // binds a descriptor set of its own with stand-in resources, as the renderer's set may be
   // rewritten meanwhile (resize); a set from an identically defined layout is compatible.
+  // llvmpipe specialises the compiled code on the bound image's static state, which includes
+  // whether each dimension is a power of two: a stand-in of another kind makes the first real
+  // dispatch compile all over again (measured: 3.2 s for the every-node scene). So the stand-in
+  // matches the accumulation image's power-of-two-ness, at 1 or 3 pixels a side.
   const auto dispatch_start = std::chrono::steady_clock::now();
   Result<KernelLayout> warm_layout = create_kernel_layout(in.vk.vk_device());
   if (!warm_layout) return warm_layout.errors();
-  Result<StorageImage> warm_image = in.vk.create_storage_image(1, 1, VK_FORMAT_R32G32B32A32_SFLOAT);
+  auto stand_in_extent = [](std::uint32_t n) {
+    return (n & (n - 1)) == 0 ? 1u : 3u;
+  };
+  Result<StorageImage> warm_image =
+      in.vk.create_storage_image(stand_in_extent(in.image.width), stand_in_extent(in.image.height),
+                                 VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!warm_image) return warm_image.errors();
   const VkDeviceSize scratch_bytes =
       std::max<VkDeviceSize>({scene.layout.size_bytes(), kStatsBytes, 16});
