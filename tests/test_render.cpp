@@ -203,3 +203,122 @@ TEST_CASE("render: the every-node sample renders with no NaN and finite pixels")
   for (float v : image.pixels) REQUIRE(std::isfinite(v));
   test::check_validation_clean(*context);
 }
+
+namespace {
+
+// Renders `scene` with a debug view.
+ImageRGBA32F render_view(vk::VulkanContext& context, const Scene& scene, std::uint32_t view) {
+  auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
+  REQUIRE(renderer.ok());
+  (*renderer)->set_view(view);
+  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
+  return (*renderer)->read_image().value();
+}
+
+}  // namespace
+
+TEST_CASE("render: the normals and depth views show the analytic sphere's normal and distance") {
+  auto context = test::make_context();
+  const int size = 48, samples = 64;
+  const glm::dvec3 centre(0.0);
+  Scene scene = test::load_text(sky_test_scene(centre, size, samples));
+  const ImageRGBA32F normals = render_view(*context, scene, 1);
+  const ImageRGBA32F depth = render_view(*context, scene, 2);
+  const Camera& c = scene.camera;
+  const glm::dvec3 f = glm::normalize(c.target - c.position);
+  const glm::dvec3 r = glm::normalize(glm::cross(f, c.up));
+  const glm::dvec3 u = glm::cross(r, f);
+  const double t = std::tan(c.fov_y * 0.5 * M_PI / 180.0);
+  int checked = 0;
+  double worst_normal = 0, worst_depth = 0;
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      // The pixel-averaged normal and depth of the analytic sphere (16x16 grid, in double), for
+      // pixels wholly on the sphere: the views average their samples over the pixel too.
+      glm::dvec3 mean_n(0.0);
+      double mean_t = 0, min_cos = 1;
+      int hits = 0;
+      for (int a = 0; a < 16; ++a)
+        for (int b = 0; b < 16; ++b) {
+          const double x = 2.0 * (i + (a + 0.5) / 16) / size - 1.0, y = 1.0 - 2.0 * (j + (b + 0.5) / 16) / size;
+          const glm::dvec3 d = glm::normalize(f + x * t * r + y * t * u);
+          const glm::dvec3 oc = c.position - centre;
+          const double bq = glm::dot(oc, d), q = glm::dot(oc, oc) - 1.0;
+          if (bq * bq - q < 0) continue;
+          const double hit = -bq - std::sqrt(bq * bq - q);
+          const glm::dvec3 n = glm::normalize(oc + hit * d);
+          mean_n += n;
+          mean_t += hit;
+          min_cos = std::min(min_cos, -glm::dot(n, d));
+          ++hits;
+        }
+      // Grazing pixels are left out: there a ray stops up to threshold / cos short of the surface
+      // and shades the normal of the surface point nearest to where it stopped.
+      if (hits != 256 || min_cos < 0.5) continue;
+      mean_n /= 256.0;
+      mean_t /= 256.0;
+      for (int ch = 0; ch < 3; ++ch)
+        worst_normal = std::max(worst_normal, std::abs((2.0 * normals.at(i, j)[ch] - 1.0) - mean_n[ch]));
+      // The hit threshold: a quarter of the pixel's footprint at the hit, up to twice that along
+      // the ray at cos 0.5, in depth-view units (1 / max_distance).
+      const double threshold = 0.25 * 2.0 * t / size * mean_t;
+      worst_depth = std::max(worst_depth, (std::abs(depth.at(i, j)[0] - (1.0 - mean_t / scene.render.max_distance)) *
+                                           scene.render.max_distance) / (2.0 * threshold));
+      ++checked;
+    }
+  // 64 samples of a normal that varies by at most about 0.15 across a pixel (at cos 0.5) leave a
+  // sampling error below 0.15 / sqrt(12 * 64) = 0.006, and stopping within the threshold turns
+  // the normal by about threshold / radius = 0.008; allow 0.02. Depth: within its bound above.
+  INFO("worst normal error " << worst_normal << ", worst depth error in thresholds " << worst_depth);
+  CHECK(checked > 300);
+  CHECK(worst_normal <= 0.02);
+  CHECK(worst_depth <= 1.0);
+  test::check_validation_clean(*context);
+}
+
+TEST_CASE("render: depth of field blurs what is off the focus plane and keeps what is on it") {
+  auto context = test::make_context();
+  // A small bright sphere on the focus plane and one far behind it, under a black sky.
+  Scene scene = test::load_text(R"({
+    "camera": { "position": [0, 0, 5], "target": [0, 0, 0], "fov_y": 30, "aperture": 0.4, "focus_distance": 5 },
+    "world": { "sky_top": [0, 0, 0], "sky_bottom": [0, 0, 0] },
+    "render": { "width": 64, "height": 32, "samples": 64, "max_bounces": 1 },
+    "materials": { "lamp": { "type": "emissive", "color": [1, 1, 1], "strength": 1 } },
+    "nodes": {
+      "near": { "type": "sphere", "radius": 0.3 },
+      "near_at": { "type": "translate", "input": "near", "offset": [-0.7, 0, 0] },
+      "far": { "type": "sphere", "radius": 1.2 },
+      "far_at": { "type": "translate", "input": "far", "offset": [4.5, 0, -15] },
+      "a": { "type": "object", "input": "near_at", "material": "lamp" },
+      "b": { "type": "object", "input": "far_at", "material": "lamp" }
+    },
+    "objects": ["a", "b"] })");
+  const ImageRGBA32F blurred = render(*context, scene);
+  scene.camera.aperture = 0;
+  const ImageRGBA32F sharp = render(*context, scene);
+  // The fraction of partly covered pixels (0.05 < value < 0.95) in each half of the image: the
+  // in-focus sphere (left half) keeps its thin edge; the far one (right half) gets a wide one.
+  auto soft_pixels = [](const ImageRGBA32F& im, int x0, int x1) {
+    int n = 0;
+    for (int j = 0; j < im.height; ++j)
+      for (int i = x0; i < x1; ++i)
+        if (im.at(i, j)[0] > 0.05f && im.at(i, j)[0] < 0.95f) ++n;
+    return n;
+  };
+  const int half = scene.render.width / 2;
+  INFO("left (in focus): " << soft_pixels(sharp, 0, half) << " -> " << soft_pixels(blurred, 0, half)
+                           << "; right (far): " << soft_pixels(sharp, half, 64) << " -> "
+                           << soft_pixels(blurred, half, 64));
+  CHECK(soft_pixels(blurred, 0, half) <= soft_pixels(sharp, 0, half) + 6);
+  CHECK(soft_pixels(blurred, half, 64) >= 2 * soft_pixels(sharp, half, 64) + 10);
+  // The lens moves light around but keeps it: the total brightness of each half is the same.
+  double sum_sharp = 0, sum_blurred = 0;
+  for (std::size_t k = 0; k < sharp.pixels.size(); k += 4) {
+    sum_sharp += sharp.pixels[k];
+    sum_blurred += blurred.pixels[k];
+  }
+  CHECK(sum_blurred == doctest::Approx(sum_sharp).epsilon(0.05));
+  test::check_validation_clean(*context);
+}
