@@ -15,17 +15,7 @@ using namespace procsdf;
 namespace {
 
 ImageRGBA32F render(vk::VulkanContext& context, const Scene& scene, vk::RenderStats* stats = nullptr) {
-  auto compiled = compile_scene(scene);
-  REQUIRE(compiled.ok());
-  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
-  INFO(renderer.error_text());
-  REQUIRE(renderer.ok());
-  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
-  auto image = (*renderer)->read_image();
-  REQUIRE(image.ok());
-  if (stats) *stats = (*renderer)->stats();
-  CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
-  return std::move(image).value();
+  return test::render_scene(context, scene, stats);
 }
 
 // A closed shape of the given material under a uniform sky of radiance 1, filling most of a

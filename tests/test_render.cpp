@@ -66,18 +66,8 @@ double analytic_pixel(const Scene& s, glm::dvec3 centre, int i, int j, bool* ful
   return sum / (grid * grid);
 }
 
-ImageRGBA32F render(vk::VulkanContext& context, const Scene& scene, std::size_t* pipelines = nullptr) {
-  auto compiled = compile_scene(scene);
-  REQUIRE(compiled.ok());
-  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
-  INFO(renderer.error_text());
-  REQUIRE(renderer.ok());
-  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
-  auto image = (*renderer)->read_image();
-  REQUIRE(image.ok());
-  if (pipelines) *pipelines = (*renderer)->pipelines_created();
-  CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
-  return std::move(image).value();
+ImageRGBA32F render(vk::VulkanContext& context, const Scene& scene) {
+  return test::render_scene(context, scene);
 }
 
 void check_sky_gradient(glm::dvec3 centre) {
@@ -206,15 +196,8 @@ TEST_CASE("render: the every-node sample renders with no NaN and finite pixels")
 
 namespace {
 
-// Renders `scene` with a debug view.
 ImageRGBA32F render_view(vk::VulkanContext& context, const Scene& scene, std::uint32_t view) {
-  auto compiled = compile_scene(scene);
-  REQUIRE(compiled.ok());
-  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
-  REQUIRE(renderer.ok());
-  (*renderer)->set_view(view);
-  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
-  return (*renderer)->read_image().value();
+  return test::render_scene(context, scene, nullptr, view);
 }
 
 }  // namespace

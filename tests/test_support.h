@@ -8,7 +8,9 @@
 #include <memory>
 #include <string>
 
+#include "procsdf/generator.h"
 #include "procsdf/scene_io.h"
+#include "procsdf/vk/renderer.h"
 #include "procsdf/vk/context.h"
 
 namespace procsdf::test {
@@ -50,6 +52,25 @@ inline void check_validation_clean(const vk::VulkanContext& context) {
   for (const std::string& e : errors) all += e + "\n";
   INFO(all);
   CHECK(context.validation_error_count() == 0);
+}
+
+// Renders `scene` at its own size and sample count with debug view `view` (0 = beauty), checking
+// that no sample was NaN; optionally returns the renderer's statistics.
+inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
+                                 vk::RenderStats* stats = nullptr, std::uint32_t view = 0) {
+  auto compiled = compile_scene(scene);
+  INFO(compiled.error_text());
+  REQUIRE(compiled.ok());
+  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
+  INFO(renderer.error_text());
+  REQUIRE(renderer.ok());
+  (*renderer)->set_view(view);
+  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
+  auto image = (*renderer)->read_image();
+  REQUIRE(image.ok());
+  if (stats) *stats = (*renderer)->stats();
+  CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
+  return std::move(image).value();
 }
 
 }  // namespace procsdf::test
