@@ -4,7 +4,8 @@ project(procsdf VERSION 0.1.0 LANGUAGES C CXX)
 # procsdf: a node-graph signed-distance-field renderer. Layers are targets:
 #   core        scene model, loader, node table, CPU evaluator, GLSL generator (no Vulkan, no GLFW)
 #   vk_backend  Vulkan device, glslang compiler, SPIRV-Cross reflection, tiled renderer (links core)
-#   procsdf     the command (viewer/), links both
+#   procsdf_api the embedding API, procsdf/procsdf.h (api/; procsdf::procsdf when installed)
+#   procsdf     the command (viewer/), links the API
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,6 +18,7 @@ endif()
 option(PROCSDF_BUILD_TESTS "Build the doctest suite" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(ProcsdfDependencies)
 include(EmbedGlsl)
 
@@ -24,7 +26,9 @@ add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 add_subdirectory(core)
 add_subdirectory(vk_backend)
+add_subdirectory(api)
 add_subdirectory(viewer)
+include(ProcsdfInstall)
 
 if(PROCSDF_BUILD_TESTS)
   enable_testing()

@@ -3,9 +3,12 @@
 file(GLOB PROCSDF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(procsdf_core STATIC ${PROCSDF_CORE_SOURCES})
 add_library(procsdf::core ALIAS procsdf_core)
-target_include_directories(procsdf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(procsdf_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(procsdf_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json procsdf_stb)
+# Header-only private dependencies stay out of the installed package (cmake/ProcsdfInstall.cmake).
+target_link_libraries(procsdf_core PUBLIC glm::glm
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:procsdf_stb>)
 set_target_properties(procsdf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB_RECURSE PROCSDF_GLSL_TEMPLATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/glsl_templates/*.glsl)

@@ -68,11 +68,11 @@ Camera scene_camera();
 World scene_world();
 TraceSettings scene_settings();
 SceneHit scene_map(vec3 p);
-// normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;
+// position: the surface point (custom materials may pattern by it); normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;
 // inside: the ray travels inside the object (it entered through a transmission); u: four
 // uniform random numbers in [0, 1). A direction below the normal's plane crosses the surface.
-ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u);
-MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside);
+ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u);
+MaterialEval evaluate_material(int object, vec3 position, vec3 normal, vec3 wo, vec3 wi, bool inside);
 // The material's base colour, for the albedo view.
 vec3 material_albedo(int object);
 // Lights: how many, each one, and which light an object is (-1: none).

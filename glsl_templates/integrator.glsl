@@ -28,35 +28,68 @@ struct PathStats {
     uint steps;
     uint steps_exhausted;
     uint bounces_exhausted;
+    uint evaluations;  // of the whole field: marching, normals (4 each), inside checks
 };
 
-// Whether the segment from p along dir reaches the light's object at about `dist`.
-bool light_visible(vec3 p, vec3 dir, float dist, SphereLight l, float footprint, TraceSettings s,
-                   inout PathStats stats) {
-    TraceSettings shadow = s;
-    shadow.max_distance = dist + l.radius;
-    TraceResult tr = sphere_trace(p, dir, 1.0, footprint, shadow);
-    stats.rays += 1u;
-    stats.steps += uint(tr.steps);
-    return tr.hit && tr.object == l.object;
+// The debug views: what the first hit of the camera ray looks like.
+vec3 debug_view(uint view, TraceResult tr, vec3 normal, TraceSettings s) {
+    if (view == VIEW_STEPS) {
+        float x = float(tr.steps) / float(s.max_steps);
+        return vec3(x, x * x, tr.steps_exhausted ? 1.0 : 0.0);
+    }
+    if (!tr.hit) {
+        return vec3(0.0);
+    }
+    if (view == VIEW_NORMALS) {
+        return 0.5 * normal + 0.5;
+    }
+    if (view == VIEW_DEPTH) {
+        return vec3(1.0 - clamp(tr.t / s.max_distance, 0.0, 1.0));
+    }
+    return material_albedo(tr.object);
 }
 
+// One path from the camera. The loop traces one ray per iteration from a single call of the
+// tracer: either the path's next segment or, after a vertex that sampled a light, the shadow
+// ray towards it (whose contribution waits in `shadow_radiance` until its visibility is known).
 vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, World world,
-                TraceSettings s, inout PathStats stats) {
+                TraceSettings s, uint view, inout PathStats stats) {
     vec3 radiance = vec3(0.0);
     vec3 throughput = vec3(1.0);
-    bool inside = false;
     // The previous vertex, for weighting light that a sampled direction finds by MIS.
     bool previous_specular = true;
     float previous_pdf = 0.0;
     vec3 previous_position = origin;
     int light_count = scene_light_count();
-    for (int bounce = 0;; ++bounce) {
-        float side = inside ? -1.0 : 1.0;
-        TraceResult tr = sphere_trace(origin, direction, side, footprint, s);
+    // A pending shadow ray: its origin, direction, length, the light's object and what it adds.
+    bool shadow_pending = false;
+    vec3 shadow_origin = vec3(0.0), shadow_direction = vec3(0.0), shadow_radiance = vec3(0.0);
+    float shadow_distance = 0.0;
+    int shadow_object = -1;
+    bool path_done = false;
+    int bounce = 0;
+    for (;;) {
+        bool shadow = shadow_pending;
+        TraceResult tr = sphere_trace(shadow ? shadow_origin : origin, shadow ? shadow_direction : direction,
+                                      footprint, shadow ? shadow_distance : s.max_distance, s);
         stats.rays += 1u;
         stats.steps += uint(tr.steps);
+        stats.evaluations += uint(tr.evaluations);
+        if (shadow) {
+            shadow_pending = false;
+            if (tr.hit && tr.object == shadow_object) {
+                radiance += shadow_radiance;
+            }
+            if (path_done) {
+                break;
+            }
+            continue;
+        }
+        bool inside = tr.side < 0.0;
         if (!tr.hit) {
+            if (view != VIEW_BEAUTY) {
+                return debug_view(view, tr, vec3(0.0), s);
+            }
             if (tr.steps_exhausted) {
                 stats.steps_exhausted += 1u;
                 if (s.debug_steps_color.w > 0.0) {
@@ -72,16 +105,19 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
         }
         vec3 p = origin + tr.t * direction;
         // The field's gradient points out of the object; face it towards the ray's side.
-        vec3 n = side * scene_normal(p, tr.epsilon, -side * direction);
+        vec3 n = tr.side * scene_normal(p, tr.epsilon, -tr.side * direction);
+        stats.evaluations += 4u;
+        if (view != VIEW_BEAUTY) {
+            return debug_view(view, tr, tr.side * n, s);
+        }
         vec3 wo = -direction;
-        ScatterResult sc = scatter_material(tr.object, n, wo, inside,
+        ScatterResult sc = scatter_material(tr.object, p, n, wo, inside,
                                             sample_group(ps, 1u + 2u * uint(bounce)));
         if (sc.emission != vec3(0.0)) {
             float weight = 1.0;
             int light = light_of_object(tr.object);
             if (s.next_event_estimation && light >= 0 && !previous_specular) {
-                float light_pdf = sphere_light_pdf(previous_position, scene_light(light)) /
-                                  float(light_count);
+                float light_pdf = sphere_light_pdf(previous_position, scene_light(light)) / float(light_count);
                 weight = power_heuristic(previous_pdf, light_pdf);
             }
             radiance += throughput * sc.emission * weight;
@@ -104,63 +140,47 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
             float light_pdf, dist;
             vec3 wi = sample_sphere_light(leave, l, u_light.xy, light_pdf, dist);
             if (light_pdf > 0.0 && dot(wi, n) > 0.0) {
-                MaterialEval e = evaluate_material(tr.object, n, wo, wi, inside);
-                if (e.f_cos != vec3(0.0) && light_visible(leave, wi, dist, l, footprint, s, stats)) {
+                MaterialEval e = evaluate_material(tr.object, p, n, wo, wi, inside);
+                if (e.f_cos != vec3(0.0)) {
                     light_pdf /= float(light_count);
-                    radiance += throughput * e.f_cos * l.radiance *
-                                (power_heuristic(light_pdf, e.pdf) / light_pdf);
+                    shadow_pending = true;
+                    shadow_origin = leave;
+                    shadow_direction = wi;
+                    shadow_distance = dist + l.radius;
+                    shadow_object = l.object;
+                    shadow_radiance = throughput * e.f_cos * l.radiance *
+                                      (power_heuristic(light_pdf, e.pdf) / light_pdf);
                 }
             }
         }
         throughput *= sc.weight;
-        if (throughput == vec3(0.0)) {
-            break;
-        }
-        if (s.russian_roulette && bounce >= ROULETTE_FROM_BOUNCE) {
+        if (throughput != vec3(0.0) && s.russian_roulette && bounce >= ROULETTE_FROM_BOUNCE) {
             float q = min(0.95, max(throughput.r, max(throughput.g, throughput.b)));
             if (u_light.w >= q) {
-                break;
+                throughput = vec3(0.0);
+            } else {
+                throughput /= q;
             }
-            throughput /= q;
         }
         bool crosses = dot(sc.direction, n) < 0.0;
         previous_specular = sc.specular;
         previous_pdf = sc.pdf;
         // Leave the surface on the side the new ray travels into, far enough that the next
-        // march starts beyond its own hit threshold.
+        // march starts beyond its own hit threshold. Which side that is, the next trace reads
+        // from the sign of the field where it starts.
         origin = crosses ? p - n * (2.0 * tr.epsilon) : leave;
         direction = sc.direction;
         previous_position = origin;
-        if (crosses) {
-            // Which side the ray now travels on is the sign of the field where it starts, not a
-            // toggle that one missed crossing would invert for the rest of the path.
-            inside = scene_map(origin).distance < 0.0;
+        ++bounce;
+        if (throughput == vec3(0.0)) {
+            // The path ends here; a pending shadow ray still runs first.
+            path_done = true;
+            if (!shadow_pending) {
+                break;
+            }
         }
     }
     return radiance;
-}
-
-// The debug views: what the first hit of the camera ray looks like.
-vec3 debug_view(uint view, vec3 origin, vec3 direction, float footprint, TraceSettings s,
-                inout PathStats stats) {
-    TraceResult tr = sphere_trace(origin, direction, 1.0, footprint, s);
-    stats.rays += 1u;
-    stats.steps += uint(tr.steps);
-    if (view == VIEW_STEPS) {
-        float x = float(tr.steps) / float(s.max_steps);
-        return vec3(x, x * x, tr.steps_exhausted ? 1.0 : 0.0);
-    }
-    if (!tr.hit) {
-        return vec3(0.0);
-    }
-    vec3 p = origin + tr.t * direction;
-    if (view == VIEW_NORMALS) {
-        return 0.5 * scene_normal(p, tr.epsilon, -direction) + 0.5;
-    }
-    if (view == VIEW_DEPTH) {
-        return vec3(1.0 - clamp(tr.t / s.max_distance, 0.0, 1.0));
-    }
-    return material_albedo(tr.object);
 }
 
 // One sample of pixel `pixel`: a camera ray through a uniform position in the pixel (box filter),
@@ -182,10 +202,7 @@ vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, 
         direction = normalize(focus - origin);
     }
     float footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
-    if (view != VIEW_BEAUTY) {
-        return debug_view(view, origin, direction, footprint, s, stats);
-    }
-    return trace_path(origin, direction, ps, footprint, world, s, stats);
+    return trace_path(origin, direction, ps, footprint, world, s, view, stats);
 }
 
 #endif  // PROCSDF_INTEGRATOR_GLSL

@@ -24,8 +24,7 @@ layout(push_constant) uniform Push {
     uint sample_count;
     uint view;
     uint probe_count;
-    uint pad0;
-    uint pad1;
+    ivec2 accumulation_origin;  // pixel of the full image at (0, 0) of the accumulation image
 } push;
 
 const uint COUNTER_NAN_DROPPED = 0u;
@@ -33,5 +32,6 @@ const uint COUNTER_STEPS_EXHAUSTED = 1u;
 const uint COUNTER_BOUNCES_EXHAUSTED = 2u;
 const uint COUNTER_RAYS = 3u;
 const uint COUNTER_STEPS = 4u;
+const uint COUNTER_EVALUATIONS = 5u;
 
 #endif  // PROCSDF_INTERFACE_GLSL

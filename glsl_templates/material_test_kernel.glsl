@@ -23,11 +23,11 @@ void main() {
             h = hash_u32(h + d);
             u[d] = u32_to_unit_float(h);
         }
-        ScatterResult r = scatter_material(0, normal, wo, inside, u);
+        ScatterResult r = scatter_material(0, vec3(0.0), normal, wo, inside, u);
         probe_points[1u + 2u * i] = vec4(r.direction, r.pdf);
         probe_points[2u + 2u * i] = vec4(r.weight, r.scattered ? 1.0 : 0.0);
     } else {
-        MaterialEval e = evaluate_material(0, normal, wo, probe_points[1u + i].xyz, inside);
+        MaterialEval e = evaluate_material(0, vec3(0.0), normal, wo, probe_points[1u + i].xyz, inside);
         probe_points[1u + i] = vec4(e.f_cos, e.pdf);
     }
 }

@@ -4,6 +4,10 @@
 // and adds their sum (rgb) and count (a) to the accumulation image. A sample whose value is NaN
 // or infinite is dropped and counted, never accumulated. sample_count 0 is the warm-up dispatch
 // that makes lavapipe compile the pipeline; it touches nothing.
+// Samples are added to the stored sum one at a time, in sample order, so the bits of a pixel do
+// not depend on how samples were split into passes (passes are timed): a crop or tile rendered
+// on another machine gives exactly the pixels of the full render. The accumulation image may hold
+// only a crop of the image, whose top-left pixel is push.accumulation_origin.
 
 void main() {
     ivec2 local = ivec2(gl_GlobalInvocationID.xy);
@@ -17,10 +21,10 @@ void main() {
     Camera cam = scene_camera();
     World world = scene_world();
     TraceSettings settings = scene_settings();
-    PathStats path_stats = PathStats(0u, 0u, 0u, 0u);
+    PathStats path_stats = PathStats(0u, 0u, 0u, 0u, 0u);
     uint dropped = 0u;
-    vec3 sum = vec3(0.0);
-    float count = 0.0;
+    ivec2 stored = pixel - push.accumulation_origin;
+    vec4 accumulated = imageLoad(accumulation, stored);
     for (uint i = 0u; i < push.sample_count; ++i) {
         vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, push.view, cam, world,
                                    settings, path_stats);
@@ -28,11 +32,9 @@ void main() {
             dropped += 1u;
             continue;
         }
-        sum += value;
-        count += 1.0;
+        accumulated += vec4(value, 1.0);
     }
-    vec4 accumulated = imageLoad(accumulation, pixel);
-    imageStore(accumulation, pixel, accumulated + vec4(sum, count));
+    imageStore(accumulation, stored, accumulated);
     if (dropped != 0u) {
         atomicAdd(stats.counters[COUNTER_NAN_DROPPED], dropped);
     }
@@ -44,4 +46,5 @@ void main() {
     }
     atomicAdd(stats.counters[COUNTER_RAYS], path_stats.rays);
     atomicAdd(stats.counters[COUNTER_STEPS], path_stats.steps);
+    atomicAdd(stats.counters[COUNTER_EVALUATIONS], path_stats.evaluations);
 }

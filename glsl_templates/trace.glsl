@@ -1,52 +1,83 @@
 #ifndef PROCSDF_TRACE_GLSL
 #define PROCSDF_TRACE_GLSL
 #include "common.glsl"
-// The sphere tracer and the surface normal.
+// The sphere tracer and the surface normal. lavapipe (like every Vulkan driver through NIR)
+// inlines every call, so each place that calls scene_map is one more copy of the whole scene's
+// code for LLVM to compile: the tracer calls it from one place in its loop, the normal from one
+// place in a loop of four, and the integrator calls the tracer from one place.
 
 struct TraceResult {
     bool hit;
     bool steps_exhausted;
+    float side;      // +1: the ray started outside every object; -1: inside one (the field's sign)
     float t;         // distance along the ray to the hit (or where the march stopped)
     float epsilon;   // the hit threshold at t
     int object;
     int steps;
+    int evaluations;  // of scene_map
 };
 
-// Marches origin + t * direction through the field. `side` is +1 for a ray outside all objects
-// and -1 for a ray travelling inside one, so the tracer always steps on a positive distance.
-// The hit threshold grows with t by the pixel's footprint (cone width per unit distance).
-TraceResult sphere_trace(vec3 origin, vec3 direction, float side, float footprint, TraceSettings s) {
+// Marches origin + t * direction through the field, up to max_distance. Which side of the
+// surface the ray travels on is the sign of the field where it starts; the tracer steps on the
+// distance times that sign. The hit threshold grows with t by `footprint` (the pixel's cone
+// width per unit distance), and is never below s.min_hit_distance.
+//
+// A step that lands within the threshold is confirmed by one more evaluation half a threshold
+// further: if the distance has grown, the ray is moving away from the surface (a grazing ray that
+// passed its closest point between two steps). The true ray misses there, and taking it as a hit
+// would shade the far side of a silhouette, where a reflection points into the object and a
+// mirror then traps the path inside; so the march goes on.
+TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s) {
     TraceResult r;
     r.hit = false;
     r.steps_exhausted = true;
+    r.side = 1.0;
     r.object = -1;
     r.steps = 0;
+    r.evaluations = 0;
     float t = 0.0;
+    bool confirming = false;
+    float candidate_t = 0.0;
+    float candidate_d = 0.0;
+    int candidate_object = -1;
     for (int i = 0; i < s.max_steps; ++i) {
         SceneHit h = scene_map(origin + t * direction);
-        float d = side * h.distance;
-        float eps = max(s.min_hit_distance, t * footprint);
         r.steps = i + 1;
-        if (d < eps) {
-            // Within the threshold but moving away from the surface: a grazing ray that passed
-            // its closest point between two steps. The true ray misses there; taking it as a hit
-            // would shade the far side of a silhouette, where a reflection points into the
-            // object (and a mirror then traps the path inside). Step on past it.
-            if (d > 0.0 && side * scene_map(origin + (t + 0.5 * eps) * direction).distance > d) {
-                t += max(d, 0.5 * eps);
-                continue;
+        r.evaluations += 1;
+        if (i == 0) {
+            r.side = h.distance < 0.0 ? -1.0 : 1.0;
+        }
+        float d = r.side * h.distance;
+        if (confirming) {
+            confirming = false;
+            if (d <= candidate_d) {
+                r.hit = true;
+                r.object = candidate_object;
+                t = candidate_t;
+                break;
             }
-            r.hit = true;
-            r.steps_exhausted = false;
-            r.object = h.object;
-            r.epsilon = eps;
-            break;
+        }
+        float eps = max(s.min_hit_distance, t * footprint);
+        if (d < eps) {
+            if (d <= 0.0) {
+                r.hit = true;
+                r.object = h.object;
+                break;
+            }
+            confirming = true;
+            candidate_t = t;
+            candidate_d = d;
+            candidate_object = h.object;
+            t += 0.5 * eps;
+            continue;
         }
         t += d;
-        if (t > s.max_distance) {
-            r.steps_exhausted = false;
+        if (t > max_distance) {
             break;
         }
+    }
+    if (r.hit || t > max_distance) {
+        r.steps_exhausted = false;
     }
     r.t = t;
     r.epsilon = max(s.min_hit_distance, t * footprint);
@@ -56,9 +87,12 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float side, float footprin
 // The field's gradient from four evaluations on a tetrahedron of radius h. A zero gradient (the
 // centre of a sphere, a crease) gives `fallback` instead of a NaN.
 vec3 scene_normal(vec3 p, float h, vec3 fallback) {
-    const vec2 k = vec2(1.0, -1.0);
-    vec3 n = k.xyy * scene_map(p + k.xyy * h).distance + k.yyx * scene_map(p + k.yyx * h).distance +
-             k.yxy * scene_map(p + k.yxy * h).distance + k.xxx * scene_map(p + k.xxx * h).distance;
+    vec3 n = vec3(0.0);
+    for (int k = 0; k < 4; ++k) {
+        // The corners (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1) of a tetrahedron.
+        vec3 e = vec3(((k + 1) & 2) != 0 ? -1.0 : 1.0, (k & 2) != 0 ? 1.0 : -1.0, (k & 1) != 0 ? 1.0 : -1.0);
+        n += e * scene_map(p + e * h).distance;
+    }
     float len = length(n);
     return len > 0.0 && !isnan(len) && !isinf(len) ? n / len : fallback;
 }

@@ -4,8 +4,17 @@
 include(doctest)
 
 file(GLOB PROCSDF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# doctest_discover_tests passes each name to doctest's -tc filter, where ',' separates patterns
+# and ';' splits CMake lists: a name holding either is cut, matches no case, and "passes" without
+# running. Refuse such names at configure time.
+foreach(source ${PROCSDF_TEST_SOURCES})
+  file(STRINGS ${source} bad_names REGEX "TEST_CASE\\(\"[^\"]*[,;]")
+  if(bad_names)
+    message(FATAL_ERROR "${source}: a test case name contains ',' or ';' (ctest would not run it): ${bad_names}")
+  endif()
+endforeach()
 add_executable(procsdf_tests ${PROCSDF_TEST_SOURCES})
-target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_vk procsdf_core doctest::doctest glm::glm)
+target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_api procsdf_vk procsdf_core doctest::doctest glm::glm)
 target_compile_definitions(procsdf_tests PRIVATE
   PROCSDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PROCSDF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -81,3 +90,28 @@ add_test(NAME "procsdf view under Xvfb: screenshot matches render; hot reload"
                  ${PROJECT_SOURCE_DIR}/samples/scenes/default.json ${CMAKE_CURRENT_BINARY_DIR}/viewer_xvfb)
 set_tests_properties("procsdf view under Xvfb: screenshot matches render; hot reload" PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+
+# The embedding API, installation and split renders (issue 8).
+# Without a Vulkan driver, Renderer::create fails with a diagnostic (the doctest case is skipped
+# in ordinary runs and run here, with the loader pointed at no driver).
+add_test(NAME "api: without a Vulkan driver create fails with a clear diagnostic (no driver)"
+         COMMAND procsdf_tests --no-skip "--test-case=api: without a Vulkan driver*")
+set_tests_properties("api: without a Vulkan driver create fails with a clear diagnostic (no driver)" PROPERTIES
+  ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
+  FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
+# Four tiles rendered by the command and merged equal its full render byte for byte; crops; frames.
+add_test(NAME "procsdf render --tile I/N parts merge into the full render bit for bit"
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf>
+                 -DSCENE=${PROJECT_SOURCE_DIR}/samples/scenes/default.json
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/split_render
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/split_render_test.cmake)
+set_tests_properties("procsdf render --tile I/N parts merge into the full render bit for bit" PROPERTIES
+  TIMEOUT 120 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+# The out-of-tree sample: install to a temporary prefix, build samples/embedding against it, run it.
+add_test(NAME "installed package: samples/embedding builds with find_package(procsdf) and renders"
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSAMPLES=${PROJECT_SOURCE_DIR}/samples/embedding
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_test
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties("installed package: samples/embedding builds with find_package(procsdf) and renders" PROPERTIES
+  TIMEOUT 180 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")

@@ -115,7 +115,7 @@ void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint
 
 }  // namespace
 
-TEST_CASE("every node type: GLSL compiles with glslang, no device needed") {
+TEST_CASE("every node type: GLSL compiles with glslang - no device needed") {
   for (const NodeType& type : node_types()) {
     if (type.category == NodeCategory::Object) continue;
     CAPTURE(type.name);

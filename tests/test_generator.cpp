@@ -82,7 +82,7 @@ TEST_CASE("generator: only the functions of used node types and materials are em
   CHECK(src.find("metal_scatter(") != std::string::npos);
 }
 
-TEST_CASE("generator: a parameter change keeps the source; a structural change does not") {
+TEST_CASE("generator: a parameter change keeps the source - a structural change does not") {
   Scene scene = test::load_sample("every_node.json");
   const auto before = compile_scene(scene);
   REQUIRE(before.ok());
@@ -149,7 +149,7 @@ TEST_CASE("generator: the parameter block follows std430 and the source declares
   CHECK(compiled->params.size() == layout.size_bytes());
 }
 
-TEST_CASE("generator: the same scene gives the same source, whatever its node names") {
+TEST_CASE("generator: the same scene gives the same source - whatever its node names") {
   const Scene a = test::load_text(kShared);
   std::string renamed_text = kShared;
   renamed_text = std::regex_replace(renamed_text, std::regex("\"core\""), "\"kernel\"");

@@ -66,7 +66,7 @@ double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
 
 }  // namespace
 
-TEST_CASE("light transport: white furnace, a concave diffuse torus of albedo 1 gives 1 everywhere") {
+TEST_CASE("light transport: white furnace - a concave diffuse torus of albedo 1 gives 1 everywhere") {
   auto context = test::make_context();
   Scene scene = furnace_scene(R"({ "type": "diffuse", "color": [1, 1, 1] })", kTorus);
   scene.render.russian_roulette = false;
@@ -90,7 +90,7 @@ TEST_CASE("light transport: white furnace, a concave diffuse torus of albedo 1 g
   test::check_validation_clean(*context);
 }
 
-TEST_CASE("light transport: white furnace, a mirror of colour 1 gives 1 everywhere") {
+TEST_CASE("light transport: white furnace - a mirror of colour 1 gives 1 everywhere") {
   auto context = test::make_context();
   // Two blended spheres: concave at the neck, and convex silhouettes where grazing rays must not
   // be taken as hits on the far side (which would trap a mirror's path inside it).

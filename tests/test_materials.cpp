@@ -167,7 +167,7 @@ void chi_square_test(vk::VulkanContext& ctx, const std::string& material_json, g
 
 }  // namespace
 
-TEST_CASE("materials: diffuse sampling follows cos/pi, checked analytically and by chi-square") {
+TEST_CASE("materials: diffuse sampling follows cos/pi - checked analytically and by chi-square") {
   auto ctx = test::make_context();
   const Scene scene = material_scene(R"({ "type": "diffuse", "color": [0.5, 0.6, 0.7] })");
   auto kernel = compile_scene(scene, GeneratorOptions{KernelKind::MaterialTest});
@@ -182,7 +182,7 @@ TEST_CASE("materials: diffuse sampling follows cos/pi, checked analytically and 
   test::check_validation_clean(*ctx);
 }
 
-TEST_CASE("materials: rough metal (GGX, visible normals) sampling agrees with its pdf") {
+TEST_CASE("materials: rough metal (GGX with visible normals) sampling agrees with its pdf") {
   auto ctx = test::make_context();
   for (const char* roughness : {"0.2", "0.5", "0.9"})
     for (double angle : {0.0, 50.0, 80.0}) {
@@ -194,7 +194,7 @@ TEST_CASE("materials: rough metal (GGX, visible normals) sampling agrees with it
   test::check_validation_clean(*ctx);
 }
 
-TEST_CASE("materials: rough metal weights never exceed 1, and their mean is the albedo") {
+TEST_CASE("materials: rough metal weights never exceed 1 - and their mean is the albedo") {
   auto ctx = test::make_context();
   const Scene scene = material_scene(R"({ "type": "metal", "color": [1, 1, 1], "roughness": 0.6 })");
   auto kernel = compile_scene(scene, GeneratorOptions{KernelKind::MaterialTest});

@@ -168,7 +168,7 @@ TEST_CASE("render: a parameter edit changes the image without a new pipeline") {
   test::check_validation_clean(*context);
 }
 
-TEST_CASE("render: the same scene and seed give the same image; another seed does not") {
+TEST_CASE("render: the same scene and seed give the same image - another seed does not") {
   auto context = test::make_context();
   Scene scene = test::load_sample("default.json");
   scene.render.width = 40;

@@ -270,7 +270,7 @@ void check_load_is_sane(const std::string& text, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("scene loader: every bad scene file is refused with its file, line, node and expectation") {
+TEST_CASE("scene loader: every bad scene file is refused with its file - line - node and expectation") {
   std::set<std::string> listed;
   for (const BadCase& c : bad_cases()) {
     const std::string file = c.file;
@@ -298,7 +298,7 @@ TEST_CASE("scene loader: every bad scene file is refused with its file, line, no
   CHECK(listed.size() >= 20);
 }
 
-TEST_CASE("scene loader: an unknown key lists the parameters of that type, structural keys aside") {
+TEST_CASE("scene loader: an unknown key lists the parameters of that type - structural keys aside") {
   const std::string text = R"({
   "materials": { "clay": { "type": "diffuse", "colour": [1, 0, 0] } },
   "nodes": {
@@ -555,7 +555,7 @@ TEST_CASE("set_parameter: validates like the loader and changes only the value")
   }
 }
 
-TEST_CASE("validate_scene: a scene built in code passes, and a broken one names the node") {
+TEST_CASE("validate_scene: a scene built in code passes - and a broken one names the node") {
   Scene s = scene_built_in_code();
   INFO(format_diagnostics(validate_scene(s)));
   CHECK(validate_scene(s).empty());

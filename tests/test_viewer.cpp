@@ -33,7 +33,7 @@ std::unique_ptr<vk::Renderer> make_renderer(vk::VulkanContext& context, const Sc
 // The window must show what `procsdf render` writes. Both encode the same float image; the GPU's
 // pow() and division may differ from the CPU's in the last bits, which can move a value across a
 // rounding boundary by one level, never more. Exposure, the filmic curve and sRGB all take part.
-TEST_CASE("viewer: the display kernel encodes as encode_srgb8, within one level") {
+TEST_CASE("viewer: the display kernel encodes as encode_srgb8 - within one level") {
   auto context = test::make_context();
   Scene scene = test::load_sample("default.json");
   auto renderer = make_renderer(*context, scene, 48, 32);
@@ -77,7 +77,7 @@ TEST_CASE("viewer: a reset with no pass since displays black") {
 
 // The viewer prepares a new structure on a worker thread while the render thread keeps using the
 // renderer, then swaps it in; the result must be the program a plain set_program gives.
-TEST_CASE("viewer: prepare_program on another thread, then the swap, matches set_program") {
+TEST_CASE("viewer: prepare_program on another thread - then the swap - matches set_program") {
   auto context = test::make_context();
   Scene scene = test::load_sample("default.json");
   auto renderer = make_renderer(*context, scene, 32, 24);
@@ -116,7 +116,7 @@ TEST_CASE("viewer: prepare_program on another thread, then the swap, matches set
   test::check_validation_clean(*context);
 }
 
-TEST_CASE("viewer: orbit keeps the distance and stops short of the poles, pan and zoom move as dragged") {
+TEST_CASE("viewer: orbit keeps the distance and stops short of the poles - pan and zoom move as dragged") {
   Camera c;
   c.position = {0, 1, 5};
   c.target = {0, 0.5, 0};

@@ -190,7 +190,7 @@ TEST_CASE("vk: devices are listed and a CPU device (lavapipe) is among them") {
   CHECK(cpu_found);
 }
 
-TEST_CASE("vk: device choice by index, by name, and a clear error for no match") {
+TEST_CASE("vk: device choice by index - by name - and a clear error for no match") {
   Result<std::vector<DeviceInfo>> devices = list_vulkan_devices();
   REQUIRE(devices.ok());
   const DeviceInfo& first = devices->front();
@@ -216,7 +216,7 @@ TEST_CASE("vk: device choice by index, by name, and a clear error for no match")
   CHECK(contains(bad_index.error_text(), "devices available"));
 }
 
-TEST_CASE("vk: a constant colour accumulates to that colour; a params update changes it "
+TEST_CASE("vk: a constant colour accumulates to that colour - a params update changes it "
           "without a new pipeline") {
   auto context = make_context();
   const CompiledScene scene = constant_colour_kernel(0.25f, 0.5f, 0.75f);
@@ -309,7 +309,7 @@ TEST_CASE("vk: tiles of 128 cover a 300x200 image exactly once per pass") {
   CHECK(image->at(129, 128)[1] == 128.0f);
 }
 
-TEST_CASE("vk: progress, automatic pass size and cancellation") {
+TEST_CASE("vk: progress - automatic pass size and cancellation") {
   auto context = make_context();
   Result<std::unique_ptr<Renderer>> made =
       Renderer::create(*context, constant_colour_kernel(1, 1, 1), 32, 32);
@@ -336,7 +336,7 @@ TEST_CASE("vk: progress, automatic pass size and cancellation") {
   CHECK(renderer.samples_done() == 4);
 }
 
-TEST_CASE("vk: a new structure makes a new pipeline; an earlier one comes from the SPIR-V cache") {
+TEST_CASE("vk: a new structure makes a new pipeline - an earlier one comes from the SPIR-V cache") {
   auto context = make_context();
   const CompiledScene a = constant_colour_kernel(0.5f, 0.5f, 0.5f);
   const CompiledScene b = constant_colour_kernel(0.5f, 0.5f, 0.5f, " * 2.0");
@@ -481,7 +481,7 @@ TEST_CASE("vk: the probe kernel returns the distance function at each point") {
   CHECK(!probe_distances(*context, constant_colour_kernel(1, 1, 1), points).ok());
 }
 
-TEST_CASE("vk: with validation enabled, a full round gives no validation errors") {
+TEST_CASE("vk: with validation enabled - a full round gives no validation errors") {
   auto context = make_context(true);
   if (!context->validation_enabled()) {
     MESSAGE("VK_LAYER_KHRONOS_validation is not installed; skipped");

@@ -16,7 +16,12 @@ void usage(std::FILE* out) {
       "      --width W --height H  image size (default: the scene's render block)\n"
       "      --samples N --seed S  samples per pixel and sampler seed (default: the scene's)\n"
       "      --device D            Vulkan device: index or part of its name (see `devices`)\n"
-      "      --tile N              tile size in pixels (default 256)\n"
+      "      --tile-size N         tile size in pixels (default 256)\n"
+      "      --crop X0,Y0,X1,Y1    render only these pixels (a part, for merge; docs/DISTRIBUTED.md)\n"
+      "      --tile I/N            render part I (from 0) of N bands of rows (a part, for merge)\n"
+      "      --frames A:B          render frames A..B; '#'s in OUT become the frame number\n"
+      "      --animate N.P=V0:V1   move parameter P of node N from V0 (frame A) to V1 (frame B)\n"
+      "      --frame F             render only frame F of --frames A:B (one task per frame)\n"
       "      --dump-shader PATH    also write the generated GLSL compute shader\n"
       "      --validation          enable the Vulkan validation layer when installed\n"
       "      --quiet               no progress line\n"
@@ -29,8 +34,14 @@ void usage(std::FILE* out) {
       "      --max-samples N       stop refining at N samples per pixel (default: the scene's)\n"
       "      --device D            Vulkan device, as for render\n"
       "      --validation          enable the Vulkan validation layer when installed\n"
+      "  merge -o OUT.png PARTS... assemble the parts of render --crop / --tile into one image\n"
       "  devices                   list the Vulkan devices and which one is chosen by default\n"
-      "  nodes                     print the built-in node types and materials (Markdown)\n",
+      "  nodes                     print the built-in node types and materials (Markdown)\n"
+      "  convert IN -o OUT.json    a ProcSDF project (.procsdf) or scene as our JSON, custom GLSL beside it\n"
+      "  check FILE.glsl           sample a custom primitive on the device: NaN, Lipschitz, exactness, bounds\n"
+      "      --region R --points N --param NAME=V  (see procsdf check --help)\n"
+      "  bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg]\n"
+      "                            time against error over a suite of scenes (samples/bench)\n",
       out);
 }
 
@@ -46,6 +57,10 @@ int main(int argc, char** argv) {
   if (command == "view") return procsdf::cli::view_command(argc, argv);
   if (command == "devices") return procsdf::cli::devices_command(argc, argv);
   if (command == "nodes") return procsdf::cli::nodes_command(argc, argv);
+  if (command == "bench") return procsdf::cli::bench_command(argc, argv);
+  if (command == "merge") return procsdf::cli::merge_command(argc, argv);
+  if (command == "convert") return procsdf::cli::convert_command(argc, argv);
+  if (command == "check") return procsdf::cli::check_command(argc, argv);
   if (command == "-h" || command == "--help" || command == "help") {
     usage(stdout);
     return 0;

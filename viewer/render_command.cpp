@@ -18,6 +18,7 @@
 #include "procsdf/scene_io.h"
 #include "procsdf/vk/context.h"
 #include "procsdf/vk/renderer.h"
+#include "render_split.h"
 
 namespace procsdf::cli {
 namespace {
@@ -54,7 +55,6 @@ int render_command(int argc, char** argv) {
   const auto height = args.take_int<int>("--height", 1, 16384);
   const auto samples = args.take_int<int>("--samples", 1, 1 << 24);
   const auto seed = args.take_int<std::uint32_t>("--seed", 0, 0xffffffffu);
-  const auto tile = args.take_int<int>("--tile", 8, 16384);
   const auto device = args.take("--device");
   const auto dump = args.take("--dump-shader");
   const bool validation = args.flag("--validation");
@@ -63,6 +63,11 @@ int render_command(int argc, char** argv) {
   const auto view_name = args.take("--view");
   const auto exposure = args.take("--exposure");
   const auto tonemap = args.take("--tonemap");
+  Result<SplitFlags> split = take_split_flags(args);  // --crop, --tile, --frames, --animate
+  if (!split) {
+    std::fprintf(stderr, "procsdf render: %s\n", split.errors().front().message.c_str());
+    return 2;
+  }
   if (unknown_arguments(args, 1)) return 2;
   if (args.rest().empty()) {
     std::fprintf(stderr, "procsdf render: missing the scene file\nusage: procsdf render SCENE -o OUT.png [options]\n");
@@ -126,26 +131,28 @@ int render_command(int argc, char** argv) {
     if (!out_path) return 0;
   }
 
-  vk::ContextOptions options;
+  // The embedding API's renderer (procsdf/procsdf.h): the same path a program embedding procsdf takes.
+  Result<PixelRect> part = part_rect(*split, scene.render.width, scene.render.height);
+  if (!part) {
+    print_errors(part.errors());
+    return 2;
+  }
+  RendererOptions options;
   options.device = device.value_or("");
   options.validation = validation;
-  auto context = vk::VulkanContext::create(options);
-  if (!context) {
-    print_errors(context.errors());
+  if (split->tile_size) options.tile_size = *split->tile_size;
+  options.crop = *part;
+  Result<Renderer> api = Renderer::create(scene, options);
+  if (!api) {
+    print_errors(api.errors());
     return 1;
   }
-  vk::RendererOptions renderer_options;
-  if (tile) renderer_options.tile_size = *tile;
-  auto renderer = vk::Renderer::create(**context, *compiled, scene.render.width, scene.render.height,
-                                       renderer_options);
-  if (!renderer) {
-    print_errors(renderer.errors());
-    return 1;
-  }
-  (*renderer)->set_view(view);
+  vk::Renderer* renderer = &api->backend();
+  vk::VulkanContext* context = &api->context();
+  renderer->set_view(view);
 
   const bool show_progress = !quiet && isatty(fileno(stderr));
-  const auto start = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point start;
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
@@ -158,31 +165,39 @@ int render_command(int argc, char** argv) {
                  format_seconds(t).c_str(), format_seconds(left).c_str());
     std::fflush(stderr);
   };
-  Status rendered = (*renderer)->render(std::uint32_t(scene.render.samples), callbacks);
-  if (show_progress) std::fprintf(stderr, "\n");
-  if (!rendered) {
-    print_errors(rendered.errors());
-    return 1;
+  // One frame, or each of --frames A:B with its --animate values; the output path of a frame
+  // gets its number (frame_path). A part also gets its placement sidecar for `procsdf merge`.
+  std::string written;
+  double seconds = 0;
+  for (int frame = split->render_first; frame <= split->render_last; ++frame) {
+    if (Status s = apply_tracks(*api, split->tracks, frame, split->first_frame, split->last_frame); !s) {
+      print_errors(s.errors());
+      return 1;
+    }
+    start = std::chrono::steady_clock::now();
+    Status rendered = api->render(std::uint32_t(scene.render.samples), callbacks);
+    if (show_progress) std::fprintf(stderr, "\n");
+    if (!rendered) {
+      print_errors(rendered.errors());
+      return 1;
+    }
+    seconds = elapsed();
+    written = split->frames ? frame_path(*out_path, frame) : *out_path;
+    Status saved = api->save(written);
+    if (saved && split->is_part())
+      saved = write_part_sidecar(written, {scene.render.width, scene.render.height, *part});
+    if (!saved) {
+      print_errors(saved.errors());
+      return 1;
+    }
+    if (split->frames && frame != split->render_last)
+      std::fprintf(stderr, "%s: %u samples in %.2f s\n", written.c_str(), renderer->samples_done(), seconds);
   }
-  Result<ImageRGBA32F> image = (*renderer)->read_image();
-  if (!image) {
-    print_errors(image.errors());
-    return 1;
-  }
-  const double seconds = elapsed();
-  OutputSettings output;
-  output.exposure = scene.render.exposure;
-  output.tonemap = scene.render.tonemap == "filmic" ? ToneMap::Filmic : ToneMap::Clamp;
-  Status saved = save_image(*image, *out_path, output);
-  if (!saved) {
-    print_errors(saved.errors());
-    return 1;
-  }
-  const vk::RenderStats stats = (*renderer)->stats();
-  const double msamples = double(scene.render.width) * scene.render.height * stats.samples_done / 1e6;
+  const vk::RenderStats stats = renderer->stats();
+  const double msamples = double(renderer->width()) * renderer->height() * stats.samples_done / 1e6;
   std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
-               out_path->c_str(), scene.render.width, scene.render.height, stats.samples_done,
-               seconds, msamples / seconds, (*context)->device().name.c_str());
+               written.c_str(), renderer->width(), renderer->height(), stats.samples_done,
+               seconds, msamples / seconds, context->device().name.c_str());
   if (timings) {
     std::fprintf(stderr,
                  "timings: glslang %.1f ms, pipeline %.1f ms, first dispatch %.1f ms, device %.1f ms "
@@ -198,8 +213,8 @@ int render_command(int argc, char** argv) {
   }
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);
-  if ((*context)->validation_error_count() > 0) {
-    for (const std::string& e : (*context)->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
+  if (context->validation_error_count() > 0) {
+    for (const std::string& e : context->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
     return 1;
   }
   return 0;

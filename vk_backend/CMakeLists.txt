@@ -3,7 +3,8 @@
 file(GLOB PROCSDF_VK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(procsdf_vk STATIC ${PROCSDF_VK_SOURCES})
 add_library(procsdf::vk_backend ALIAS procsdf_vk)
-target_include_directories(procsdf_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(procsdf_vk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(procsdf_vk
   PUBLIC procsdf_core

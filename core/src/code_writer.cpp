@@ -37,14 +37,15 @@ void CodeWriter::node_line(const std::string& text, const std::string& file, int
   resume_generated();
 }
 
-void CodeWriter::template_text(const std::string& name, const std::string& text) {
-  raw("#line 1 \"" + line_directive_name(name) + "\"", {generated_, current_line(), {}});
+void CodeWriter::template_text(const std::string& name, const std::string& text, const std::string& node) {
+  const std::string directive_name = line_directive_name(name);
+  raw("#line 1 \"" + directive_name + "\"", {generated_, current_line(), {}});
   int n = 0;
   std::size_t start = 0;
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
     if (end == std::string::npos) end = text.size();
-    raw(text.substr(start, end - start), {name, ++n, {}});
+    raw(text.substr(start, end - start), {directive_name, ++n, node});
     start = end + 1;
   }
   resume_generated();

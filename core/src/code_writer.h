@@ -19,8 +19,9 @@ class CodeWriter {
   // A line that belongs to a node of the scene file: glslang reports it at file:line.
   void node_line(const std::string& text, const std::string& file, int file_line,
                  const std::string& node);
-  // A whole template, reported against its own name and lines.
-  void template_text(const std::string& name, const std::string& text);
+  // A whole template or custom file, reported against its own name and lines; `node` names the
+  // nodes or materials that use it (custom files), so an error there says whose code it is.
+  void template_text(const std::string& name, const std::string& text, const std::string& node = {});
 
   int current_line() const { return int(origins_.size()) + 1; }
   std::string take_source() { return std::move(source_); }

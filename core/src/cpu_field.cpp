@@ -2,21 +2,55 @@
 // and transform-chain composition, so that agreement between the two is evidence for both.
 #include "procsdf/cpu_field.h"
 
+#include <cmath>
 #include <limits>
 
 namespace procsdf {
 
-CpuField::CpuField(const Scene& scene) {
+namespace {
+
+bool has_cpu_function(const NodeType& t) {
+  switch (t.category) {
+    case NodeCategory::Primitive: return bool(t.cpu_primitive);
+    case NodeCategory::Operation: return bool(t.cpu_operation);
+    case NodeCategory::Transform: return t.is_similarity() ? bool(t.cpu_transform) : bool(t.cpu_point_map);
+    case NodeCategory::Object: return true;
+  }
+  return false;
+}
+
+constexpr double kNoCpuFunction = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+Status CpuField::missing_cpu_functions(const Scene& scene) {
+  Diagnostics errors;
+  for (const Node& n : scene.nodes) {
+    const NodeType* t = scene.registry().find_node_type(n.type);
+    if (t && !has_cpu_function(*t))
+      errors.push_back(make_error("custom node of type '" + n.type + "' (from " +
+                                      (t->custom ? t->custom->file : std::string("?")) +
+                                      ") has no CPU evaluator; evaluate it on the device (vk::probe_distances) or "
+                                      "supply one with TypeRegistry::set_cpu_*",
+                                  scene.source_file, n.line, n.name));
+  }
+  if (!errors.empty()) return errors;
+  return Ok{};
+}
+
+CpuField::CpuField(const Scene& scene) : types_(scene.types ? scene.types : TypeRegistry::builtin()) {
   entries_.reserve(scene.nodes.size());
   for (const Node& n : scene.nodes) {
     Entry e;
-    e.type = find_node_type(n.type);
+    e.type = types_->find_node_type(n.type);
     for (const std::string& in : n.inputs) e.inputs.push_back(scene.node_index(in));
     e.params = &n.params;
-    if (e.type && e.type->category == NodeCategory::Transform) {
+    if (e.type && e.type->is_similarity()) {
       const Similarity motion = e.type->cpu_transform(n.params);
       e.to_local = motion.inverse();
       e.distance_scale = motion.scale;
+    } else if (e.type && e.type->custom) {
+      e.distance_scale = 1.0 / e.type->lipschitz;
     }
     entries_.push_back(std::move(e));
   }
@@ -25,9 +59,10 @@ CpuField::CpuField(const Scene& scene) {
 
 double CpuField::evaluate_node(int index, const glm::dvec3& p) const {
   const Entry& e = entries_[std::size_t(index)];
+  if (!has_cpu_function(*e.type)) return kNoCpuFunction;
   switch (e.type->category) {
     case NodeCategory::Primitive:
-      return e.type->cpu_primitive(p, *e.params);
+      return e.distance_scale * e.type->cpu_primitive(p, *e.params);
     case NodeCategory::Operation: {
       double inputs[64];
       std::vector<double> many;
@@ -37,9 +72,11 @@ double CpuField::evaluate_node(int index, const glm::dvec3& p) const {
         values = many.data();
       }
       for (std::size_t i = 0; i < e.inputs.size(); ++i) values[i] = evaluate_node(e.inputs[i], p);
-      return e.type->cpu_operation(std::span<const double>(values, e.inputs.size()), *e.params);
+      return e.distance_scale * e.type->cpu_operation(std::span<const double>(values, e.inputs.size()), *e.params);
     }
     case NodeCategory::Transform:
+      if (!e.type->is_similarity())
+        return e.distance_scale * evaluate_node(e.inputs[0], e.type->cpu_point_map(p, *e.params));
       return e.distance_scale * evaluate_node(e.inputs[0], e.to_local.apply(p));
     case NodeCategory::Object:
       return evaluate_node(e.inputs[0], p);
@@ -51,6 +88,7 @@ FieldSample CpuField::evaluate(const glm::dvec3& p) const {
   FieldSample best{std::numeric_limits<double>::infinity(), -1};
   for (std::size_t i = 0; i < objects_.size(); ++i) {
     const double d = evaluate_node(objects_[i], p);
+    if (std::isnan(d)) return FieldSample{d, int(i)};  // a node without a CPU function: say so
     if (d < best.distance) best = FieldSample{d, int(i)};
   }
   return best;

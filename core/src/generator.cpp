@@ -7,6 +7,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
@@ -39,7 +40,8 @@ struct Statement {
 
 class Generator {
  public:
-  Generator(const Scene& scene, const GeneratorOptions& options) : scene_(scene), options_(options) {}
+  Generator(const Scene& scene, const GeneratorOptions& options)
+      : scene_(scene), types_(scene.registry()), options_(options) {}
 
   Result<CompiledScene> run() {
     add_frame_fields();
@@ -110,45 +112,86 @@ class Generator {
     return spec.kind == ParamKind::Vec3 ? field(name, v.v) : field(name, v.v.x);
   }
 
+  // A node type's GLSL: a template by name for built-in rows, the user's file for custom ones.
+  void use_code_of(const NodeType& type, const Node& node) {
+    if (type.custom) use_custom(*type.custom, node.name);
+    else use_template(type.glsl_template);
+  }
+
+  void use_custom(const CustomGlsl& code, const std::string& user) {
+    for (CustomUse& u : custom_uses_)
+      if (u.code == &code) {
+        if (std::find(u.users.begin(), u.users.end(), user) == u.users.end()) u.users.push_back(user);
+        return;
+      }
+    custom_uses_.push_back({&code, {user}});
+  }
+
+  // A custom function's distance divided by its declared Lipschitz bound L: the result is a
+  // bound of slope 1, so the tracer's steps never pass through the surface.
+  std::string lipschitz_scaled(const NodeType& type, const std::string& expression) const {
+    if (!type.custom || type.lipschitz == 1.0) return expression;
+    return expression + " * " + float_literal(1.0 / type.lipschitz);
+  }
+
   // Returns the GLSL variable holding the distance of `node` evaluated at point variable `point`.
   std::string eval(int node_index, int point) {
     const auto key = std::make_pair(node_index, point);
     if (auto it = memo_.find(key); it != memo_.end()) return it->second;
     const Node& node = scene_.nodes[std::size_t(node_index)];
-    const NodeType& type = *find_node_type(node.type);
+    const NodeType& type = *types_.find_node_type(node.type);
     std::string result;
     switch (type.category) {
       case NodeCategory::Object:
         result = eval(scene_.node_index(node.inputs[0]), point);
         break;
       case NodeCategory::Primitive: {
-        use_template(type.glsl_template);
-        std::string call = type.glsl_function + "(p" + std::to_string(point);
-        for (const std::string& param : node_params(node_index)) call += ", " + param;
-        call += ")";
-        result = emit_distance(call, node_index);
+        use_code_of(type, node);
+        const std::string call = type.glsl_function + "(p" + std::to_string(point) +
+                                 argument_list(type.params, node_params(node_index)) + ")";
+        result = emit_distance(lipschitz_scaled(type, call), node_index);
         break;
       }
       case NodeCategory::Operation: {
-        use_template(type.glsl_template);
+        use_code_of(type, node);
         std::vector<std::string> inputs;
         for (const std::string& in : node.inputs) inputs.push_back(eval(scene_.node_index(in), point));
-        std::string params;
-        for (const std::string& param : node_params(node_index)) params += ", " + param;
-        // n-ary operations fold left, exactly as the CPU evaluator does.
+        const std::string params = argument_list(type.params, node_params(node_index));
         std::string acc = inputs[0];
-        if (inputs.size() == 1) acc = type.glsl_function + "(" + acc + params + ")";
-        for (std::size_t i = 1; i < inputs.size(); ++i)
-          acc = type.glsl_function + "(" + acc + ", " + inputs[i] + params + ")";
+        if (type.custom) {
+          // A custom operation takes all of its pins at once, in pin order.
+          for (std::size_t i = 1; i < inputs.size(); ++i) acc += ", " + inputs[i];
+          acc = lipschitz_scaled(type, type.glsl_function + "(" + acc + params + ")");
+        } else {
+          // n-ary built-in operations fold left, exactly as the CPU evaluator does.
+          if (inputs.size() == 1) acc = type.glsl_function + "(" + acc + params + ")";
+          for (std::size_t i = 1; i < inputs.size(); ++i)
+            acc = type.glsl_function + "(" + acc + ", " + inputs[i] + params + ")";
+        }
         result = emit_distance(acc, node_index);
         break;
       }
       case NodeCategory::Transform:
-        result = eval_transform_chain(node_index, point);
+        result = type.is_similarity() ? eval_transform_chain(node_index, point)
+                                      : eval_custom_transform(node_index, point);
         break;
     }
     memo_[key] = result;
     return result;
+  }
+
+  // A custom transform is its own statement: the point its input is evaluated at. It is not a
+  // similarity, so it never joins a chain; its Lipschitz bound scales the input's distance.
+  std::string eval_custom_transform(int node_index, int point) {
+    const Node& node = scene_.nodes[std::size_t(node_index)];
+    const NodeType& type = *types_.find_node_type(node.type);
+    use_code_of(type, node);
+    const int local_point = next_point_++;
+    statements_.push_back({"vec3 p" + std::to_string(local_point) + " = " + type.glsl_function + "(p" +
+                               std::to_string(point) + argument_list(type.params, node_params(node_index)) + ");",
+                           node_index});
+    const std::string inner = eval(scene_.node_index(node.inputs[0]), local_point);
+    return emit_distance(lipschitz_scaled(type, inner), node_index);
   }
 
   // A chain of transforms from `top` down to the first node that is not a transform becomes one
@@ -160,15 +203,15 @@ class Generator {
     int cursor = top;
     while (true) {
       const Node& n = scene_.nodes[std::size_t(cursor)];
-      const NodeType& t = *find_node_type(n.type);
-      if (t.category != NodeCategory::Transform) break;
+      const NodeType& t = *types_.find_node_type(n.type);
+      if (!t.is_similarity()) break;
       chain.push_back(cursor);
       cursor = scene_.node_index(n.inputs[0]);
     }
     // The innermost transform moves the shape first; each one above applies after it.
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const Node& n = scene_.nodes[std::size_t(*it)];
-      motion = motion.then(find_node_type(n.type)->cpu_transform(n.params));
+      motion = motion.then(types_.find_node_type(n.type)->cpu_transform(n.params));
     }
     auto fields = chain_fields_.find(top);
     if (fields == chain_fields_.end()) {
@@ -197,7 +240,7 @@ class Generator {
     auto it = node_params_.find(node_index);
     if (it != node_params_.end()) return it->second;
     const Node& node = scene_.nodes[std::size_t(node_index)];
-    const NodeType& type = *find_node_type(node.type);
+    const NodeType& type = *types_.find_node_type(node.type);
     const std::string prefix = "n" + std::to_string(node_params_.size());
     std::vector<std::string> params;
     for (std::size_t i = 0; i < type.params.size(); ++i)
@@ -238,15 +281,37 @@ class Generator {
       }
       if (!call_by_material.count(m)) {
         const Material& mat = scene_.materials[std::size_t(m)];
-        const MaterialType& type = *find_material_type(mat.type);
-        use_template(type.glsl_template);
+        const MaterialType& type = *types_.find_material_type(mat.type);
         const std::string prefix = "m" + std::to_string(call_by_material.size());
-        std::string params;
+        std::vector<std::string> fields;
         for (std::size_t p = 0; p < type.params.size(); ++p)
-          params += ", " + param_expression(prefix, type.params[p], mat.params[p]);
+          fields.push_back(param_expression(prefix, type.params[p], mat.params[p]));
         MaterialCalls calls;
-        calls.scatter = type.glsl_function + "(normal, wo, inside, u" + params + ")";
-        calls.evaluate = type.name + "_evaluate(normal, wo, wi, inside" + params + ")";
+        if (!type.custom) {
+          use_template(type.glsl_template);
+          const std::string params = argument_list(type.params, fields);
+          calls.scatter = type.glsl_function + "(normal, wo, inside, u" + params + ")";
+          calls.evaluate = type.name + "_evaluate(normal, wo, wi, inside" + params + ")";
+        } else if (type.interface == MaterialInterface::Native) {
+          // Our built-in materials are the building blocks a native custom material may call.
+          use_template("materials/diffuse.glsl");
+          use_template("materials/metal.glsl");
+          use_custom(*type.custom, mat.name);
+          const std::string params = argument_list(type.params, fields);
+          calls.scatter = type.glsl_function + "(position, normal, wo, inside, u" + params + ")";
+          calls.evaluate = type.name + "_evaluate(position, normal, wo, wi, inside" + params + ")";
+        } else {
+          // ProcSDF's materials sample a direction and nothing else: they go through a wrapper
+          // (written once per type, see write_procsdf_wrappers) and take no part in NEE.
+          use_template("materials/procsdf_compat.glsl");
+          use_custom(*type.custom, mat.name);
+          if (std::find(procsdf_materials_.begin(), procsdf_materials_.end(), &type) == procsdf_materials_.end())
+            procsdf_materials_.push_back(&type);
+          std::string params;
+          for (const std::string& f : fields) params += ", " + f;
+          calls.scatter = procsdf_wrapper_name(type) + "(position, normal, wo, inside, u" + params + ")";
+          calls.evaluate = "MaterialEval(vec3(0.0), 0.0)";
+        }
         // The albedo view shows the material's colour, its first parameter by convention.
         calls.albedo = !type.params.empty() && type.params[0].kind == ParamKind::Vec3
                            ? "P." + prefix + "_" + type.params[0].name
@@ -265,15 +330,15 @@ class Generator {
     Similarity motion;
     std::vector<const Node*> chain;
     const Node* cursor = scene_.find_node(object.inputs[0]);
-    while (cursor && find_node_type(cursor->type)->category == NodeCategory::Transform) {
+    while (cursor && types_.find_node_type(cursor->type)->is_similarity()) {
       chain.push_back(cursor);
       cursor = scene_.find_node(cursor->inputs[0]);
     }
     if (!cursor || cursor->type != "sphere") return;
     for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-      motion = motion.then(find_node_type((*it)->type)->cpu_transform((*it)->params));
+      motion = motion.then(types_.find_node_type((*it)->type)->cpu_transform((*it)->params));
     const std::string prefix = "light" + std::to_string(lights_.size());
-    const MaterialType& emissive = *find_material_type("emissive");
+    const MaterialType& emissive = *types_.find_material_type("emissive");
     const glm::dvec3 radiance = material.params[std::size_t(emissive.param_index("color"))].v *
                                 material.params[std::size_t(emissive.param_index("strength"))].v.x;
     Light light;
@@ -325,6 +390,14 @@ class Generator {
     w.line("} P;");
 
     for (const std::string& t : templates_) write_template(w, t, written);
+    // Custom code after the templates, so it may use their helpers; each file once, reported
+    // against its own name and lines, with the nodes and materials that use it.
+    for (const CustomUse& u : custom_uses_) {
+      std::string users;
+      for (const std::string& n : u.users) users += (users.empty() ? "" : ", ") + n;
+      w.template_text(u.code->file, u.code->text, users);
+    }
+    write_procsdf_wrappers(w);
 
     w.line("Camera scene_camera() {");
     w.line("    return Camera(P.camera_position, P.camera_forward, P.camera_right, P.camera_up,");
@@ -388,11 +461,36 @@ class Generator {
       w.line("    return " + fallback + ";");
       w.line("}");
     };
-    dispatch("ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u)",
+    dispatch("ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u)",
              "ScatterResult(vec3(0.0), normal, vec3(0.0), 0.0, false, true)", &MaterialCalls::scatter);
-    dispatch("MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside)",
+    dispatch("MaterialEval evaluate_material(int object, vec3 position, vec3 normal, vec3 wo, vec3 wi, bool inside)",
              "MaterialEval(vec3(0.0), 0.0)", &MaterialCalls::evaluate);
     dispatch("vec3 material_albedo(int object)", "vec3(0.0)", &MaterialCalls::albedo);
+  }
+
+  static std::string procsdf_wrapper_name(const MaterialType& type) { return type.name + "_procsdf_scatter"; }
+
+  // One function per ProcSDF material type: seeds ProcSDF's random helpers from our sampler's
+  // numbers, calls the user's N_scatter in ProcSDF's argument order (r_in is the incoming ray,
+  // the normal faces it, is_front_face means the ray arrives from outside), and turns its
+  // scatter_info into a ScatterResult.
+  void write_procsdf_wrappers(CodeWriter& w) {
+    for (const MaterialType* type : procsdf_materials_) {
+      std::string declared, passed;
+      for (std::size_t i = 0; i < type->params.size(); ++i) {
+        const ParamSpec& p = type->params[i];
+        const std::string name = "a" + std::to_string(i);
+        declared += std::string(", ") + (p.kind == ParamKind::Vec3 ? "vec3 " : "float ") + name;
+        passed += ", " + split_argument(p, name);
+      }
+      w.line("ScatterResult " + procsdf_wrapper_name(*type) +
+             "(vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u" + declared + ") {");
+      w.line("    procsdf_begin_scatter(u);");
+      w.line("    scatter_info info = " + type->glsl_function + "(position, normal, -wo, !inside" + passed + ");");
+      w.line("    return procsdf_scatter_result(info, position, normal, " +
+             std::string(type->scattered_ray_is_target ? "true" : "false") + ");");
+      w.line("}");
+    }
   }
 
   void write_lights(CodeWriter& w) {
@@ -435,7 +533,29 @@ class Generator {
     return block;
   }
 
+  // A parameter as the function's signature takes it: one vec3, or its three components for
+  // functions written for ProcSDF.
+  static std::string split_argument(const ParamSpec& spec, const std::string& expression) {
+    if (!spec.glsl_as_three_floats) return expression;
+    return expression + ".x, " + expression + ".y, " + expression + ".z";
+  }
+
+  static std::string argument_list(const std::vector<ParamSpec>& specs, const std::vector<std::string>& fields) {
+    std::string out;
+    for (std::size_t i = 0; i < fields.size(); ++i) out += ", " + split_argument(specs[i], fields[i]);
+    return out;
+  }
+
+  static std::string float_literal(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    std::string s = buf;
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+  }
+
   const Scene& scene_;
+  const TypeRegistry& types_;
   GeneratorOptions options_;
   ParamLayout layout_;
   std::vector<PendingValue> values_;
@@ -448,6 +568,12 @@ class Generator {
     int object;
     std::string center, radius, radiance;
   };
+  struct CustomUse {
+    const CustomGlsl* code;
+    std::vector<std::string> users;  // nodes and materials whose type it defines
+  };
+  std::vector<CustomUse> custom_uses_;
+  std::vector<const MaterialType*> procsdf_materials_;
   std::vector<MaterialCalls> material_calls_;
   std::vector<Light> lights_;
   std::map<std::pair<int, int>, std::string> memo_;

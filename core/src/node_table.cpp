@@ -183,7 +183,8 @@ std::vector<NodeType> build_node_types() {
              length("thickness", 0.05, "edge bar thickness, at most half the smallest edge")},
             sd_box_frame, "The edges of a box.");
   primitive("torus",
-            {length("major_radius", 1, "radius of the ring's centre line"),
+            {float_param("major_radius", 1, -kBig, kBig,
+                         "radius of the ring's centre line; below 0 a lens about the y axis, as ProcSDF's torus drew it"),
              length("minor_radius", 0.25, "radius of the tube")},
             sd_torus, "A ring around the y axis, in the xz plane.");
   primitive("cone",

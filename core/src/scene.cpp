@@ -100,13 +100,14 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
     errors.back().subject = "material";
   };
 
+  const TypeRegistry& types = scene.registry();
   std::set<std::string> material_names;
   for (const Material& m : scene.materials) {
     if (m.name.empty()) material_error("a material name must not be empty", m.line, m.name);
     if (!material_names.insert(m.name).second) material_error("a second material of the same name", m.line, m.name);
-    const MaterialType* type = find_material_type(m.type);
+    const MaterialType* type = types.find_material_type(m.type);
     if (!type) {
-      material_error("unknown material type '" + m.type + "'; known types: " + known_material_type_names(),
+      material_error("unknown material type '" + m.type + "'; known types: " + types.known_material_type_names(),
             m.line, m.name);
       continue;
     }
@@ -134,9 +135,9 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
   };
 
   for (const Node& n : scene.nodes) {
-    const NodeType* type = find_node_type(n.type);
+    const NodeType* type = types.find_node_type(n.type);
     if (!type) {
-      error("unknown node type '" + n.type + "'; known types: " + known_node_type_names(), n.line,
+      error("unknown node type '" + n.type + "'; known types: " + types.known_node_type_names(), n.line,
             n.name);
       continue;
     }
@@ -246,7 +247,7 @@ Status set_parameter(Scene& scene, std::string_view owner, std::string_view para
   const std::string owner_name(owner);
   // Nodes and materials have separate names; where both use one, the node is meant.
   if (Node* n = scene.find_node(owner)) {
-    const NodeType* t = find_node_type(n->type);
+    const NodeType* t = scene.registry().find_node_type(n->type);
     if (!t || t->params.size() != n->params.size())
       return make_error("the node does not match its type '" + n->type + "'; validate the scene first",
                         scene.source_file, n->line, owner_name);
@@ -261,7 +262,7 @@ Status set_parameter(Scene& scene, std::string_view owner, std::string_view para
     line = n->line;
   } else if (const Material* found = scene.find_material(owner)) {
     Material& m = scene.materials[std::size_t(found - scene.materials.data())];
-    const MaterialType* t = find_material_type(m.type);
+    const MaterialType* t = scene.registry().find_material_type(m.type);
     if (!t || t->params.size() != m.params.size())
       return make_error("the material does not match its type '" + m.type + "'; validate the scene first",
                         scene.source_file, m.line, owner_name);

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
 #include "located_json.h"
+#include "procsdf/custom_types.h"
+#include "procsdf/procsdf_import.h"
 #include "scene_checks.h"
 
 namespace procsdf {
@@ -33,7 +36,8 @@ std::string type_name_of(const Json& v) {
 // at the first, so a user fixes a file in one pass.
 class SceneReader {
  public:
-  SceneReader(const LocatedJson& doc, std::string file) : doc_(doc), file_(std::move(file)) {}
+  SceneReader(const LocatedJson& doc, std::string file, const std::vector<CustomSource>& extra_custom)
+      : doc_(doc), file_(std::move(file)), extra_custom_(extra_custom) {}
 
   Result<Scene> read() {
     const Json& root = doc_.root;
@@ -56,6 +60,7 @@ class SceneReader {
     if (root.contains("world")) read_world(root["world"]);
     if (root.contains("render")) read_render(root["render"]);
     if (root.contains("custom")) read_custom(root["custom"]);
+    build_types();
     if (root.contains("materials")) read_materials(root["materials"]);
     if (!root.contains("nodes"))
       error("", "", "missing \"nodes\": the scene's node graph, an object of named nodes");
@@ -67,6 +72,7 @@ class SceneReader {
       read_objects(root["objects"]);
 
     if (!errors_.empty()) return errors_;
+    if (types_->has_custom_types()) scene_.types = types_;
     Diagnostics graph = validate_scene(scene_, FileLines(*this));
     if (!graph.empty()) return graph;
     return std::move(scene_);
@@ -115,13 +121,13 @@ class SceneReader {
       return r_.doc_.lines.count(element) ? r_.value_line(element) : n.line;
     }
     int param(const Node& n, std::size_t i) const override {
-      const NodeType* t = find_node_type(n.type);
+      const NodeType* t = r_.types_->find_node_type(n.type);
       if (!t || i >= t->params.size()) return n.line;
       const std::string ptr = node_ptr(n) + "/" + json_pointer_token(t->params[i].name);
       return r_.doc_.lines.count(ptr) ? r_.value_line(ptr) : n.line;
     }
     int material(const Material& m, std::size_t i) const override {
-      const MaterialType* t = find_material_type(m.type);
+      const MaterialType* t = r_.types_->find_material_type(m.type);
       if (!t || i >= t->params.size()) return m.line;
       const std::string ptr =
           "/materials/" + json_pointer_token(m.name) + "/" + json_pointer_token(t->params[i].name);
@@ -313,11 +319,45 @@ class SceneReader {
       return;
     }
     for (std::size_t i = 0; i < c.size(); ++i) {
-      if (!c[i].is_string())
-        value_error("/custom/" + std::to_string(i), "", "each entry of \"custom\" must be a file path string, got " + type_name_of(c[i]));
-      else
-        scene_.custom.push_back(c[i].get<std::string>());
+      const std::string ptr = "/custom/" + std::to_string(i);
+      if (!c[i].is_string()) {
+        value_error(ptr, "", "each entry of \"custom\" must be a file path string, got " + type_name_of(c[i]));
+        continue;
+      }
+      const std::string entry = c[i].get<std::string>();
+      scene_.custom.push_back(entry);
+      // Paths are relative to the scene file; the file is named as the scene names it, so
+      // messages and #line directives show what the user wrote.
+      const std::filesystem::path resolved = std::filesystem::path(file_).parent_path() / entry;
+      std::ifstream in(resolved, std::ios::binary);
+      if (!in) {
+        value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + ")");
+        continue;
+      }
+      std::ostringstream text;
+      text << in.rdbuf();
+      custom_sources_.push_back({entry, text.str()});
     }
+  }
+
+  // The scene's types: the built-in ones and those of its custom files (and of any given in code).
+  void build_types() {
+    std::vector<CustomSource> sources = custom_sources_;
+    sources.insert(sources.end(), extra_custom_.begin(), extra_custom_.end());
+    if (sources.empty()) return;
+    CustomTypes custom = make_type_registry(sources);
+    errors_.insert(errors_.end(), custom.errors.begin(), custom.errors.end());
+    broken_types_ = std::move(custom.broken_types);
+    types_ = std::move(custom.registry);
+  }
+
+  // "unknown node type" for a name nothing defines; for a custom type whose file failed, which
+  // file that was, so a bad custom file never just makes its nodes vanish.
+  std::string unknown_type_message(const std::string& kind, const std::string& type, const std::string& known) const {
+    if (auto it = broken_types_.find(type); it != broken_types_.end())
+      return kind + " type '" + type + "' is defined by custom file '" + it->second +
+             "', which has errors (reported at that file)";
+    return "unknown " + kind + " type '" + type + "'; known types: " + known;
   }
 
   // Reads the parameters of a node or material: every key but the structural ones ("type",
@@ -382,14 +422,13 @@ class SceneReader {
       mat.line = line(ptr);
       if (!m.contains("type") || !m["type"].is_string()) {
         error(m.contains("type") ? ptr + "/type" : ptr, name,
-              "a material needs \"type\": one of " + known_material_type_names());
+              "a material needs \"type\": one of " + types_->known_material_type_names());
         continue;
       }
       mat.type = m["type"].get<std::string>();
-      const MaterialType* type = find_material_type(mat.type);
+      const MaterialType* type = types_->find_material_type(mat.type);
       if (!type) {
-        error(ptr + "/type", name, "unknown material type '" + mat.type + "'; known types: " +
-                                       known_material_type_names());
+        error(ptr + "/type", name, unknown_type_message("material", mat.type, types_->known_material_type_names()));
         continue;
       }
       mat.params = read_params(m, ptr, name, "a " + mat.type + " material", type->params, {"type"});
@@ -413,14 +452,13 @@ class SceneReader {
       node.line = line(ptr);
       if (!n.contains("type") || !n["type"].is_string()) {
         error(n.contains("type") ? ptr + "/type" : ptr, name,
-              "a node needs \"type\": one of " + known_node_type_names());
+              "a node needs \"type\": one of " + types_->known_node_type_names());
         continue;
       }
       node.type = n["type"].get<std::string>();
-      const NodeType* type = find_node_type(node.type);
+      const NodeType* type = types_->find_node_type(node.type);
       if (!type) {
-        error(ptr + "/type", name,
-              "unknown node type '" + node.type + "'; known types: " + known_node_type_names());
+        error(ptr + "/type", name, unknown_type_message("node", node.type, types_->known_node_type_names()));
         continue;
       }
       if (n.contains("input") && n.contains("inputs")) {
@@ -499,6 +537,10 @@ class SceneReader {
 
   const LocatedJson& doc_;
   std::string file_;
+  const std::vector<CustomSource>& extra_custom_;
+  std::vector<CustomSource> custom_sources_;
+  std::shared_ptr<const TypeRegistry> types_ = TypeRegistry::builtin();
+  std::map<std::string, std::string> broken_types_;
   Scene scene_;
   Diagnostics errors_;
 };
@@ -524,6 +566,11 @@ void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamVal
 }  // namespace
 
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name) {
+  return load_scene_from_string(text, file_name, {});
+}
+
+Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
+                                     const std::vector<CustomSource>& custom_sources) {
   JsonFailure failure;
   Result<LocatedJson> doc = parse_located_json(text, file_name, &failure);
   if (!doc) {
@@ -541,7 +588,7 @@ Result<Scene> load_scene_from_string(const std::string& text, const std::string&
     }
     return d;
   }
-  return SceneReader(*doc, file_name).read();
+  return SceneReader(*doc, file_name, custom_sources).read();
 }
 
 Result<Scene> load_scene_file(const std::string& path) {
@@ -549,6 +596,7 @@ Result<Scene> load_scene_file(const std::string& path) {
   if (!in) return make_error("cannot open the scene file", path);
   std::ostringstream text;
   text << in.rdbuf();
+  if (is_procsdf_project(path, text.str())) return import_procsdf(text.str(), path);
   return load_scene_from_string(text.str(), path);
 }
 
@@ -580,7 +628,7 @@ std::string save_scene_to_string(const Scene& scene) {
   for (const Material& m : scene.materials) {
     Json mj;
     mj["type"] = m.type;
-    if (const MaterialType* t = find_material_type(m.type)) write_params(mj, t->params, m.params);
+    if (const MaterialType* t = scene.registry().find_material_type(m.type)) write_params(mj, t->params, m.params);
     materials[m.name] = std::move(mj);
   }
   root["materials"] = std::move(materials);
@@ -588,7 +636,7 @@ std::string save_scene_to_string(const Scene& scene) {
   for (const Node& n : scene.nodes) {
     Json nj;
     nj["type"] = n.type;
-    const NodeType* t = find_node_type(n.type);
+    const NodeType* t = scene.registry().find_node_type(n.type);
     if (n.inputs.size() == 1 && t && t->max_inputs == 1) nj["input"] = n.inputs[0];
     else if (!n.inputs.empty()) nj["inputs"] = n.inputs;
     if (t) write_params(nj, t->params, n.params);
@@ -605,6 +653,38 @@ Status save_scene_file(const Scene& scene, const std::string& path) {
   out << save_scene_to_string(scene);
   if (!out) return make_error("error while writing the scene file", path);
   return Ok{};
+}
+
+Result<std::vector<std::string>> save_scene_with_custom_code(const Scene& scene, const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path json_path(path);
+  const std::string folder = json_path.stem().string() + "_custom";
+  std::vector<const CustomGlsl*> codes;
+  std::vector<std::string> names;
+  for (const NodeType& t : scene.registry().node_types())
+    if (t.custom) codes.push_back(&*t.custom), names.push_back(t.name);
+  for (const MaterialType& t : scene.registry().material_types())
+    if (t.custom) codes.push_back(&*t.custom), names.push_back(t.name);
+  Scene out = scene;
+  out.custom.clear();
+  std::vector<std::string> written;
+  if (!codes.empty()) {
+    std::error_code ec;
+    fs::create_directories(json_path.parent_path() / folder, ec);
+    if (ec) return make_error("cannot create the folder for custom code: " + ec.message(), (json_path.parent_path() / folder).string());
+  }
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    const std::string relative = folder + "/" + names[i] + ".glsl";
+    const fs::path file = json_path.parent_path() / relative;
+    std::ofstream f(file, std::ios::binary);
+    f << codes[i]->text;
+    if (!f) return make_error("cannot write custom code", file.string());
+    out.custom.push_back(relative);
+    written.push_back(file.string());
+  }
+  if (Status s = save_scene_file(out, path); !s) return s.errors();
+  written.push_back(path);
+  return written;
 }
 
 }  // namespace procsdf

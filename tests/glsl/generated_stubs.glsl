@@ -12,10 +12,10 @@ TraceSettings scene_settings() {
 SceneHit scene_map(vec3 p) {
     return SceneHit(length(p) - 1.0, 0);
 }
-ScatterResult scatter_material(int object, vec3 normal, vec3 wo, bool inside, vec4 u) {
+ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u) {
     return ScatterResult(vec3(0.0), normal, vec3(0.5), 1.0, true, false);
 }
-MaterialEval evaluate_material(int object, vec3 normal, vec3 wo, vec3 wi, bool inside) {
+MaterialEval evaluate_material(int object, vec3 position, vec3 normal, vec3 wo, vec3 wi, bool inside) {
     return MaterialEval(vec3(0.1), 1.0);
 }
 vec3 material_albedo(int object) {

@@ -71,15 +71,22 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
   if (options.tile_size <= 0) {
     return make_error("tile size " + std::to_string(options.tile_size) + " must be positive");
   }
+  if (options.crop.empty()) {
+    options.crop = PixelRect{0, 0, width, height};
+  } else if (Status s = check_crop(options.crop, width, height); !s) {
+    return s.errors();
+  }
   auto in = std::make_unique<Internals>(context, options);
+  in->full_width = width;
+  in->full_height = height;
   VulkanContext::Internals& vk = in->vk;
 
   Result<KernelLayout> layout = create_kernel_layout(vk.vk_device());
   if (!layout) return layout.errors();
   in->layout = std::move(layout.value());
 
-  Result<StorageImage> image = vk.create_storage_image(static_cast<std::uint32_t>(width),
-                                                       static_cast<std::uint32_t>(height),
+  Result<StorageImage> image = vk.create_storage_image(static_cast<std::uint32_t>(options.crop.width()),
+                                                       static_cast<std::uint32_t>(options.crop.height()),
                                                        VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!image) return image.errors();
   in->image = std::move(image.value());
@@ -275,15 +282,16 @@ void Renderer::reset_accumulation() {
 Status Renderer::resize(int width, int height) {
   if (Status s = check_size(width, height); !s) return s;
   Internals& in = *internals_;
-  if (static_cast<std::uint32_t>(width) == in.image.width &&
-      static_cast<std::uint32_t>(height) == in.image.height) {
-    return Ok{};
-  }
+  const PixelRect whole{0, 0, width, height};
+  if (in.options.crop == whole && width == in.full_width && height == in.full_height) return Ok{};
   Result<StorageImage> image = in.vk.create_storage_image(
       static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height),
       VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!image) return image.errors();
   in.image = std::move(image.value());
+  in.full_width = width;
+  in.full_height = height;
+  in.options.crop = whole;
   in.bind_resources();
   reset_accumulation();
   return Ok{};
@@ -327,12 +335,15 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
       const std::int32_t x = static_cast<std::int32_t>(t % tiles_x) * tile;
       const std::int32_t y = static_cast<std::int32_t>(t / tiles_x) * tile;
       si::PushConstants push{};
-      push.tile_origin[0] = x;
-      push.tile_origin[1] = y;
+      // Tiles cover the crop (the whole image when there is none); the camera sees the full image.
+      push.tile_origin[0] = options.crop.x0 + x;
+      push.tile_origin[1] = options.crop.y0 + y;
       push.tile_size[0] = std::min(tile, width - x);
       push.tile_size[1] = std::min(tile, height - y);
-      push.image_size[0] = width;
-      push.image_size[1] = height;
+      push.image_size[0] = full_width;
+      push.image_size[1] = full_height;
+      push.accumulation_origin[0] = options.crop.x0;
+      push.accumulation_origin[1] = options.crop.y0;
       push.sample_base = samples_done;
       push.sample_count = count;
       push.view = view;

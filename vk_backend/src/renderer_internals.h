@@ -21,6 +21,9 @@ struct Renderer::Internals {
 
   VulkanContext::Internals& vk;
   RendererOptions options;
+  // The full image the camera sees; `image` holds its pixels from options.crop's corner on.
+  std::int32_t full_width = 0;
+  std::int32_t full_height = 0;
 
   KernelLayout layout;
   StorageImage image;             // rgba32f, GENERAL layout for its whole life

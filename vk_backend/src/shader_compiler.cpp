@@ -202,7 +202,7 @@ void check_push_constants(const spirv_cross::Compiler& comp, const spirv_cross::
     std::uint32_t offset;
     ExpectedType type;
   };
-  static const std::array<Expected, 9> expected = {{
+  static const std::array<Expected, 8> expected = {{
       {"tile_origin", offsetof(si::PushConstants, tile_origin), {B::Int, 2}},
       {"tile_size", offsetof(si::PushConstants, tile_size), {B::Int, 2}},
       {"image_size", offsetof(si::PushConstants, image_size), {B::Int, 2}},
@@ -210,8 +210,7 @@ void check_push_constants(const spirv_cross::Compiler& comp, const spirv_cross::
       {"sample_count", offsetof(si::PushConstants, sample_count), {B::UInt, 1}},
       {"view", offsetof(si::PushConstants, view), {B::UInt, 1}},
       {"probe_count", offsetof(si::PushConstants, probe_count), {B::UInt, 1}},
-      {"pad0", offsetof(si::PushConstants, pad), {B::UInt, 1}},
-      {"pad1", offsetof(si::PushConstants, pad) + 4, {B::UInt, 1}},
+      {"accumulation_origin", offsetof(si::PushConstants, accumulation_origin), {B::Int, 2}},
   }};
   const spirv_cross::SPIRType& type = comp.get_type(block.base_type_id);
   const std::size_t size = comp.get_declared_struct_size(type);

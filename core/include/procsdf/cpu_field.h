@@ -17,8 +17,14 @@ struct FieldSample {
 
 class CpuField {
  public:
-  // The scene must be valid (as load_scene_* and validate_scene guarantee).
+  // The scene must be valid (as load_scene_* and validate_scene guarantee). A custom node has a
+  // CPU function only when a program supplied one (TypeRegistry::set_cpu_*); where one is missing
+  // the field evaluates to NaN there, and missing_cpu_functions() says which nodes lack one.
   explicit CpuField(const Scene& scene);
+
+  // Ok, or one error per node whose type has no CPU function ("custom node 'bulb' (Mandelbulb)
+  // has no CPU evaluator ...").
+  static Status missing_cpu_functions(const Scene& scene);
 
   FieldSample evaluate(const glm::dvec3& p) const;
   // Distance of one node's sub-graph (any node, object or not) at p.
@@ -29,9 +35,10 @@ class CpuField {
     const NodeType* type;
     std::vector<int> inputs;
     const ParamValues* params;
-    Similarity to_local;  // transforms: the inverse of the node's motion
-    double distance_scale = 1;
+    Similarity to_local;  // built-in transforms: the inverse of the node's motion
+    double distance_scale = 1;  // and its scale; custom nodes: 1 / their Lipschitz bound
   };
+  std::shared_ptr<const TypeRegistry> types_;  // keeps the rows `type` points at alive
   std::vector<Entry> entries_;
   std::vector<int> objects_;
 };

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -31,6 +32,9 @@ struct ParamSpec {
   double max = 1e30;
   std::string doc;
   bool nonzero_length = false;  // a Vec3 that must not be the zero vector (a normal, an axis)
+  // Custom functions written for ProcSDF take a vec3 parameter as three floats; the generator
+  // passes it the way the function's signature declares it.
+  bool glsl_as_three_floats = false;
 };
 
 // A parameter's value: x for a Float, xyz for a Vec3, text for a Name.
@@ -55,6 +59,25 @@ struct Similarity {
 using CpuPrimitive = std::function<double(const glm::dvec3& p, const ParamValues& params)>;
 using CpuOperation = std::function<double(std::span<const double> inputs, const ParamValues& params)>;
 using CpuTransform = std::function<Similarity(const ParamValues& params)>;
+// A custom transform's CPU twin: the point at which its input is evaluated.
+using CpuPointMap = std::function<glm::dvec3(const glm::dvec3& p, const ParamValues& params)>;
+
+// Where a custom type's GLSL comes from: the whole text of its file, emitted once per shader
+// under `#line 1 "<file>"` so glslang reports errors at the user's own lines.
+struct CustomGlsl {
+  std::string file;  // as the user named it (the scene's "custom" entry, or an embedded name)
+  std::string text;
+  int name_line = 0;  // the line of its `// name` annotation, for messages about the type
+  bool operator==(const CustomGlsl&) const = default;
+};
+
+// A region known to contain a primitive's surface (from `// bounding_sphere` or `// bounding_box`).
+struct DeclaredBounds {
+  bool is_sphere = false;
+  glm::dvec3 center{0.0};  // sphere
+  double radius = 0;
+  glm::dvec3 min{0.0}, max{0.0};  // box
+};
 
 struct NodeType {
   std::string name;
@@ -66,9 +89,16 @@ struct NodeType {
   std::string glsl_function;  // its name; signature by category (see generator.cpp)
   CpuPrimitive cpu_primitive;
   CpuOperation cpu_operation;
-  CpuTransform cpu_transform;
+  CpuTransform cpu_transform;  // built-in transforms only: they are similarities
+  CpuPointMap cpu_point_map;   // custom transforms, when a program supplies a CPU twin
   bool exact_distance = true;  // false: a bound only (smooth operations, round of a bound, ...)
   std::string doc;
+  // Custom types only (see custom_types.h): their GLSL, and the Lipschitz bound L of the function
+  // as written; the generator divides its distance by L so the tracer never oversteps.
+  std::optional<CustomGlsl> custom;
+  double lipschitz = 1;
+  std::optional<DeclaredBounds> bounds;
+  bool is_similarity() const { return category == NodeCategory::Transform && !custom; }
   // A check across parameters that per-parameter ranges cannot express (a cylinder's ends must
   // differ); returns what was expected, or "" when the values are fine.
   std::function<std::string(const ParamValues&)> check_params;
@@ -77,22 +107,33 @@ struct NodeType {
   int param_index(std::string_view param) const;
 };
 
+// How a custom material's GLSL is written: ours (scatter + evaluate with a pdf, able to take part in
+// next-event estimation) or ProcSDF's (`scatter_info N_scatter(...)`, a sampled direction only).
+enum class MaterialInterface { Native, ProcSdf };
+
 struct MaterialType {
   std::string name;
   std::vector<ParamSpec> params;
   std::string glsl_template;
   std::string glsl_function;  // "<name>_scatter"
   std::string doc;
+  std::optional<CustomGlsl> custom;  // custom materials: their GLSL file
+  MaterialInterface interface = MaterialInterface::Native;
+  // ProcSDF materials: whether scatter_info.scattered_ray is a point the ray aims at (the idiom
+  // `position + random_in_hemisphere(...)` of ProcSDF's materials) or a direction.
+  bool scattered_ray_is_target = true;
   const ParamSpec* find_param(std::string_view param) const;
   int param_index(std::string_view param) const;
 };
 
+// The built-in rows. A scene with custom types looks its types up through its TypeRegistry
+// (type_registry.h) instead, which holds these rows and its own.
 const std::vector<NodeType>& node_types();
 const NodeType* find_node_type(std::string_view name);
 const std::vector<MaterialType>& material_types();
 const MaterialType* find_material_type(std::string_view name);
 
-// "a, b, c": names for error messages that list the alternatives.
+// "a, b, c": names for error messages that list the alternatives (built-in types).
 std::string known_node_type_names();
 std::string known_material_type_names();
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 
 #include "procsdf/diagnostics.h"
 #include "procsdf/node_table.h"
+#include "procsdf/type_registry.h"
 
 namespace procsdf {
 
@@ -83,6 +85,13 @@ struct Scene {
   std::vector<Node> nodes;          // in file order
   std::vector<std::string> objects;
   std::string source_file;  // where it was loaded from, for diagnostics ("" when built in code)
+  // The node and material types this scene may use: the built-in ones and its custom ones. Null
+  // means the built-in types only (a scene built in code without custom types needs nothing here).
+  std::shared_ptr<const TypeRegistry> types;
+  // What the loader accepted but changed or ignored (an importer's clamps): Severity::Warning.
+  Diagnostics warnings;
+
+  const TypeRegistry& registry() const { return types ? *types : *TypeRegistry::builtin(); }
 
   const Node* find_node(std::string_view name) const;
   Node* find_node(std::string_view name);

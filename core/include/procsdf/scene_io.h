@@ -4,17 +4,30 @@
 
 #include <string>
 
+#include "procsdf/custom_types.h"
 #include "procsdf/scene.h"
 
 namespace procsdf {
 
-// Parses `text` as a scene; `file_name` is only used in diagnostics and to resolve custom paths.
+// Parses `text` as a scene; `file_name` is used in diagnostics and to resolve the paths of the
+// scene's "custom" list (relative to its directory).
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name = "<string>");
+// The same with custom node types and materials given as text, in addition to the scene's own
+// "custom" files (for programs that generate their GLSL, and for tests).
+Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
+                                     const std::vector<CustomSource>& custom_sources);
+// Loads a scene file: our JSON format, or a ProcSDF project (by its .procsdf extension or its
+// content), which is converted by import_procsdf (procsdf_import.h).
 Result<Scene> load_scene_file(const std::string& path);
 
 // Writes every field (defaults made explicit) in a stable order; load(save(s)) == s.
 std::string save_scene_to_string(const Scene& scene);
 Status save_scene_file(const Scene& scene, const std::string& path);
+
+// Saves a scene together with the GLSL of its custom types (an imported .procsdf embeds it): each
+// custom type's text goes to <stem>_custom/<type>.glsl beside `path`, and the saved "custom" list
+// names those files, so the JSON loads back with the same types. Returns the files written.
+Result<std::vector<std::string>> save_scene_with_custom_code(const Scene& scene, const std::string& path);
 
 // The camera as the scene file's block, on one line: `"camera": {"position": [...], ...}`, ready
 // to paste into a scene (the viewer prints it for the camera a user has orbited to).

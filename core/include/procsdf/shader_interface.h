@@ -21,6 +21,7 @@ enum Counter : std::uint32_t {
   kCounterBouncesExhausted = 2, // paths cut by max_bounces
   kCounterRays = 3,             // rays traced (primary and bounce)
   kCounterSteps = 4,            // sphere-tracing steps taken in all
+  kCounterEvaluations = 5,      // evaluations of the whole distance field (steps, normals, checks)
   kCounterCount = 8
 };
 
@@ -33,7 +34,9 @@ struct PushConstants {
   std::uint32_t sample_count;   // samples each pixel takes in this dispatch
   std::uint32_t view;           // debug view (0 = beauty)
   std::uint32_t probe_count;    // probe kernel: number of points
-  std::uint32_t pad[2];
+  // Pixel of the full image that the accumulation image's (0, 0) holds: non-zero when a renderer
+  // holds only a crop of the image (render --crop / --tile).
+  std::int32_t accumulation_origin[2];
 };
 static_assert(sizeof(PushConstants) == 48);
 

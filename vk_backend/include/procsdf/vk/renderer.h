@@ -17,6 +17,7 @@
 #include "procsdf/compiled_scene.h"
 #include "procsdf/diagnostics.h"
 #include "procsdf/image.h"
+#include "procsdf/image_parts.h"
 #include "procsdf/shader_interface.h"
 #include "procsdf/vk/context.h"
 
@@ -24,6 +25,10 @@ namespace procsdf::vk {
 
 struct RendererOptions {
   int tile_size = 256;  // pixels per side of a tile (one dispatch); the last tiles are clipped
+  // Only these pixels of the width x height image (empty: all of them). The accumulation image,
+  // read_image() and width()/height() are then the crop's; each pixel is bit-identical to the
+  // same pixel of the full render, whatever the tile size or pass sizes. resize() drops the crop.
+  PixelRect crop;
 };
 
 struct RenderCallbacks {
@@ -129,7 +134,7 @@ class Renderer {
   std::uint32_t samples_done() const;
   RenderStats stats() const;
   std::size_t pipelines_created() const;
-  int width() const;
+  int width() const;   // of the accumulation image: the crop's when there is one
   int height() const;
 
   struct Internals;  // Vulkan objects; complete only inside vk_backend (for the viewer's blit)

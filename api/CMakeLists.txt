@@ -1,0 +1,8 @@
+# The embedding API (procsdf/procsdf.h): scene builder, renderer facade, frame tracks. Installed
+# with core and vk_backend as procsdf::procsdf (cmake/ProcsdfInstall.cmake).
+add_library(procsdf_api STATIC src/procsdf.cpp)
+add_library(procsdf::procsdf ALIAS procsdf_api)
+target_include_directories(procsdf_api PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(procsdf_api PUBLIC procsdf_vk procsdf_core)
+set_target_properties(procsdf_api PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME procsdf)

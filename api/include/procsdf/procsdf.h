@@ -1,0 +1,164 @@
+// procsdf's embedding API: load a scene (file or string) or build one in code, render it on a
+// Vulkan device, change parameters between renders without recompiling, and read or save the
+// image. This is the one header a program needs (CMake: find_package(procsdf CONFIG), link
+// procsdf::procsdf); docs/EMBEDDING.md walks through it and samples/ holds complete programs.
+//
+// Every fallible call returns a Result or Status holding the value or located diagnostics
+// (procsdf/diagnostics.h); nothing here prints, exits or throws. Vulkan, glslang and SPIRV-Cross
+// stay behind this interface; procsdf/vk/*.h, reached through Renderer::backend(), is the
+// advanced layer for programs that want statistics, debug views or the device itself.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "procsdf/diagnostics.h"
+#include "procsdf/image.h"
+#include "procsdf/image_parts.h"
+#include "procsdf/scene.h"
+#include "procsdf/scene_io.h"
+#include "procsdf/vk/renderer.h"
+
+namespace procsdf {
+
+// Scene loading is core's: load_scene_file(path), load_scene_from_string(text, name) and
+// save_scene_file(scene, path) (procsdf/scene_io.h) return Result<Scene> / Status.
+
+// Builds a scene in code, with the loader's checks. Calls chain; a mistake (an unknown node type,
+// a parameter out of range) is remembered and reported by build(), with every other one.
+//   SceneBuilder b;
+//   b.sphere("ball", 0.6).diffuse("clay", {0.8, 0.3, 0.2}).object("ball_obj", "ball", "clay");
+//   Result<Scene> scene = b.build();
+class SceneBuilder {
+ public:
+  // Starts from the scene-file defaults (camera, sky, render settings), with no nodes.
+  SceneBuilder();
+
+  // Registers a custom node type or material from annotated GLSL (SCENE_FORMAT.md, "Custom nodes
+  // and materials"), for this scene only; `file` names it in diagnostics and #line directives.
+  // Call it before the nodes that use the type.
+  SceneBuilder& custom(std::string file, std::string glsl);
+  // Adds a node of a built-in or custom type, with the type's default parameters.
+  SceneBuilder& node(std::string name, std::string type, std::vector<std::string> inputs = {});
+  // Adds a material of a built-in type (diffuse, metal, dielectric, emissive) or a custom one.
+  SceneBuilder& material(std::string name, std::string type);
+  // Sets a parameter of the node or material added last (a Float takes value.x).
+  SceneBuilder& param(std::string_view name, double value);
+  SceneBuilder& param(std::string_view name, const glm::dvec3& value);
+
+  // Shorthands for the common types.
+  SceneBuilder& sphere(std::string name, double radius);
+  SceneBuilder& box(std::string name, const glm::dvec3& size);
+  SceneBuilder& plane(std::string name, const glm::dvec3& normal, double offset);
+  SceneBuilder& translate(std::string name, std::string input, const glm::dvec3& offset);
+  SceneBuilder& diffuse(std::string name, const glm::dvec3& color);
+  // An object node (a shape given a material), also listed in the scene's objects.
+  SceneBuilder& object(std::string name, std::string shape, std::string material);
+
+  SceneBuilder& camera(const glm::dvec3& position, const glm::dvec3& target, double fov_y = 40);
+  // Image size and samples per pixel (the scene's render block).
+  SceneBuilder& image(int width, int height, int samples);
+  // Direct access to everything else (world, render settings); build() still validates it.
+  Scene& scene() { return scene_; }
+
+  // The scene, validated: every mistake of the calls above, then validate_scene's.
+  Result<Scene> build() const;
+
+ private:
+  Scene scene_;
+  Diagnostics errors_;
+  std::vector<CustomSource> custom_sources_;
+  Diagnostics custom_errors_;  // of the registry made from all of custom_sources_
+  std::string last_;  // the node or material param() applies to
+};
+
+struct RendererOptions {
+  // "" = automatic (a GPU, else the CPU; or PROCSDF_DEVICE); else an index or part of a name.
+  std::string device;
+  bool validation = false;  // VK_LAYER_KHRONOS_validation when installed
+  int tile_size = 256;      // pixels per side of one dispatch
+  // Render only these pixels of the scene's image (empty: all). Each equals the same pixel of the
+  // full render with the same seed, so parts rendered apart merge into the full image exactly.
+  PixelRect crop;
+};
+
+// progress(done, total) after each pass; cancelled() asked after each pass (true stops early,
+// which is not an error). See vk::RenderCallbacks.
+using RenderCallbacks = vk::RenderCallbacks;
+
+// 8-bit sRGB, after the scene's exposure and tone map: what a PNG holds.
+struct ImageSRGB8 {
+  int width = 0;
+  int height = 0;
+  std::vector<unsigned char> pixels;  // RGBA, row 0 at the top; alpha 255
+};
+
+// One scene on one device. Move-only; owns its Vulkan context (see create_shared for several).
+class Renderer {
+ public:
+  // Compiles `scene` and prepares it on a device. Fails with the scene's diagnostics, or "no
+  // Vulkan driver" / the devices there are when none fits options.device.
+  static Result<Renderer> create(const Scene& scene, const RendererOptions& options = {});
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+  ~Renderer();
+
+  // Sets one parameter of a node or material ("ball", "radius"): a buffer write, no recompile;
+  // the samples so far are dropped. On error nothing changes and the renderer stays usable.
+  Status set_parameter(std::string_view node, std::string_view param, double value);
+  Status set_parameter(std::string_view node, std::string_view param, const glm::dvec3& value);
+  // Replaces the scene: a buffer write when only values differ, otherwise a compile (cached by
+  // source). The image size and crop stay those of create(). On error the old scene stays.
+  Status set_scene(const Scene& scene);
+
+  // Adds `samples` samples per pixel (0: the scene's render.samples).
+  Status render(std::uint32_t samples = 0, const RenderCallbacks& callbacks = {});
+  // The image so far: linear RGB, alpha 1 (the crop's pixels when there is a crop).
+  Result<ImageRGBA32F> read_linear();
+  // The image so far as 8-bit sRGB, as a PNG would hold it.
+  Result<ImageSRGB8> read_srgb8();
+  // Writes the image so far: .png (sRGB, the scene's exposure and tone map) or .hdr (linear).
+  Status save(const std::string& path);
+
+  const Scene& scene() const;
+  std::uint32_t samples_done() const;
+  std::string device_name() const;
+  // The output settings save() and read_srgb8() apply: the scene's exposure and tone map.
+  OutputSettings output_settings() const;
+
+  // The advanced layer (procsdf/vk/*.h): statistics, debug views, validation messages.
+  vk::Renderer& backend();
+  vk::VulkanContext& context();
+
+  struct State;
+
+ private:
+  explicit Renderer(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+// A parameter that moves linearly over a frame range: the time value of `render --frames A:B`.
+// Frame A gets `from`, frame B gets `to` (a Float uses .x).
+struct ParameterTrack {
+  std::string node;
+  std::string param;
+  glm::dvec3 from{0.0};
+  glm::dvec3 to{0.0};
+};
+
+// "ball.radius=0.5:1" or "lifted.offset=0,0,0:0,1,0" -> a track.
+Result<ParameterTrack> parse_parameter_track(const std::string& text);
+// Sets each track's value for `frame` of [first, last] (t = (frame - first) / (last - first)).
+Status apply_tracks(Renderer& renderer, const std::vector<ParameterTrack>& tracks, int frame,
+                    int first, int last);
+// The path of one frame: a run of '#' in `pattern` becomes the zero-padded frame number
+// ("out/f-####.png" -> "out/f-0007.png"); without one, "-NNNN" goes before the extension.
+std::string frame_path(const std::string& pattern, int frame);
+
+}  // namespace procsdf

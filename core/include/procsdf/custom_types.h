@@ -1,0 +1,46 @@
+// Custom node types and materials written as annotated GLSL (the grammar of SCENE_FORMAT.md and
+// docs/CUSTOM_NODES.md): one file, one type. Parsing turns a file into a row of the node or
+// material table; every problem is reported at the file and line that causes it.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "procsdf/diagnostics.h"
+#include "procsdf/type_registry.h"
+
+namespace procsdf {
+
+// The text of one custom file and the name diagnostics and #line directives give it.
+struct CustomSource {
+  std::string file;
+  std::string text;
+};
+
+struct ParsedCustomType {
+  std::string name;  // the `// name` annotation, when there is one (even if the file has errors)
+  std::optional<NodeType> node;          // set for a primitive, operation or transform
+  std::optional<MaterialType> material;  // set for a material
+  Diagnostics errors;                    // empty when node or material is set
+};
+
+// Parses one annotated GLSL file. Errors name the file and line: unknown annotations, a missing
+// name or type, a name that matches no function, a signature that does not match the declared
+// parameters, bad defaults, ranges and bounds.
+ParsedCustomType parse_custom_glsl(const std::string& text, const std::string& file);
+
+// A registry of the built-in types plus those of `sources`. Every file is parsed (so one pass
+// shows every problem); a type defined twice or shadowing a built-in is an error at both places.
+// `broken_types` maps the name of each type whose file had errors to that file, so the loader can
+// tell a node of that type what happened to its type.
+struct CustomTypes {
+  std::shared_ptr<TypeRegistry> registry;
+  Diagnostics errors;
+  std::map<std::string, std::string> broken_types;
+};
+CustomTypes make_type_registry(const std::vector<CustomSource>& sources);
+
+}  // namespace procsdf

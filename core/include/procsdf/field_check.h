@@ -1,0 +1,60 @@
+// `procsdf check`'s analysis of a custom primitive: sampled over a region (on the device, through a
+// probe callback, so core stays device-free), it reports NaN and infinite values, an estimate of
+// the Lipschitz constant, how far the gradient norm strays from 1 near the surface (exact
+// distance, bound, or neither), and the bounds of the interior; and which declared properties
+// (`// lipschitz`, `// exact`, a bounding sphere or box) do not hold.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "procsdf/compiled_scene.h"
+#include "procsdf/custom_types.h"
+
+namespace procsdf {
+
+struct FieldCheckOptions {
+  // The sampled box; unset: the declared bounds grown by 25%, else [-2, 2]^3.
+  std::optional<glm::dvec3> region_min, region_max;
+  int points_per_axis = 32;  // a jittered grid of this many points per axis, 7 probes each
+  std::map<std::string, glm::dvec3> params;  // values instead of the declared defaults
+  std::uint32_t seed = 1;
+};
+
+struct FieldCheckReport {
+  std::string type_name;
+  glm::dvec3 region_min{0.0}, region_max{0.0};
+  std::size_t probes = 0;
+  std::size_t nan_count = 0, inf_count = 0;
+  std::optional<glm::dvec3> first_nan_at, first_inf_at;
+  double lipschitz_estimate = 0;  // of the function as written (before the generator's 1 / L)
+  std::optional<double> lipschitz_declared;
+  std::size_t near_surface = 0;  // samples within two grid cells of the surface
+  double gradient_min = 0, gradient_max = 0, gradient_p95_deviation = 0;  // of the traced field
+  std::string classification;  // "exact distance", "bound", "neither", or why it is unknown
+  bool declared_exact = false;
+  bool has_inside = false;
+  glm::dvec3 inside_min{0.0}, inside_max{0.0};  // grown by one grid cell
+  bool inside_touches_region = false;           // the estimate may be cut off by the region
+  std::optional<DeclaredBounds> declared_bounds;
+  std::vector<std::string> faults;  // declared properties that do not hold, NaN, infinities
+
+  bool ok() const { return faults.empty(); }
+  std::string text() const;  // the report as `procsdf check` prints it
+};
+
+// Evaluates a probe kernel at points (vk::probe_distances does this on a device).
+using ProbeFunction =
+    std::function<Result<std::vector<float>>(const CompiledScene&, const std::vector<std::array<float, 3>>&)>;
+
+// Parses `source` (which must define a primitive), samples it and analyses it.
+Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, const FieldCheckOptions& options,
+                                                const ProbeFunction& probe);
+
+}  // namespace procsdf

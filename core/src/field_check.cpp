@@ -1,0 +1,213 @@
+// See field_check.h. The samples: a jittered n^3 grid over the region, and at each grid point the
+// six points at +-h along the axes, so every point has a central-difference gradient; neighbouring
+// grid points give difference quotients at the grid's scale as well.
+#include "procsdf/field_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "procsdf/generator.h"
+#include "procsdf/scene.h"
+#include "scene_checks.h"
+
+namespace procsdf {
+namespace {
+
+std::string vec_text(const glm::dvec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v.x, v.y, v.z);
+  return buf;
+}
+
+std::string num(double v, int digits = 4) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+constexpr double kLipschitzTolerance = 1.05;  // sampling and float noise stay well inside 5%
+constexpr double kExactTolerance = 0.05;      // |grad| within 5% of 1 at 95% of near-surface points
+
+}  // namespace
+
+std::string FieldCheckReport::text() const {
+  std::string t;
+  t += "custom primitive '" + type_name + "' over " + vec_text(region_min) + " .. " + vec_text(region_max) + ", " +
+       std::to_string(probes) + " probes\n";
+  // The scene's closest-object test never picks a NaN, so a NaN of the function reaches the probe
+  // as +infinity; both count as non-finite.
+  t += "  NaN values: " + std::to_string(nan_count) + (first_nan_at ? " (first at " + vec_text(*first_nan_at) + ")" : "") + "\n";
+  t += "  infinite values (or NaN, which the closest-object test turns into +inf): " + std::to_string(inf_count) +
+       (first_inf_at ? " (first at " + vec_text(*first_inf_at) + ")" : "") + "\n";
+  t += "  Lipschitz constant: about " + num(lipschitz_estimate) +
+       (lipschitz_declared ? ", declared " + num(*lipschitz_declared) : std::string(", none declared (the tracer assumes 1)")) + "\n";
+  t += "  gradient norm near the surface (" + std::to_string(near_surface) + " samples, as traced): " + num(gradient_min) +
+       " .. " + num(gradient_max) + ", 95% within " + num(gradient_p95_deviation) + " of 1\n";
+  t += "  distance: " + classification + (declared_exact ? " (declared exact)" : "") + "\n";
+  if (has_inside)
+    t += "  interior within " + vec_text(inside_min) + " .. " + vec_text(inside_max) +
+         (inside_touches_region ? " (reaches the sampled region's edge: widen --region)" : "") + "\n";
+  else
+    t += "  no point inside the surface was sampled\n";
+  for (const std::string& f : faults) t += "FAULT: " + f + "\n";
+  t += faults.empty() ? "ok: every declared property holds\n" : std::to_string(faults.size()) + " fault(s)\n";
+  return t;
+}
+
+Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, const FieldCheckOptions& options,
+                                                const ProbeFunction& probe) {
+  CustomTypes custom = make_type_registry({source});
+  if (!custom.errors.empty()) return custom.errors;
+  const NodeType* type = nullptr;
+  for (const NodeType& t : custom.registry->node_types())
+    if (t.custom) type = &t;
+  if (!type || type->category != NodeCategory::Primitive)
+    return make_error(std::string("procsdf check evaluates custom primitives; this file defines ") +
+                          (type ? "a " + std::string(category_name(type->category)) : std::string("a material")),
+                      source.file);
+
+  // A one-object scene of the primitive with its defaults (or the given values).
+  Scene scene;
+  scene.source_file = source.file;
+  scene.types = custom.registry;
+  Material m;
+  m.name = "m";
+  m.type = "diffuse";
+  m.params = {ParamValue{glm::dvec3(0.5), {}}};
+  scene.materials.push_back(m);
+  Node field;
+  field.name = "field";
+  field.type = type->name;
+  for (const ParamSpec& p : type->params) field.params.push_back(ParamValue{p.default_value, {}});
+  for (const auto& [name, value] : options.params) {
+    const int i = type->param_index(name);
+    if (i < 0) return make_error("'" + type->name + "' has no parameter '" + name + "'", source.file, type->custom->name_line);
+    field.params[std::size_t(i)].v = type->params[std::size_t(i)].kind == ParamKind::Vec3 ? value : glm::dvec3(value.x, 0, 0);
+  }
+  Node object;
+  object.name = "object";
+  object.type = "object";
+  object.inputs = {"field"};
+  object.params = {ParamValue{glm::dvec3(0), "m"}};
+  scene.nodes = {field, object};
+  scene.objects = {"object"};
+  Result<CompiledScene> kernel = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
+  if (!kernel) return kernel.errors();
+
+  FieldCheckReport r;
+  r.type_name = type->name;
+  r.declared_exact = type->exact_distance;
+  r.declared_bounds = type->bounds;
+  if (type->lipschitz != 1.0) r.lipschitz_declared = type->lipschitz;  // `// lipschitz 1` says what the tracer assumes anyway
+  r.region_min = glm::dvec3(-2.0);
+  r.region_max = glm::dvec3(2.0);
+  if (type->bounds) {
+    const DeclaredBounds& b = *type->bounds;
+    const glm::dvec3 lo = b.is_sphere ? b.center - b.radius : b.min, hi = b.is_sphere ? b.center + b.radius : b.max;
+    const glm::dvec3 c = 0.5 * (lo + hi), half = 0.625 * (hi - lo);
+    r.region_min = c - half;
+    r.region_max = c + half;
+  }
+  if (options.region_min) r.region_min = *options.region_min;
+  if (options.region_max) r.region_max = *options.region_max;
+
+  const int n = std::max(options.points_per_axis, 4);
+  const glm::dvec3 cell = (r.region_max - r.region_min) / double(n);
+  const double h = 1e-3 * std::max({cell.x, cell.y, cell.z}) * n / 4.0;
+  std::mt19937 rng(options.seed);
+  std::uniform_real_distribution<double> jitter(0.25, 0.75);
+  std::vector<glm::dvec3> centres;
+  std::vector<std::array<float, 3>> points;
+  centres.reserve(std::size_t(n) * n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const glm::dvec3 p = r.region_min + cell * glm::dvec3(i + jitter(rng), j + jitter(rng), k + jitter(rng));
+        centres.push_back(p);
+        const glm::dvec3 offsets[7] = {{0, 0, 0}, {h, 0, 0}, {-h, 0, 0}, {0, h, 0}, {0, -h, 0}, {0, 0, h}, {0, 0, -h}};
+        for (const glm::dvec3& o : offsets) points.push_back({float(p.x + o.x), float(p.y + o.y), float(p.z + o.z)});
+      }
+  Result<std::vector<float>> probed = probe(*kernel, points);
+  if (!probed) return probed.errors();
+  const std::vector<float>& d = *probed;
+  r.probes = d.size();
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const glm::dvec3 at(points[i][0], points[i][1], points[i][2]);
+    if (std::isnan(d[i]) && r.nan_count++ == 0) r.first_nan_at = at;
+    if (std::isinf(d[i]) && r.inf_count++ == 0) r.first_inf_at = at;
+  }
+
+  // Lipschitz: the largest gradient norm and grid-neighbour difference quotient of the traced
+  // field, times the declared L the generator divided by.
+  double traced_l = 0;
+  std::vector<double> deviations;
+  r.gradient_min = 1e30;
+  r.gradient_max = 0;
+  const double band = 2.0 * glm::length(cell);
+  auto finite = [](double v) { return std::isfinite(v); };
+  for (std::size_t c = 0; c < centres.size(); ++c) {
+    const float* v = &d[7 * c];
+    if (!std::all_of(v, v + 7, [&](float x) { return finite(x); })) continue;
+    const glm::dvec3 g = glm::dvec3(v[1] - v[2], v[3] - v[4], v[5] - v[6]) / (2.0 * h);
+    const double norm = glm::length(g);
+    traced_l = std::max(traced_l, norm);
+    if (std::abs(v[0]) < band) {
+      deviations.push_back(std::abs(norm - 1.0));
+      r.gradient_min = std::min(r.gradient_min, norm);
+      r.gradient_max = std::max(r.gradient_max, norm);
+    }
+    if (v[0] < 0) {
+      const glm::dvec3 lo = centres[c] - cell, hi = centres[c] + cell;
+      r.inside_min = r.has_inside ? glm::min(r.inside_min, lo) : lo;
+      r.inside_max = r.has_inside ? glm::max(r.inside_max, hi) : hi;
+      r.has_inside = true;
+    }
+    // the +z grid neighbour, at the grid's scale
+    if ((c + 1) % std::size_t(n) != 0 && finite(d[7 * (c + 1)]))
+      traced_l = std::max(traced_l, std::abs(d[7 * (c + 1)] - v[0]) / glm::length(centres[c + 1] - centres[c]));
+  }
+  r.lipschitz_estimate = traced_l * type->lipschitz;
+  r.near_surface = deviations.size();
+  if (deviations.empty()) r.gradient_min = 0;
+  if (deviations.size() < 20) {
+    r.classification = "unknown (too few samples near the surface; adjust --region)";
+  } else {
+    std::sort(deviations.begin(), deviations.end());
+    r.gradient_p95_deviation = deviations[deviations.size() * 95 / 100];
+    if (traced_l <= kLipschitzTolerance && r.gradient_p95_deviation <= kExactTolerance) r.classification = "exact distance";
+    else if (traced_l <= kLipschitzTolerance) r.classification = "bound (Lipschitz <= 1, gradient below 1 near the surface)";
+    else r.classification = "neither (the traced field changes faster than distance: the tracer oversteps)";
+  }
+  if (r.has_inside) {
+    r.inside_touches_region = glm::any(glm::lessThan(r.inside_min, r.region_min + 0.5 * cell)) ||
+                              glm::any(glm::greaterThan(r.inside_max, r.region_max - 0.5 * cell));
+  }
+
+  if (r.nan_count) r.faults.push_back(std::to_string(r.nan_count) + " NaN values (first at " + vec_text(*r.first_nan_at) + ")");
+  if (r.inf_count)
+    r.faults.push_back(std::to_string(r.inf_count) + " NaN or infinite values (first at " + vec_text(*r.first_inf_at) + ")");
+  const double declared = type->lipschitz;
+  if (r.lipschitz_estimate > declared * kLipschitzTolerance)
+    r.faults.push_back("the Lipschitz constant is about " + num(r.lipschitz_estimate) + ", above the " +
+                       (r.lipschitz_declared ? "declared " + num(declared) : std::string("1 the tracer assumes without // lipschitz")) +
+                       "; declare `// lipschitz " + num(std::ceil(r.lipschitz_estimate * 10.0) / 10.0, 3) + "`");
+  if (r.declared_exact && r.classification != "exact distance")
+    r.faults.push_back("declared `// exact`, but the field is " + r.classification);
+  if (type->bounds && r.has_inside) {
+    const DeclaredBounds& b = *type->bounds;
+    const double tolerance = glm::length(cell);
+    bool outside = false;
+    for (std::size_t c = 0; c < centres.size() && !outside; ++c) {
+      if (!(d[7 * c] < 0)) continue;
+      const glm::dvec3 p = centres[c];
+      outside = b.is_sphere ? glm::length(p - b.center) > b.radius + tolerance
+                            : glm::any(glm::lessThan(p, b.min - tolerance)) || glm::any(glm::greaterThan(p, b.max + tolerance));
+    }
+    if (outside) r.faults.push_back("points inside the surface lie outside the declared bounding " + std::string(b.is_sphere ? "sphere" : "box"));
+  }
+  return r;
+}
+
+}  // namespace procsdf

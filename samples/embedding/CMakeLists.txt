@@ -1,0 +1,16 @@
+# Programs that embed procsdf, built against an installed procsdf:
+#   cmake -S samples/embedding -B build-samples -DCMAKE_PREFIX_PATH=<procsdf's install prefix>
+# The test suite builds them this way (tests/install_test.cmake).
+cmake_minimum_required(VERSION 3.20)
+project(procsdf_embedding_samples LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(procsdf 0.1 CONFIG REQUIRED)
+
+add_executable(minimal minimal.cpp)      # load or build a scene, render, save a PNG
+target_link_libraries(minimal PRIVATE procsdf::procsdf)
+add_executable(animation animation.cpp)  # move a parameter over frames, write a PNG sequence
+target_link_libraries(animation PRIVATE procsdf::procsdf)
+add_executable(custom_node custom_node.cpp)  # a custom GLSL node type from a string
+target_link_libraries(custom_node PRIVATE procsdf::procsdf)

@@ -1,0 +1,64 @@
+# `procsdf render --tile I/N` four times, `procsdf merge`, and the merged PNG must equal the full
+# render's PNG byte for byte; then `--crop` and `--frames` with `--animate`.
+# cmake -DPROCSDF=<exe> -DSCENE=<scene.json> -DWORK=<dir> -P split_render_test.cmake
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+set(common ${SCENE} --width 40 --height 30 --samples 4 --quiet)
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}${err}")
+  endif()
+endfunction()
+
+run(${PROCSDF} render ${common} -o ${WORK}/full.png)
+set(parts)
+foreach(i 0 1 2 3)
+  # Another dispatch tile size per part: the pixels must not depend on it.
+  math(EXPR size "8 + 8 * ${i}")
+  run(${PROCSDF} render ${common} --tile ${i}/4 --tile-size ${size} -o ${WORK}/part${i}.png)
+  if(NOT EXISTS ${WORK}/part${i}.png.json)
+    message(FATAL_ERROR "render --tile wrote no placement sidecar part${i}.png.json")
+  endif()
+  list(APPEND parts ${WORK}/part${i}.png)
+endforeach()
+run(${PROCSDF} merge -o ${WORK}/merged.png ${parts})
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/full.png ${WORK}/merged.png RESULT_VARIABLE differ)
+if(differ)
+  message(FATAL_ERROR "the merged tiles differ from the full render (${WORK}/merged.png vs full.png)")
+endif()
+
+# Two crops that split the image into left and right halves merge to the same image.
+run(${PROCSDF} render ${common} --crop 0,0,17,30 -o ${WORK}/left.png)
+run(${PROCSDF} render ${common} --crop 17,0,40,30 -o ${WORK}/right.png)
+run(${PROCSDF} merge -o ${WORK}/halves.png ${WORK}/left.png ${WORK}/right.png)
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/full.png ${WORK}/halves.png RESULT_VARIABLE differ)
+if(differ)
+  message(FATAL_ERROR "the merged crops differ from the full render")
+endif()
+
+# A sequence: frames 3..5, the ball's radius moving; each frame its own file, and they differ.
+run(${PROCSDF} render ${common} --frames 3:5 --animate ball.radius=0.3:0.6 -o "${WORK}/frame-###.png")
+foreach(f 003 004 005)
+  if(NOT EXISTS ${WORK}/frame-${f}.png)
+    message(FATAL_ERROR "render --frames 3:5 did not write frame-${f}.png")
+  endif()
+endforeach()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/frame-003.png ${WORK}/frame-005.png RESULT_VARIABLE differ)
+if(NOT differ)
+  message(FATAL_ERROR "frames 3 and 5 are equal although --animate moves the radius")
+endif()
+
+# --frame F alone renders the same file as frame F of the whole sequence.
+file(MAKE_DIRECTORY ${WORK}/one)
+run(${PROCSDF} render ${common} --frames 3:5 --frame 4 --animate ball.radius=0.3:0.6 -o "${WORK}/one/frame-###.png")
+if(EXISTS ${WORK}/one/frame-003.png OR EXISTS ${WORK}/one/frame-005.png)
+  message(FATAL_ERROR "render --frame 4 wrote other frames")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/frame-004.png ${WORK}/one/frame-004.png RESULT_VARIABLE differ)
+if(differ)
+  message(FATAL_ERROR "--frame 4 differs from frame 4 of the sequence")
+endif()
+
+message(STATUS "tiles and crops merge to the full render; frames written")

@@ -1,0 +1,306 @@
+// procsdf bench: run time against error. For each scene of a suite, a converged reference
+// (cached by scene, size, sample count and the generated shader's hash, which changes with the
+// renderer), then a render whose error against it is measured as samples double. One CSV row per
+// point, a summary per scene (time to an error threshold, Msamples/s, steps per ray, field
+// evaluations per sample, compile times), and an SVG plot of error against time.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "procsdf/generator.h"
+#include "procsdf/image.h"
+#include "procsdf/scene_io.h"
+#include "procsdf/vk/context.h"
+#include "procsdf/vk/renderer.h"
+
+namespace procsdf::cli {
+namespace {
+
+namespace fs = std::filesystem;
+namespace si = shader_interface;
+
+struct BenchSettings {
+  int width, height;
+  std::uint32_t reference_samples;
+  std::uint32_t max_samples;
+  double threshold_relmse;  // the error whose time-to-reach the summary reports
+};
+
+struct Point {
+  std::uint32_t samples;
+  double seconds;  // device time of all passes so far
+  double rmse, relmse;
+};
+
+struct SceneResult {
+  std::string name;
+  std::vector<Point> points;
+  double time_to_threshold = -1;  // seconds; -1 when not reached
+  double msamples_per_second = 0;
+  double steps_per_ray = 0, steps_p99 = 0;
+  double evaluations_per_sample = 0;
+  double glslang_ms = 0, pipeline_ms = 0, first_dispatch_ms = 0;
+};
+
+double squared(double x) { return x * x; }
+
+// RMSE over the colour channels, and relative MSE: (x - ref)^2 / (ref^2 + 0.01), averaged (the
+// 0.01 keeps dark pixels from dominating, as is usual for this measure).
+void errors(const ImageRGBA32F& image, const ImageRGBA32F& reference, double& rmse, double& relmse) {
+  double se = 0, rel = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(image.pixels[i]) - double(reference.pixels[i]);
+    se += d * d;
+    rel += d * d / (squared(reference.pixels[i]) + 0.01);
+    ++n;
+  }
+  rmse = std::sqrt(se / double(n));
+  relmse = rel / double(n);
+}
+
+// The reference as a raw float file next to the suite's cache: width, height, then RGBA floats.
+bool read_cached(const fs::path& path, ImageRGBA32F& image) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  in.read(reinterpret_cast<char*>(&image.width), sizeof image.width);
+  in.read(reinterpret_cast<char*>(&image.height), sizeof image.height);
+  if (!in || image.width <= 0 || image.height <= 0 || image.width > 16384 || image.height > 16384) return false;
+  image.pixels.resize(std::size_t(image.width) * image.height * 4);
+  in.read(reinterpret_cast<char*>(image.pixels.data()), std::streamsize(image.pixels.size() * sizeof(float)));
+  return bool(in);
+}
+
+void write_cached(const fs::path& path, const ImageRGBA32F& image) {
+  fs::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(&image.width), sizeof image.width);
+  out.write(reinterpret_cast<const char*>(&image.height), sizeof image.height);
+  out.write(reinterpret_cast<const char*>(image.pixels.data()), std::streamsize(image.pixels.size() * sizeof(float)));
+}
+
+// Seconds at which relMSE first falls to the threshold, interpolated in log-log between points.
+double time_to_reach(const std::vector<Point>& points, double threshold) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (points[i].relmse > threshold) continue;
+    if (i == 0) return points[0].seconds;
+    const Point& a = points[i - 1];
+    const Point& b = points[i];
+    const double f = (std::log(threshold) - std::log(a.relmse)) / (std::log(b.relmse) - std::log(a.relmse));
+    return std::exp(std::log(a.seconds) + f * (std::log(b.seconds) - std::log(a.seconds)));
+  }
+  return -1;
+}
+
+Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
+                                const fs::path& cache_dir, std::FILE* csv, const std::string& settings_text) {
+  Result<Scene> loaded = load_scene_file(file.string());
+  if (!loaded) return loaded.errors();
+  Scene scene = std::move(loaded).value();
+  scene.render.width = b.width;
+  scene.render.height = b.height;
+  SceneResult result;
+  result.name = file.stem().string();
+
+  // The reference: its own seed, so its noise is independent of the measured render's.
+  Scene reference_scene = scene;
+  reference_scene.render.seed = scene.render.seed + 7919;
+  Result<CompiledScene> reference_kernel = compile_scene(reference_scene);
+  if (!reference_kernel) return reference_kernel.errors();
+  std::ifstream text(file, std::ios::binary);
+  std::ostringstream file_text;
+  file_text << text.rdbuf();
+  const std::string key = std::to_string(fnv1a_64(file_text.str() + "|" + std::to_string(b.width) + "x" +
+                                                  std::to_string(b.height) + "|" +
+                                                  std::to_string(b.reference_samples) + "|" +
+                                                  std::to_string(reference_kernel->source_hash)));
+  const fs::path cached = cache_dir / (result.name + "-" + key + ".ref");
+  ImageRGBA32F reference;
+  if (!read_cached(cached, reference) || reference.width != b.width || reference.height != b.height) {
+    auto renderer = vk::Renderer::create(context, *reference_kernel, b.width, b.height);
+    if (!renderer) return renderer.errors();
+    if (Status s = (*renderer)->render(b.reference_samples); !s) return s.errors();
+    auto image = (*renderer)->read_image();
+    if (!image) return image.errors();
+    reference = std::move(image).value();
+    write_cached(cached, reference);
+  }
+
+  Result<CompiledScene> kernel = compile_scene(scene);
+  if (!kernel) return kernel.errors();
+  auto created = vk::Renderer::create(context, *kernel, b.width, b.height);
+  if (!created) return created.errors();
+  vk::Renderer& renderer = **created;
+  {
+    const vk::RenderStats s = renderer.stats();
+    result.glslang_ms = s.glslang_ms;
+    result.pipeline_ms = s.pipeline_ms;
+    result.first_dispatch_ms = s.first_dispatch_ms;
+  }
+  // Samples double from 1: each render() adds to the accumulation, so the device time of all
+  // passes so far is the time this many samples cost.
+  std::uint32_t done = 0;
+  for (std::uint32_t target = 1; target <= b.max_samples; target *= 2) {
+    vk::RenderCallbacks callbacks;
+    callbacks.samples_per_pass = target - done;
+    if (Status s = renderer.render(target - done, callbacks); !s) return s.errors();
+    done = target;
+    auto image = renderer.read_image();
+    if (!image) return image.errors();
+    const vk::RenderStats s = renderer.stats();
+    Point p{done, s.gpu_ms / 1000.0, 0, 0};
+    errors(*image, reference, p.rmse, p.relmse);
+    result.points.push_back(p);
+    std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
+                 p.rmse, p.relmse, context.device().name.c_str(), settings_text.c_str());
+    if (target == b.max_samples) {
+      const double rays = s.counters[si::kCounterRays];
+      result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
+      const double pixel_samples = double(b.width) * b.height * done;
+      result.evaluations_per_sample = s.counters[si::kCounterEvaluations] / pixel_samples;
+      result.msamples_per_second = pixel_samples / 1e6 / std::max(p.seconds, 1e-9);
+    }
+  }
+  std::fflush(csv);
+  result.time_to_threshold = time_to_reach(result.points, b.threshold_relmse);
+
+  // The 99th percentile of steps per camera ray, from one sample of the steps view (which
+  // writes steps / max_steps in red).
+  renderer.set_view(3);
+  if (Status s = renderer.render(1); !s) return s.errors();
+  auto steps = renderer.read_image();
+  if (!steps) return steps.errors();
+  std::vector<float> per_pixel;
+  for (std::size_t i = 0; i < steps->pixels.size(); i += 4)
+    per_pixel.push_back(steps->pixels[i] * float(scene.render.max_steps));
+  std::sort(per_pixel.begin(), per_pixel.end());
+  result.steps_p99 = per_pixel[std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())))];
+  return result;
+}
+
+// Error against time on log-log axes, one polyline per scene.
+void write_plot(const std::vector<SceneResult>& results, const std::string& path, double threshold) {
+  double t0 = 1e30, t1 = 0, e0 = 1e30, e1 = 0;
+  for (const SceneResult& r : results)
+    for (const Point& p : r.points) {
+      if (p.seconds <= 0 || p.relmse <= 0) continue;
+      t0 = std::min(t0, p.seconds);
+      t1 = std::max(t1, p.seconds);
+      e0 = std::min(e0, p.relmse);
+      e1 = std::max(e1, p.relmse);
+    }
+  if (t1 <= t0 || e1 <= e0) return;
+  e0 = std::min(e0, threshold);
+  const double w = 720, h = 480, left = 70, right = 200, top = 20, bottom = 50;
+  auto x = [&](double t) { return left + (std::log10(t) - std::log10(t0)) / (std::log10(t1) - std::log10(t0)) * (w - left - right); };
+  auto y = [&](double e) { return top + (std::log10(e1) - std::log10(e)) / (std::log10(e1) - std::log10(e0)) * (h - top - bottom); };
+  std::ofstream svg(path);
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n"
+      << "<rect width='100%' height='100%' fill='white'/>\n"
+      << "<text x='" << left << "' y='" << h - 12 << "'>device seconds (log)</text>\n"
+      << "<text x='12' y='" << top + 12 << "' transform='rotate(0)'>relMSE (log)</text>\n"
+      << "<line x1='" << left << "' y1='" << y(threshold) << "' x2='" << w - right << "' y2='" << y(threshold)
+      << "' stroke='#999' stroke-dasharray='4 4'/>\n"
+      << "<rect x='" << left << "' y='" << top << "' width='" << w - left - right << "' height='" << h - top - bottom
+      << "' fill='none' stroke='black'/>\n";
+  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const char* c = colours[k % 8];
+    svg << "<polyline fill='none' stroke='" << c << "' stroke-width='2' points='";
+    for (const Point& p : results[k].points)
+      if (p.seconds > 0 && p.relmse > 0) svg << x(p.seconds) << "," << y(p.relmse) << " ";
+    svg << "'/>\n<text x='" << w - right + 10 << "' y='" << top + 16 * (k + 1) << "' fill='" << c << "'>"
+        << results[k].name << "</text>\n";
+  }
+  svg << "</svg>\n";
+}
+
+}  // namespace
+
+int bench_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  const auto suite = args.take("--suite");
+  const bool quick = args.flag("--quick");
+  const auto csv_path = args.take("--csv");
+  const auto plot_path = args.take("--plot");
+  const auto device = args.take("--device");
+  if (!args.error().empty() || !args.rest().empty()) {
+    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n");
+    return 2;
+  }
+  const fs::path dir = suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR));
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().extension() == ".json" || entry.path().extension() == ".procsdf") files.push_back(entry.path());
+  if (ec || files.empty()) {
+    std::fprintf(stderr, "%s: no scenes (.json or .procsdf) in the bench suite\n", dir.string().c_str());
+    return 1;
+  }
+  std::sort(files.begin(), files.end());
+  // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
+  const BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.02} : BenchSettings{256, 160, 2048, 256, 0.005};
+  const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
+                                    std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
+
+  vk::ContextOptions options;
+  options.device = device.value_or("");
+  auto context = vk::VulkanContext::create(options);
+  if (!context) {
+    for (const Diagnostic& d : context.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    return 1;
+  }
+  const std::string csv_file = csv_path.value_or("bench.csv");
+  std::FILE* csv = std::fopen(csv_file.c_str(), "w");
+  if (!csv) {
+    std::fprintf(stderr, "%s: cannot write the CSV\n", csv_file.c_str());
+    return 1;
+  }
+  std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
+  const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
+  std::vector<SceneResult> results;
+  int failures = 0;
+  for (const fs::path& f : files) {
+    if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
+    const auto start = std::chrono::steady_clock::now();
+    Result<SceneResult> r = bench_scene(**context, f, b, cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
+                                        settings_text);
+    if (!r) {
+      for (const Diagnostic& d : r.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      ++failures;
+      continue;
+    }
+    std::fprintf(stderr, "bench: %s done in %.1f s\n", r->name.c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    results.push_back(std::move(r).value());
+  }
+  std::fclose(csv);
+
+  std::printf("device: %s; %s; threshold relMSE %g\n", (*context)->device().name.c_str(), settings_text.c_str(),
+              b.threshold_relmse);
+  std::printf("%-22s %12s %10s %10s %9s %12s %10s %10s %10s\n", "scene", "t_thresh_s", "Msamples/s", "steps/ray",
+              "p99_steps", "evals/sample", "glslang_ms", "pipe_ms", "first_ms");
+  for (const SceneResult& r : results) {
+    char t[32];
+    if (r.time_to_threshold >= 0) std::snprintf(t, sizeof t, "%.3f", r.time_to_threshold);
+    else std::snprintf(t, sizeof t, "not reached");
+    std::printf("%-22s %12s %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(), t,
+                r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample, r.glslang_ms,
+                r.pipeline_ms, r.first_dispatch_ms);
+  }
+  const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
+  write_plot(results, plot.empty() ? "bench.svg" : plot, b.threshold_relmse);
+  std::printf("CSV: %s; plot: %s\n", csv_file.c_str(), plot.c_str());
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace procsdf::cli
