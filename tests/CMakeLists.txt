@@ -115,3 +115,39 @@ add_test(NAME "installed package: samples/embedding builds with find_package(pro
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties("installed package: samples/embedding builds with find_package(procsdf) and renders" PROPERTIES
   TIMEOUT 180 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+
+# procsdf bench --quick runs the suite of samples/bench; the check is the CSV's shape, not times.
+add_test(NAME "procsdf bench --quick writes a CSV of the expected shape and a plot"
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bench
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_csv.cmake)
+set_tests_properties("procsdf bench --quick writes a CSV of the expected shape and a plot" PROPERTIES
+  ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true" TIMEOUT 600)
+
+# Custom nodes and ProcSDF projects (issue 4) from the command line: `check` exits 1 on a planted
+# fault and 0 on an exact sphere; `convert` writes a scene that `render` takes; a project missing
+# its custom code names the file.
+set(CUSTOM_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/data/custom_check)
+add_test(NAME "procsdf check passes an exact sphere"
+         COMMAND procsdf check ${CUSTOM_CHECK}/exact_sphere.glsl --points 16)
+add_test(NAME "procsdf check reports a Lipschitz 3 declared as 1"
+         COMMAND procsdf check ${CUSTOM_CHECK}/lipschitz3_declared1.glsl --points 16)
+set_tests_properties("procsdf check reports a Lipschitz 3 declared as 1" PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAULT: the Lipschitz constant is about 3")
+add_test(NAME "procsdf check exits non-zero on a NaN"
+         COMMAND procsdf check ${CUSTOM_CHECK}/nan_near_point.glsl --points 16)
+set_tests_properties("procsdf check exits non-zero on a NaN" PROPERTIES WILL_FAIL TRUE)
+add_test(NAME "procsdf convert writes a scene and its custom code"
+         COMMAND procsdf convert ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/test_checkbox_octahedron.procsdf
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.json)
+add_test(NAME "procsdf render takes the converted scene"
+         COMMAND procsdf render ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.json
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.png --width 32 --height 24 --samples 2 --quiet)
+set_tests_properties("procsdf render takes the converted scene" PROPERTIES
+  DEPENDS "procsdf convert writes a scene and its custom code")
+add_test(NAME "procsdf render of a project missing its custom code names the file"
+         COMMAND procsdf render ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/MandelbulbMetallic.procsdf -o ${CMAKE_CURRENT_BINARY_DIR}/bulb.png)
+set_tests_properties("procsdf render of a project missing its custom code names the file" PROPERTIES
+  PASS_REGULAR_EXPRESSION "MandelbulbMetallic.procsdf:33: node '21 \\(Mandelbulb\\)': uses custom code 'mandelbulb.glsl', which this file does not embed")
+set_tests_properties("procsdf check passes an exact sphere" "procsdf check reports a Lipschitz 3 declared as 1"
+  "procsdf check exits non-zero on a NaN" "procsdf render takes the converted scene"
+  PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
