@@ -134,7 +134,7 @@ add_test(NAME "procsdf check reports a Lipschitz 3 declared as 1"
 set_tests_properties("procsdf check reports a Lipschitz 3 declared as 1" PROPERTIES
   PASS_REGULAR_EXPRESSION "FAULT: the Lipschitz constant is about 3")
 add_test(NAME "procsdf check exits non-zero on a NaN"
-         COMMAND procsdf check ${CUSTOM_CHECK}/nan_near_point.glsl --points 16)
+         COMMAND procsdf check ${CUSTOM_CHECK}/nan_near_point.glsl --points 24)
 set_tests_properties("procsdf check exits non-zero on a NaN" PROPERTIES WILL_FAIL TRUE)
 add_test(NAME "procsdf convert writes a scene and its custom code"
          COMMAND procsdf convert ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/test_checkbox_octahedron.procsdf

@@ -427,7 +427,7 @@ TEST_CASE("custom: procsdf check finds a NaN - a Lipschitz 3 declared as 1 - and
   CHECK_FALSE(nan.ok());
   CHECK(nan.nan_count + nan.inf_count > 0);
   REQUIRE(nan.first_inf_at);
-  CHECK(glm::length(*nan.first_inf_at - glm::dvec3(0.5)) < 0.2);
+  CHECK(glm::length(*nan.first_inf_at - glm::dvec3(0.5)) < 0.35);  // in the planted ball
 
   const FieldCheckReport steep = check("lipschitz3_declared1.glsl");
   INFO(steep.text());

@@ -199,7 +199,7 @@ std::string scene_with_non_default_values() {
          "              \"exposure\": -1.5, \"tonemap\": \"filmic\", \"russian_roulette\": false,\n"
          "              \"next_event_estimation\": false, \"debug_bounces_color\": [1, 0, 1],\n"
          "              \"debug_distance_color\": [0, 1, 0], \"debug_steps_color\": [0.25, 0.5, 4] },\n"
-         "  \"custom\": [\"nodes/twist.glsl\", \"materials/velvet.glsl\"],\n"
+         "  \"custom\": [\"twist.glsl\", \"stripes.glsl\"],\n"
          "  \"materials\": {\n" + materials + "\n  },\n"
          "  \"nodes\": {\n" + nodes + "\n  },\n"
          "  \"objects\": [" + objects + "]\n"
@@ -379,7 +379,8 @@ TEST_CASE("scene loader: every sample scene loads and survives save and load") {
 
 TEST_CASE("scene loader: a scene with non-default values everywhere survives save and load") {
   const std::string text = scene_with_non_default_values();
-  Result<Scene> first = load_scene_from_string(text, "everything.json");
+  // The custom files are read relative to the scene: it lives, in name, beside the samples.
+  Result<Scene> first = load_scene_from_string(text, std::string(PROCSDF_SOURCE_DIR) + "/samples/custom/everything.json");
   INFO(text);
   INFO(first.error_text());
   REQUIRE(first.ok());
@@ -439,7 +440,7 @@ TEST_CASE("scene loader: a scene with non-default values everywhere survives sav
   CHECK(types.size() == node_types().size());
 
   const std::string saved = save_scene_to_string(s);
-  Result<Scene> second = load_scene_from_string(saved, "saved.json");
+  Result<Scene> second = load_scene_from_string(saved, std::string(PROCSDF_SOURCE_DIR) + "/samples/custom/saved.json");
   INFO(second.error_text());
   REQUIRE(second.ok());
   CHECK(*second == s);

@@ -260,6 +260,7 @@ int bench_command(int argc, char** argv) {
     return 1;
   }
   const std::string csv_file = csv_path.value_or("bench.csv");
+  if (fs::path(csv_file).has_parent_path()) fs::create_directories(fs::path(csv_file).parent_path(), ec);
   std::FILE* csv = std::fopen(csv_file.c_str(), "w");
   if (!csv) {
     std::fprintf(stderr, "%s: cannot write the CSV\n", csv_file.c_str());

@@ -109,6 +109,7 @@ int render_command(int argc, char** argv) {
     return 1;
   }
   Scene scene = std::move(loaded).value();
+  print_errors(scene.warnings);  // what an import had to change (a clamped IOR, ...)
   if (width) scene.render.width = *width;
   if (height) scene.render.height = *height;
   if (samples) scene.render.samples = *samples;
