@@ -91,20 +91,6 @@ const char* kScene = R"({
   "objects": ["obj"]
 })";
 
-ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene, std::uint32_t* nan_dropped = nullptr) {
-  auto compiled = compile_scene(scene);
-  INFO(compiled.error_text());
-  REQUIRE(compiled.ok());
-  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
-  INFO(renderer.error_text());
-  REQUIRE(renderer.ok());
-  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
-  auto image = (*renderer)->read_image();
-  REQUIRE(image.ok());
-  if (nan_dropped) *nan_dropped = (*renderer)->stats().counters[shader_interface::kCounterNanDropped];
-  return std::move(image).value();
-}
-
 }  // namespace
 
 TEST_CASE("custom: primitives - operations and transforms become node types the loader checks") {
@@ -345,7 +331,9 @@ TEST_CASE("custom: ProcSDF's checkerboard and a native material render without N
   CHECK(compiled->source.find("Stripes_evaluate(position, normal, wo, wi, inside") != std::string::npos);
   auto context = test::make_context();
   std::uint32_t nan = 1;
-  ImageRGBA32F image = render_scene(*context, *s, &nan);
+  vk::RenderStats stats;
+  ImageRGBA32F image = test::render_scene(*context, *s, &stats);
+  nan = stats.counters[shader_interface::kCounterNanDropped];
   CHECK(nan == 0);
   double sum = 0;
   for (float v : image.pixels) {
@@ -379,7 +367,7 @@ float Shell(vec3 p, float radius, float thickness) {
     Result<Scene> s = load_scene_from_string(scene_text, "shell.json", {{"shell.glsl", text}});
     INFO(s.error_text());
     REQUIRE(s.ok());
-    ImageRGBA32F image = render_scene(*context, *s);
+    ImageRGBA32F image = test::render_scene(*context, *s);
     // Truth: the ray through the pixel's centre and its four corners all meet the sphere of
     // radius 1 (the shell's middle), analytically; such a pixel must show the shell.
     const Scene& sc = *s;
