@@ -39,47 +39,17 @@ Result<std::unique_ptr<DisplayPass>> DisplayPass::create(VulkanContext::Internal
 
   std::unique_ptr<DisplayPass> pass(new DisplayPass(vk));
   const VkDevice device = vk.vk_device();
-  std::array<VkDescriptorSetLayoutBinding, 2> bindings{};
-  for (std::uint32_t i = 0; i < bindings.size(); ++i) {
-    bindings[i].binding = i == 0 ? kBindingAccumulation : kBindingDisplay;
-    bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    bindings[i].descriptorCount = 1;
-    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-  }
-  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  set_info.bindingCount = static_cast<std::uint32_t>(bindings.size());
-  set_info.pBindings = bindings.data();
-  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
-  VkResult result = vkCreateDescriptorSetLayout(device, &set_info, nullptr, &set_layout);
-  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateDescriptorSetLayout", result));
-  pass->set_layout_ = UniqueDescriptorSetLayout(device, set_layout);
-
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(DisplayPush)};
-  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &set_layout;
-  layout_info.pushConstantRangeCount = 1;
-  layout_info.pPushConstantRanges = &push;
-  VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
-  result = vkCreatePipelineLayout(device, &layout_info, nullptr, &pipeline_layout);
-  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreatePipelineLayout", result));
-  pass->pipeline_layout_ = UniquePipelineLayout(device, pipeline_layout);
-
-  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2};
-  VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pool_info.maxSets = 1;
-  pool_info.poolSizeCount = 1;
-  pool_info.pPoolSizes = &size;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  result = vkCreateDescriptorPool(device, &pool_info, nullptr, &pool);
-  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateDescriptorPool", result));
-  pass->pool_ = UniqueDescriptorPool(device, pool);
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &set_layout;
-  result = vkAllocateDescriptorSets(device, &alloc, &pass->set_);
-  if (result != VK_SUCCESS) return make_error(vk_failure("vkAllocateDescriptorSets", result));
+  const std::array<LayoutBinding, 2> bindings = {{
+      {kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
+      {kBindingDisplay, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
+  }};
+  Result<KernelLayout> layout = create_compute_layout(device, bindings, sizeof(DisplayPush));
+  if (!layout) return layout.errors();
+  pass->set_layout_ = std::move(layout->set_layout);
+  pass->pipeline_layout_ = std::move(layout->pipeline_layout);
+  pass->pool_ = std::move(layout->pool);
+  pass->set_ = layout->set;
+  const VkPipelineLayout pipeline_layout = pass->pipeline_layout_.get();
 
   Result<UniquePipeline> pipeline = create_compute_pipeline(device, pipeline_layout, compiled->spirv);
   if (!pipeline) return pipeline.errors();

@@ -2,6 +2,8 @@
 #include "kernel_pipeline.h"
 
 #include <array>
+#include <map>
+#include <vector>
 
 #include "procsdf/shader_interface.h"
 
@@ -9,20 +11,17 @@ namespace procsdf::vk {
 
 namespace si = shader_interface;
 
-Result<KernelLayout> create_kernel_layout(VkDevice device) {
+Result<KernelLayout> create_compute_layout(VkDevice device, std::span<const LayoutBinding> kinds,
+                                           std::uint32_t push_bytes) {
   KernelLayout out;
-  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
-  const std::array<std::pair<std::uint32_t, VkDescriptorType>, 4> kinds = {{
-      {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
-      {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-      {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-      {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-  }};
+  std::vector<VkDescriptorSetLayoutBinding> bindings(kinds.size());
+  std::map<VkDescriptorType, std::uint32_t> per_type;
   for (std::size_t i = 0; i < kinds.size(); ++i) {
-    bindings[i].binding = kinds[i].first;
-    bindings[i].descriptorType = kinds[i].second;
+    bindings[i].binding = kinds[i].binding;
+    bindings[i].descriptorType = kinds[i].type;
     bindings[i].descriptorCount = 1;
     bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    ++per_type[kinds[i].type];
   }
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   set_info.bindingCount = static_cast<std::uint32_t>(bindings.size());
@@ -32,7 +31,7 @@ Result<KernelLayout> create_kernel_layout(VkDevice device) {
   if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateDescriptorSetLayout", result));
   out.set_layout = UniqueDescriptorSetLayout(device, set_layout);
 
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(si::PushConstants)};
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.setLayoutCount = 1;
   layout_info.pSetLayouts = &set_layout;
@@ -43,10 +42,8 @@ Result<KernelLayout> create_kernel_layout(VkDevice device) {
   if (result != VK_SUCCESS) return make_error(vk_failure("vkCreatePipelineLayout", result));
   out.pipeline_layout = UniquePipelineLayout(device, pipeline_layout);
 
-  const std::array<VkDescriptorPoolSize, 2> sizes = {{
-      {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1},
-      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
-  }};
+  std::vector<VkDescriptorPoolSize> sizes;
+  for (const auto& [type, count] : per_type) sizes.push_back({type, count});
   VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pool_info.maxSets = 1;
   pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
@@ -63,6 +60,16 @@ Result<KernelLayout> create_kernel_layout(VkDevice device) {
   result = vkAllocateDescriptorSets(device, &alloc, &out.set);
   if (result != VK_SUCCESS) return make_error(vk_failure("vkAllocateDescriptorSets", result));
   return out;
+}
+
+Result<KernelLayout> create_kernel_layout(VkDevice device) {
+  const std::array<LayoutBinding, 4> kinds = {{
+      {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
+      {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+  }};
+  return create_compute_layout(device, kinds, sizeof(si::PushConstants));
 }
 
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& b) {

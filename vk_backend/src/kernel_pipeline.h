@@ -3,6 +3,8 @@
 // a descriptor set for them, and compute pipeline creation from checked SPIR-V.
 #pragma once
 
+#include <span>
+
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
@@ -20,7 +22,18 @@ struct KernelLayout {
   VkDescriptorSet set = VK_NULL_HANDLE;  // freed with the pool
 };
 
-// The layouts and one descriptor set allocated from a pool of its own.
+// One binding of a compute layout's descriptor set.
+struct LayoutBinding {
+  std::uint32_t binding;
+  VkDescriptorType type;
+};
+
+// A pipeline layout with one descriptor set of these bindings (compute stage) and a push
+// constant range of push_bytes, and that set allocated from a pool of its own.
+Result<KernelLayout> create_compute_layout(VkDevice device, std::span<const LayoutBinding> bindings,
+                                           std::uint32_t push_bytes);
+
+// The layout of procsdf kernels: the bindings and push constants of shader_interface.h.
 Result<KernelLayout> create_kernel_layout(VkDevice device);
 
 // The resources bound at each shader_interface binding.
