@@ -64,6 +64,16 @@ double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
   return std::sqrt(sum / double(n));
 }
 
+// The Lights sample at a small size, with the given samples and seed.
+Scene small_lights(int width, int height, int samples, std::uint32_t seed) {
+  Scene scene = test::load_sample("lights.json");
+  scene.render.width = width;
+  scene.render.height = height;
+  scene.render.samples = samples;
+  scene.render.seed = seed;
+  return scene;
+}
+
 }  // namespace
 
 TEST_CASE("light transport: white furnace - a concave diffuse torus of albedo 1 gives 1 everywhere") {
@@ -120,15 +130,9 @@ TEST_CASE("light transport: a clear glass sphere under a uniform sky returns the
 
 TEST_CASE("light transport: next-event estimation with MIS cuts the error of the Lights scene 4x") {
   auto context = test::make_context();
-  Scene scene = test::load_sample("lights.json");
-  scene.render.width = 64;
-  scene.render.height = 40;
   // The reference: many samples, another seed, so its noise is independent of the test renders.
-  scene.render.samples = 1024;
-  scene.render.seed = 1000;
-  const ImageRGBA32F reference = render(*context, scene);
-  scene.render.samples = 16;
-  scene.render.seed = 1;
+  const ImageRGBA32F reference = render(*context, small_lights(64, 40, 1024, 1000));
+  Scene scene = small_lights(64, 40, 16, 1);
   const ImageRGBA32F with_nee = render(*context, scene);
   scene.render.next_event_estimation = false;
   const ImageRGBA32F without = render(*context, scene);
@@ -142,12 +146,8 @@ TEST_CASE("light transport: next-event estimation with MIS cuts the error of the
 
 TEST_CASE("light transport: error against a converged reference falls like 1/sqrt(samples)") {
   auto context = test::make_context();
-  Scene scene = test::load_sample("lights.json");
-  scene.render.width = 48;
-  scene.render.height = 30;
-  scene.render.samples = 4096;
-  scene.render.seed = 77;
-  const ImageRGBA32F reference = render(*context, scene);
+  const ImageRGBA32F reference = render(*context, small_lights(48, 30, 4096, 77));
+  Scene scene = small_lights(48, 30, 4096, 77);
   // Least-squares slope of log(RMSE) against log(samples), over 8 to 128 samples.
   std::vector<double> xs, ys;
   scene.render.seed = 1;
