@@ -9,6 +9,13 @@ std::string line_directive_name(const std::string& file) {
   return out.empty() ? "scene" : out;
 }
 
+std::string comment_text(const std::string& text) {
+  std::string out = text;
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return out;
+}
+
 void CodeWriter::raw(const std::string& text, LineOrigin origin) {
   source_ += text;
   source_ += '\n';

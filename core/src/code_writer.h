@@ -38,5 +38,8 @@ class CodeWriter {
 
 // A file name as a #line directive may quote it.
 std::string line_directive_name(const std::string& file);
+// A user's text (a node name) as it may stand in a // comment: control characters, which would end
+// the comment (a newline) and let the rest of the name become code, are replaced by '?'.
+std::string comment_text(const std::string& text);
 
 }  // namespace procsdf

@@ -420,7 +420,7 @@ class Generator {
         continue;
       }
       const Node& n = scene_.nodes[std::size_t(s.node)];
-      w.node_line("    " + s.text + "  // " + n.type + " '" + n.name + "'", scene_.source_file, n.line, n.name);
+      w.node_line("    " + s.text + "  // " + n.type + " '" + comment_text(n.name) + "'", scene_.source_file, n.line, n.name);
     }
     w.line("    return hit;");
     w.line("}");
