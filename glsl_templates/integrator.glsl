@@ -86,16 +86,18 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
             continue;
         }
         bool inside = tr.side < 0.0;
+        // A ray out of steps counts whether or not the tracer took it as a hit (see sphere_trace).
+        if (tr.steps_exhausted) {
+            stats.steps_exhausted += 1u;
+            if (view == VIEW_BEAUTY && s.debug_steps_color.w > 0.0) {
+                return s.debug_steps_color.rgb;
+            }
+        }
         if (!tr.hit) {
             if (view != VIEW_BEAUTY) {
                 return debug_view(view, tr, vec3(0.0), s);
             }
-            if (tr.steps_exhausted) {
-                stats.steps_exhausted += 1u;
-                if (s.debug_steps_color.w > 0.0) {
-                    return s.debug_steps_color.rgb;
-                }
-            } else if (s.debug_distance_color.w > 0.0) {
+            if (!tr.steps_exhausted && s.debug_distance_color.w > 0.0) {
                 return s.debug_distance_color.rgb;
             }
             if (!inside) {

@@ -22,11 +22,24 @@ struct TraceResult {
 // distance times that sign. The hit threshold grows with t by `footprint` (the pixel's cone
 // width per unit distance), and is never below s.min_hit_distance.
 //
+// Steps are over-relaxed (Keinert et al. 2015, "Enhanced Sphere Tracing"): the ray moves
+// s.relaxation times the distance. That is safe while the empty spheres around the last two
+// points overlap; when they do not (the step may have passed through a surface), the march goes
+// back to the plain step from the previous point and stays plain from there. A grazing ray along
+// a plane, where plain steps shrink geometrically, takes about 1/relaxation as many steps.
+//
 // A step that lands within the threshold is confirmed by one more evaluation half a threshold
 // further: if the distance has grown, the ray is moving away from the surface (a grazing ray that
 // passed its closest point between two steps). The true ray misses there, and taking it as a hit
 // would shade the far side of a silhouette, where a reflection points into the object and a
 // mirror then traps the path inside; so the march goes on.
+//
+// A ray that runs out of steps is still creeping along a surface (grazing rays do). If the
+// closest it came, relative to the threshold there, is within EXHAUSTED_HIT_THRESHOLDS
+// thresholds (two pixels' footprint), it counts as a hit at that point rather than a gap;
+// steps_exhausted stays set either way so the statistics report it.
+const float EXHAUSTED_HIT_THRESHOLDS = 8.0;
+
 TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s) {
     TraceResult r;
     r.hit = false;
@@ -36,10 +49,17 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.steps = 0;
     r.evaluations = 0;
     float t = 0.0;
+    float omega = max(1.0, s.relaxation);
+    bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
+    float previous_d = 0.0;   // the distance at the point the last step started from
+    float step = 0.0;         // the last step's length
     bool confirming = false;
     float candidate_t = 0.0;
     float candidate_d = 0.0;
     int candidate_object = -1;
+    // The point closest to a surface relative to its threshold, for a ray out of steps.
+    float closest_ratio = INFINITY, closest_t = 0.0, closest_d = 0.0;
+    int closest_object = -1;
     for (int i = 0; i < s.max_steps; ++i) {
         SceneHit h = scene_map(origin + t * direction);
         r.steps = i + 1;
@@ -48,6 +68,15 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             r.side = h.distance < 0.0 ? -1.0 : 1.0;
         }
         float d = r.side * h.distance;
+        if (relaxed) {
+            relaxed = false;
+            if (previous_d + d < step) {
+                t += previous_d - step;
+                step = previous_d;
+                omega = 1.0;
+                continue;
+            }
+        }
         if (confirming) {
             confirming = false;
             if (d <= candidate_d) {
@@ -71,7 +100,16 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             t += 0.5 * eps;
             continue;
         }
-        t += d;
+        if (d < closest_ratio * eps) {
+            closest_ratio = d / eps;
+            closest_t = t;
+            closest_d = d;
+            closest_object = h.object;
+        }
+        previous_d = d;
+        step = omega * d;
+        relaxed = omega > 1.0;
+        t += step;
         if (t > max_distance) {
             break;
         }
@@ -79,8 +117,15 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     if (r.hit || t > max_distance) {
         r.steps_exhausted = false;
     }
-    r.t = t;
     r.epsilon = max(s.min_hit_distance, t * footprint);
+    if (r.steps_exhausted && closest_ratio <= EXHAUSTED_HIT_THRESHOLDS) {
+        r.hit = true;
+        r.object = closest_object;
+        t = closest_t;
+        // Offsets from this point must clear the distance still left to the surface.
+        r.epsilon = max(max(s.min_hit_distance, t * footprint), closest_d);
+    }
+    r.t = t;
     return r;
 }
 

@@ -61,10 +61,17 @@ TEST_CASE("generator: a chain of transforms becomes one similarity") {
   REQUIRE(row0);
   REQUIRE(scale);
   CHECK(compiled->params.get_float(scale->offset) == doctest::Approx(2.0));
-  // world = 2 * Ry(30) * (local + (0,1,0)); local x of world point (0,2,0) is 0, so row0 . (0,2,0,1) = 0.
+  // world = 2 * Ry(30) * (local + (0,1,0)); local x of world point (0,2,0) is 0. The kernel's
+  // points are relative to frame_origin (the camera), so row0 . (w - origin, 1) = 0 for w = (0,2,0).
+  const ParamField* origin_field = compiled->layout.find("frame_origin");
+  REQUIRE(origin_field);
+  glm::dvec3 origin;
+  for (int i = 0; i < 3; ++i) origin[i] = compiled->params.get_float(origin_field->offset + 4 * i);
+  CHECK(origin == scene.camera.position);
+  const glm::dvec3 w = glm::dvec3(0, 2, 0) - origin;
   float r[4];
   for (int i = 0; i < 4; ++i) r[i] = compiled->params.get_float(row0->offset + 4 * i);
-  CHECK(r[0] * 0 + r[1] * 2 + r[2] * 0 + r[3] == doctest::Approx(0.0).epsilon(1e-6));
+  CHECK(r[0] * w.x + r[1] * w.y + r[2] * w.z + r[3] == doctest::Approx(0.0).epsilon(1e-6));
 }
 
 TEST_CASE("generator: only the functions of used node types and materials are emitted") {

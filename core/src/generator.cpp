@@ -73,7 +73,13 @@ class Generator {
     const glm::dvec3 right = glm::normalize(glm::cross(forward, c.up));
     const glm::dvec3 up = glm::cross(right, forward);
     const double distance = glm::length(to_target);
-    field("camera_position", c.position);
+    // Rendering works in camera-relative coordinates: the kernels' points are offsets from
+    // frame_origin, and every transform chain at the top of the graph has that offset folded into
+    // its matrix here in double. A scene far from the world's origin therefore keeps float
+    // precision where its camera looks (the probe and material-test kernels work in world space).
+    frame_origin_ = options_.kind == KernelKind::Render ? c.position : glm::dvec3(0);
+    field("frame_origin", frame_origin_);
+    field("camera_position", c.position - frame_origin_);
     field("camera_forward", forward);
     field("camera_right", right);
     field("camera_up", up);
@@ -91,6 +97,7 @@ class Generator {
     // The hit threshold near the camera scales with the scene's size (camera to target), so a
     // scene scaled with its camera renders the same.
     field("min_hit_distance", 1e-5 * distance);
+    field("relaxation", r.relaxation);
     field("russian_roulette", FieldType::Int, glm::dvec4(r.russian_roulette ? 1 : 0, 0, 0, 0));
     field("next_event_estimation", FieldType::Int, glm::dvec4(r.next_event_estimation ? 1 : 0, 0, 0, 0));
     auto debug_color = [&](const char* name, const std::optional<glm::dvec3>& c) {
@@ -213,9 +220,12 @@ class Generator {
       const Node& n = scene_.nodes[std::size_t(*it)];
       motion = motion.then(types_.find_node_type(n.type)->cpu_transform(n.params));
     }
-    auto fields = chain_fields_.find(top);
+    // At the top of the graph the chain reads the frame-relative point: world = p0 + origin.
+    const bool from_frame = point == kWorldPoint;
+    auto fields = chain_fields_.find({top, from_frame});
     if (fields == chain_fields_.end()) {
-      const Similarity to_local = motion.inverse();
+      Similarity to_local = motion.inverse();
+      if (from_frame) to_local.translation += to_local.scale * (to_local.rotation * frame_origin_);
       const std::string prefix = "t" + std::to_string(chain_fields_.size());
       const glm::dmat3 m = to_local.scale * to_local.rotation;
       std::array<std::string, 4> f;
@@ -223,12 +233,12 @@ class Generator {
         f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
                      glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
       f[3] = field(prefix + "_scale", motion.scale);
-      fields = chain_fields_.emplace(top, f).first;
+      fields = chain_fields_.emplace(std::make_pair(top, from_frame), f).first;
     }
     const auto& [row0, row1, row2, scale] = fields->second;
     const int local_point = next_point_++;
     statements_.push_back({"vec3 p" + std::to_string(local_point) + " = apply_similarity(p" +
-                               std::to_string(point) + ", " + row0 + ", " + row1 + ", " + row2 + ");",
+                               std::to_string(from_frame ? 0 : point) + ", " + row0 + ", " + row1 + ", " + row2 + ");",
                            top});
     const std::string inner = eval(cursor, local_point);
     return emit_distance(scale + " * " + inner, top);
@@ -254,14 +264,20 @@ class Generator {
     return var;
   }
 
+  // scene_map's argument p0 is relative to frame_origin; p1 is the world point, for the nodes at
+  // the top of the graph that are not transform chains (which read p0 directly, see
+  // eval_transform_chain). An unused p1 costs nothing: the compiler drops it.
+  static constexpr int kWorldPoint = 1;
+
   void flatten_objects() {
+    statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       const int index = scene_.node_index(scene_.objects[i]);
       if (index < 0) {
         errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
         continue;
       }
-      const std::string d = eval(index, 0);
+      const std::string d = eval(index, kWorldPoint);
       statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
                                  "; hit.object = " + std::to_string(i) + "; }",
                              index});
@@ -343,7 +359,7 @@ class Generator {
                                 material.params[std::size_t(emissive.param_index("strength"))].v.x;
     Light light;
     light.object = object_index;
-    light.center = field(prefix + "_center", motion.apply(glm::dvec3(0)));
+    light.center = field(prefix + "_center", motion.apply(glm::dvec3(0)) - frame_origin_);
     light.radius = field(prefix + "_radius", motion.scale * cursor->params[0].v.x);
     light.radiance = field(prefix + "_radiance", radiance);
     lights_.push_back(light);
@@ -408,6 +424,7 @@ class Generator {
     w.line("}");
     w.line("TraceSettings scene_settings() {");
     w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance,");
+    w.line("                         P.relaxation,");
     w.line("                         P.russian_roulette != 0, P.next_event_estimation != 0, P.debug_bounces_color,");
     w.line("                         P.debug_distance_color, P.debug_steps_color);");
     w.line("}");
@@ -449,9 +466,12 @@ class Generator {
 
   // One switch per material entry point, over the objects (each object has one material).
   void write_material_dispatch(CodeWriter& w) {
+    // Materials see world positions; the integrator's are frame-relative.
     auto dispatch = [&](const std::string& signature, const std::string& fallback,
                         std::string MaterialCalls::*call) {
       w.line(signature + " {");
+      if (signature.find("frame_position") != std::string::npos)
+        w.line("    vec3 position = frame_position + P.frame_origin;");
       w.line("    switch (object) {");
       for (std::size_t i = 0; i < material_calls_.size(); ++i) {
         w.line("    case " + std::to_string(i) + ":");
@@ -461,9 +481,9 @@ class Generator {
       w.line("    return " + fallback + ";");
       w.line("}");
     };
-    dispatch("ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u)",
+    dispatch("ScatterResult scatter_material(int object, vec3 frame_position, vec3 normal, vec3 wo, bool inside, vec4 u)",
              "ScatterResult(vec3(0.0), normal, vec3(0.0), 0.0, false, true)", &MaterialCalls::scatter);
-    dispatch("MaterialEval evaluate_material(int object, vec3 position, vec3 normal, vec3 wo, vec3 wi, bool inside)",
+    dispatch("MaterialEval evaluate_material(int object, vec3 frame_position, vec3 normal, vec3 wo, vec3 wi, bool inside)",
              "MaterialEval(vec3(0.0), 0.0)", &MaterialCalls::evaluate);
     dispatch("vec3 material_albedo(int object)", "vec3(0.0)", &MaterialCalls::albedo);
   }
@@ -578,9 +598,10 @@ class Generator {
   std::vector<Light> lights_;
   std::map<std::pair<int, int>, std::string> memo_;
   std::map<int, std::vector<std::string>> node_params_;
-  std::map<int, std::array<std::string, 4>> chain_fields_;
+  std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
   int next_value_ = 0;
-  int next_point_ = 1;
+  int next_point_ = kWorldPoint + 1;
+  glm::dvec3 frame_origin_{0.0};
   Diagnostics errors_;
 };
 

@@ -11,6 +11,7 @@
 
 #include "located_json.h"
 #include "procsdf/custom_types.h"
+#include "procsdf/limits.h"
 #include "procsdf/procsdf_import.h"
 #include "scene_checks.h"
 
@@ -21,6 +22,57 @@ std::string join(const std::vector<std::string>& names) {
   std::string out;
   for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
+}
+
+namespace fs = std::filesystem;
+
+std::string limit_text() { return " (docs/ROBUSTNESS.md, \"Limits\")"; }
+
+// Reads a whole file of at most `limit` bytes. A larger one is refused by its size before any of
+// it is read, and one that has no size (a pipe, a device) stops being read once it passes the
+// limit. Returns "" or what went wrong, worded to follow the file's name.
+std::string read_limited(const fs::path& path, std::size_t limit, std::string& out) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "is a folder, not a file";
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > limit)
+    return "is " + std::to_string(size) + " bytes; expected at most " + std::to_string(limit) + limit_text();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot be opened";
+  out.clear();
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    out.append(buffer, std::size_t(in.gcount()));
+    if (out.size() > limit) return "is more than " + std::to_string(limit) + " bytes; expected at most that" + limit_text();
+  }
+  if (in.bad()) return "could not be read";
+  return {};
+}
+
+// Why a custom entry may not be used from a scene in `folder` (symbolic links resolved), or ""
+// when it lies in that folder or below it. `resolved` is where it leads.
+std::string outside_problem(const fs::path& folder, const std::string& entry, fs::path& resolved) {
+  std::error_code ec;
+  const fs::path base_abs = fs::absolute(folder.empty() ? fs::path(".") : folder, ec);
+  fs::path base = fs::weakly_canonical(base_abs, ec);
+  if (ec) base = base_abs.lexically_normal();
+  const fs::path target_abs = base_abs / entry;  // an absolute entry replaces the folder
+  resolved = fs::weakly_canonical(target_abs, ec);
+  if (ec) resolved = target_abs.lexically_normal();
+  auto inside = [](const fs::path& dir, const fs::path& p) {
+    auto d = dir.begin(), q = p.begin();
+    for (; d != dir.end(); ++d, ++q) {
+      if (d->empty() && std::next(d) == dir.end()) break;  // a trailing separator
+      if (q == p.end() || *d != *q) return false;
+    }
+    return q != p.end();
+  };
+  if (inside(base, resolved)) return {};
+  std::string why;
+  if (fs::path(entry).is_absolute()) why = "it is an absolute path";
+  else if (!inside(base_abs.lexically_normal(), target_abs.lexically_normal())) why = "its '..' leads out of the folder";
+  else why = "a symbolic link on the way leads out of the folder";
+  return why + ": it resolves to " + resolved.string() + ", which is not inside the scene's folder " + base.string();
 }
 
 std::string type_name_of(const Json& v) {
@@ -36,8 +88,9 @@ std::string type_name_of(const Json& v) {
 // at the first, so a user fixes a file in one pass.
 class SceneReader {
  public:
-  SceneReader(const LocatedJson& doc, std::string file, const std::vector<CustomSource>& extra_custom)
-      : doc_(doc), file_(std::move(file)), extra_custom_(extra_custom) {}
+  SceneReader(const LocatedJson& doc, std::string file, const std::vector<CustomSource>& extra_custom,
+              const LoadOptions& options)
+      : doc_(doc), file_(std::move(file)), extra_custom_(extra_custom), options_(options) {}
 
   Result<Scene> read() {
     const Json& root = doc_.root;
@@ -60,6 +113,8 @@ class SceneReader {
     if (root.contains("world")) read_world(root["world"]);
     if (root.contains("render")) read_render(root["render"]);
     if (root.contains("custom")) read_custom(root["custom"]);
+    // Refused custom code: its entries alone, not the nodes of types it would have defined.
+    if (custom_refused_) return errors_;
     build_types();
     if (root.contains("materials")) read_materials(root["materials"]);
     if (!root.contains("nodes"))
@@ -271,17 +326,18 @@ class SceneReader {
     if (!expect_object(r, "/render", "", "\"render\"")) return;
     check_keys(r, "/render", "", "\"render\"",
                {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
-                "exposure", "tonemap", "russian_roulette", "next_event_estimation",
+                "relaxation", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
                 "debug_bounces_color", "debug_distance_color", "debug_steps_color"});
     RenderSettings& s = scene_.render;
     long long i = 0;
-    if (r.contains("width") && read_int(r["width"], "/render/width", "render width", 1, 16384, i)) s.width = int(i);
-    if (r.contains("height") && read_int(r["height"], "/render/height", "render height", 1, 16384, i)) s.height = int(i);
-    if (r.contains("samples") && read_int(r["samples"], "/render/samples", "render samples", 1, 1 << 24, i)) s.samples = int(i);
-    if (r.contains("max_bounces") && read_int(r["max_bounces"], "/render/max_bounces", "max_bounces", 0, 1024, i)) s.max_bounces = int(i);
-    if (r.contains("max_steps") && read_int(r["max_steps"], "/render/max_steps", "max_steps", 1, 1 << 20, i)) s.max_steps = int(i);
+    if (r.contains("width") && read_int(r["width"], "/render/width", "render width", 1, limits::kMaxImageSide, i)) s.width = int(i);
+    if (r.contains("height") && read_int(r["height"], "/render/height", "render height", 1, limits::kMaxImageSide, i)) s.height = int(i);
+    if (r.contains("samples") && read_int(r["samples"], "/render/samples", "render samples", 1, limits::kMaxSamples, i)) s.samples = int(i);
+    if (r.contains("max_bounces") && read_int(r["max_bounces"], "/render/max_bounces", "max_bounces", 0, limits::kMaxBounces, i)) s.max_bounces = int(i);
+    if (r.contains("max_steps") && read_int(r["max_steps"], "/render/max_steps", "max_steps", 1, limits::kMaxSteps, i)) s.max_steps = int(i);
     if (r.contains("seed") && read_int(r["seed"], "/render/seed", "seed", 0, 0xffffffffll, i)) s.seed = std::uint32_t(i);
     if (r.contains("max_distance")) read_number(r["max_distance"], "/render/max_distance", "", "max_distance", 1e-6, 1e12, s.max_distance);
+    if (r.contains("relaxation")) read_number(r["relaxation"], "/render/relaxation", "", "relaxation (1 is plain sphere tracing)", 1, 1.95, s.relaxation);
     if (r.contains("exposure")) read_number(r["exposure"], "/render/exposure", "", "exposure (stops)", -64, 64, s.exposure);
     if (r.contains("tonemap")) {
       const Json& t = r["tonemap"];
@@ -318,6 +374,12 @@ class SceneReader {
       value_error("/custom", "", "\"custom\" must be an array of file paths, got " + type_name_of(c));
       return;
     }
+    if (c.size() > limits::kMaxCustomFiles) {
+      value_error("/custom", "", "\"custom\" lists " + std::to_string(c.size()) + " files; expected at most " +
+                                     std::to_string(limits::kMaxCustomFiles) + limit_text());
+      return;
+    }
+    std::size_t total_bytes = 0;
     for (std::size_t i = 0; i < c.size(); ++i) {
       const std::string ptr = "/custom/" + std::to_string(i);
       if (!c[i].is_string()) {
@@ -325,18 +387,46 @@ class SceneReader {
         continue;
       }
       const std::string entry = c[i].get<std::string>();
-      scene_.custom.push_back(entry);
-      // Paths are relative to the scene file; the file is named as the scene names it, so
-      // messages and #line directives show what the user wrote.
-      const std::filesystem::path resolved = std::filesystem::path(file_).parent_path() / entry;
-      std::ifstream in(resolved, std::ios::binary);
-      if (!in) {
-        value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + ")");
+      if (entry.size() > limits::kMaxCustomPathBytes) {
+        value_error(ptr, "", "a custom file path of " + std::to_string(entry.size()) + " bytes; expected at most " +
+                                 std::to_string(limits::kMaxCustomPathBytes) + limit_text());
         continue;
       }
-      std::ostringstream text;
-      text << in.rdbuf();
-      custom_sources_.push_back({entry, text.str()});
+      scene_.custom.push_back(entry);
+      if (!options_.allow_custom_code) {
+        // Refused unread: the option is for scenes whose code nobody has looked at.
+        value_error(ptr, "", "custom file '" + entry + "' is refused: custom nodes and materials are GLSL that "
+                             "runs on the device, and custom code is not allowed here (--no-custom-code; "
+                             "LoadOptions::allow_custom_code); load the scene without that option only if you trust it");
+        custom_refused_ = true;
+        continue;
+      }
+      // Paths are relative to the scene file; the file is named as the scene names it, so
+      // messages and #line directives show what the user wrote.
+      const fs::path folder = fs::path(file_).parent_path();
+      fs::path resolved = folder / entry;
+      if (!options_.allow_custom_outside) {
+        if (std::string problem = outside_problem(folder, entry, resolved); !problem.empty()) {
+          value_error(ptr, "", "custom file '" + entry + "' is refused: " + problem +
+                                   "; a scene may only use custom files in its own folder or below it, since they "
+                                   "are code. If you trust this scene, allow it with --allow-custom-outside "
+                                   "(LoadOptions::allow_custom_outside)");
+          continue;
+        }
+      }
+      std::string text;
+      if (std::string problem = read_limited(resolved, limits::kMaxCustomFileBytes, text); !problem.empty()) {
+        value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + "): it " + problem);
+        continue;
+      }
+      total_bytes += text.size();
+      if (total_bytes > limits::kMaxCustomBytesTotal) {
+        value_error(ptr, "", "the custom files up to '" + entry + "' hold more than " +
+                                 std::to_string(limits::kMaxCustomBytesTotal) + " bytes together; expected at most that" +
+                                 limit_text());
+        return;
+      }
+      custom_sources_.push_back({entry, std::move(text)});
     }
   }
 
@@ -408,6 +498,11 @@ class SceneReader {
 
   void read_materials(const Json& ms) {
     if (!expect_object(ms, "/materials", "", "\"materials\"")) return;
+    if (ms.size() > limits::kMaxMaterials) {
+      error("/materials", "", "\"materials\" holds " + std::to_string(ms.size()) + " materials; expected at most " +
+                                  std::to_string(limits::kMaxMaterials) + limit_text());
+      return;
+    }
     for (auto it = ms.begin(); it != ms.end(); ++it) {
       const std::string ptr = "/materials/" + json_pointer_token(it.key());
       const std::string& name = it.key();
@@ -438,6 +533,11 @@ class SceneReader {
 
   void read_nodes(const Json& ns) {
     if (!expect_object(ns, "/nodes", "", "\"nodes\"")) return;
+    if (ns.size() > limits::kMaxNodes) {
+      error("/nodes", "", "\"nodes\" holds " + std::to_string(ns.size()) + " nodes; expected at most " +
+                              std::to_string(limits::kMaxNodes) + limit_text());
+      return;
+    }
     for (auto it = ns.begin(); it != ns.end(); ++it) {
       const std::string ptr = "/nodes/" + json_pointer_token(it.key());
       const std::string& name = it.key();
@@ -538,6 +638,8 @@ class SceneReader {
   const LocatedJson& doc_;
   std::string file_;
   const std::vector<CustomSource>& extra_custom_;
+  const LoadOptions options_;
+  bool custom_refused_ = false;
   std::vector<CustomSource> custom_sources_;
   std::shared_ptr<const TypeRegistry> types_ = TypeRegistry::builtin();
   std::map<std::string, std::string> broken_types_;
@@ -566,11 +668,21 @@ void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamVal
 }  // namespace
 
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name) {
-  return load_scene_from_string(text, file_name, {});
+  return load_scene_from_string(text, file_name, std::vector<CustomSource>{}, LoadOptions{});
 }
 
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
                                      const std::vector<CustomSource>& custom_sources) {
+  return load_scene_from_string(text, file_name, custom_sources, LoadOptions{});
+}
+
+Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
+                                     const std::vector<CustomSource>& custom_sources,
+                                     const LoadOptions& options) {
+  if (text.size() > limits::kMaxSceneFileBytes)
+    return make_error("the scene is " + std::to_string(text.size()) + " bytes; expected at most " +
+                          std::to_string(limits::kMaxSceneFileBytes) + limit_text(),
+                      file_name);
   JsonFailure failure;
   Result<LocatedJson> doc = parse_located_json(text, file_name, &failure);
   if (!doc) {
@@ -588,16 +700,15 @@ Result<Scene> load_scene_from_string(const std::string& text, const std::string&
     }
     return d;
   }
-  return SceneReader(*doc, file_name, custom_sources).read();
+  return SceneReader(*doc, file_name, custom_sources, options).read();
 }
 
-Result<Scene> load_scene_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("cannot open the scene file", path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (is_procsdf_project(path, text.str())) return import_procsdf(text.str(), path);
-  return load_scene_from_string(text.str(), path);
+Result<Scene> load_scene_file(const std::string& path, const LoadOptions& options) {
+  std::string text;
+  if (std::string problem = read_limited(path, limits::kMaxSceneFileBytes, text); !problem.empty())
+    return make_error(problem == "cannot be opened" ? "cannot open the scene file" : "the scene file " + problem, path);
+  if (is_procsdf_project(path, text)) return import_procsdf(text, path, options);
+  return load_scene_from_string(text, path, {}, options);
 }
 
 std::string camera_to_json(const Camera& camera) {
@@ -616,7 +727,8 @@ std::string save_scene_to_string(const Scene& scene) {
   root["render"] = Json{{"width", r.width},         {"height", r.height},
                         {"samples", r.samples},     {"max_bounces", r.max_bounces},
                         {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
-                        {"seed", r.seed},           {"exposure", r.exposure},
+                        {"seed", r.seed},           {"relaxation", r.relaxation},
+                        {"exposure", r.exposure},
                         {"tonemap", r.tonemap},     {"russian_roulette", r.russian_roulette},
                         {"next_event_estimation", r.next_event_estimation}};
   // Debug colours are off unless set; an unset one is left out rather than written as null.

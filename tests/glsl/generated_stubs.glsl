@@ -7,7 +7,7 @@ World scene_world() {
     return World(vec3(1.0), vec3(0.0));
 }
 TraceSettings scene_settings() {
-    return TraceSettings(4, 64, 100.0, 1u, 1e-4, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
+    return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
 SceneHit scene_map(vec3 p) {
     return SceneHit(length(p) - 1.0, 0);

@@ -41,6 +41,9 @@ struct RenderSettings {
   int max_bounces = 8;
   int max_steps = 256;
   double max_distance = 100;
+  // Over-relaxed sphere tracing: steps of this many times the distance, checked and undone when
+  // unsafe (docs/RENDERING.md). 1 is plain sphere tracing; below 2.
+  double relaxation = 1.6;
   std::uint32_t seed = 1;
   double exposure = 0;
   std::string tonemap = "clamp";  // "clamp" or "filmic"
