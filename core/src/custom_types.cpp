@@ -446,9 +446,11 @@ class Parser {
       }
       p->default_value = v;
     }
-    // A parameter without a default starts inside its range.
+    // A parameter without a default starts inside its range. A float uses x only; y and z stay 0,
+    // as the loader stores a float it reads, so a default and the same value written compare equal.
     for (ParamSpec& p : params)
-      for (int c = 0; c < 3; ++c) p.default_value[c] = std::clamp(p.default_value[c], p.min, p.max);
+      for (int c = 0; c < (p.kind == ParamKind::Vec3 ? 3 : 1); ++c)
+        p.default_value[c] = std::clamp(p.default_value[c], p.min, p.max);
     return params;
   }
 
