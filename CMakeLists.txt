@@ -34,3 +34,10 @@ if(PROCSDF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# libFuzzer targets for the scene loader, the .procsdf importer and the custom GLSL parser (clang
+# only; scripts/fuzz.sh builds and runs them in build-fuzz/).
+option(PROCSDF_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(PROCSDF_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -11,6 +11,7 @@ packages=(
   libglfw3-dev libglm-dev nlohmann-json3-dev libstb-dev doctest-dev
   vulkan-tools vulkan-validationlayers
   xvfb imagemagick x11-utils
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -1,0 +1,4 @@
+// type primitive
+// name Blob
+// flot_params s
+float Blob(vec3 p, float s) { return length(p) - s; }
