@@ -141,6 +141,17 @@ class ProcsdfImporter {
   void read_world(const Json& w) {
     Camera& c = scene_.camera;
     c.position = vec3(w, "cameraOrigin", glm::dvec3(0, 0, 5), "/worldSettings");
+    // Within the range our scene files allow (so a converted project loads back), where the
+    // target one unit ahead is still a different point.
+    constexpr double kFar = 1e12;
+    if (glm::any(glm::greaterThan(glm::abs(c.position), glm::dvec3(kFar)))) {
+      const glm::dvec3 clamped = glm::clamp(c.position, -kFar, kFar);
+      warning("/worldSettings/cameraOrigin", "", "cameraOrigin [" + number_text(c.position.x) + ", " +
+                  number_text(c.position.y) + ", " + number_text(c.position.z) + "] is farther out than " +
+                  number_text(kFar) + "; clamped to [" + number_text(clamped.x) + ", " + number_text(clamped.y) +
+                  ", " + number_text(clamped.z) + "]");
+      c.position = clamped;
+    }
     c.target = c.position - glm::dvec3(0, 0, 1);
     c.up = glm::dvec3(0, 1, 0);
     double focal = number(w, "focalLength", 1.0);
@@ -152,6 +163,9 @@ class ProcsdfImporter {
     if (c.fov_y > 179.0) {
       warning("/worldSettings/focalLength", "", "focalLength " + number_text(focal) + " gives a field of view over 179 degrees; using 179");
       c.fov_y = 179.0;
+    } else if (c.fov_y < 0.01) {
+      warning("/worldSettings/focalLength", "", "focalLength " + number_text(focal) + " gives a field of view under 0.01 degrees; using 0.01");
+      c.fov_y = 0.01;
     }
     // ProcSDF's sky: lerp(bottom, top, 0.5 (dir.y + 1)), which is ours.
     scene_.world.sky_top = glm::clamp(vec3(w, "horizonTopColor", glm::dvec3(1), "/worldSettings"), 0.0, 1e6);
