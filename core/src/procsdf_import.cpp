@@ -435,6 +435,9 @@ class ProcsdfImporter {
     // The objects, in the order nodeID numbers them.
     std::set<std::string> final_inputs;
     for (const std::string& s : sources[final_id][0]) final_inputs.insert(s);
+    if (final_inputs.empty())
+      error(node_ptr(final_id), who(final_id), "no node is linked to the Final node, so nothing would be rendered; "
+                                               "link an Object node to it");
     for (const std::string& id : ids) {
       if (!final_inputs.count(id)) continue;
       if (name_of(g[id]) != "Object node") {
