@@ -17,7 +17,8 @@ add_executable(procsdf_tests ${PROCSDF_TEST_SOURCES})
 target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_api procsdf_vk procsdf_core doctest::doctest glm::glm)
 target_compile_definitions(procsdf_tests PRIVATE
   PROCSDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PROCSDF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  PROCSDF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  PROCSDF_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/spirv_cache")
 
 doctest_discover_tests(procsdf_tests
   PROPERTIES ENVIRONMENT "PROCSDF_TEST_VALIDATION=1;MESA_SHADER_CACHE_DISABLE=true")
@@ -151,3 +152,29 @@ set_tests_properties("procsdf render of a project missing its custom code names 
 set_tests_properties("procsdf check passes an exact sphere" "procsdf check reports a Lipschitz 3 declared as 1"
   "procsdf check exits non-zero on a NaN" "procsdf render takes the converted scene"
   PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+
+# The SPIR-V disk cache (issue 6).
+# Every test of this folder (those added above and after this block alike; the call runs once the
+# whole file has been read) keeps its SPIR-V disk cache in the build folder, never in the user's
+# home, unless it sets PROCSDF_CACHE_DIR itself.
+function(procsdf_tests_keep_spirv_cache_in_build)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  # The list splits a name that holds ';' ("...; hot reload"): rejoin pieces until they name a test.
+  set(name "")
+  foreach(piece IN LISTS tests)
+    if(name STREQUAL "")
+      set(name "${piece}")
+    else()
+      set(name "${name};${piece}")
+    endif()
+    if(NOT TEST "${name}")
+      continue()
+    endif()
+    get_test_property("${name}" ENVIRONMENT env)
+    if(NOT "${env}" MATCHES "PROCSDF_CACHE_DIR=")
+      set_property(TEST "${name}" APPEND PROPERTY ENVIRONMENT "PROCSDF_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/spirv_cache")
+    endif()
+    set(name "")
+  endforeach()
+endfunction()
+cmake_language(DEFER CALL procsdf_tests_keep_spirv_cache_in_build)

@@ -168,6 +168,14 @@ class TestContext {
 
 TestContext make_context(bool validation = false) { return TestContext(validation); }
 
+// For tests that count glslang compiles: the SPIR-V disk cache (which an earlier run of the suite
+// has filled) would make them hits.
+RendererOptions memory_cache_only() {
+  RendererOptions options;
+  options.disk_cache = false;
+  return options;
+}
+
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -220,7 +228,7 @@ TEST_CASE("vk: a constant colour accumulates to that colour - a params update ch
           "without a new pipeline") {
   auto context = make_context();
   const CompiledScene scene = constant_colour_kernel(0.25f, 0.5f, 0.75f);
-  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 64, 48);
+  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 64, 48, memory_cache_only());
   REQUIRE_MESSAGE(made.ok(), made.error_text());
   Renderer& renderer = **made;
   CHECK(renderer.pipelines_created() == 1);
@@ -340,7 +348,7 @@ TEST_CASE("vk: a new structure makes a new pipeline - an earlier one comes from 
   auto context = make_context();
   const CompiledScene a = constant_colour_kernel(0.5f, 0.5f, 0.5f);
   const CompiledScene b = constant_colour_kernel(0.5f, 0.5f, 0.5f, " * 2.0");
-  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, a, 16, 16);
+  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, a, 16, 16, memory_cache_only());
   REQUIRE(made.ok());
   Renderer& renderer = **made;
   REQUIRE(renderer.set_program(b).ok());

@@ -145,6 +145,8 @@ Result<Renderer> Renderer::create(const Scene& scene, const RendererOptions& opt
   vk::RendererOptions renderer_options;
   renderer_options.tile_size = options.tile_size;
   renderer_options.crop = options.crop;
+  renderer_options.disk_cache = options.disk_cache;
+  renderer_options.cache_dir = options.cache_dir;
   auto renderer = vk::Renderer::create(*state->context, *compiled, scene.render.width,
                                        scene.render.height, renderer_options);
   if (!renderer) return renderer.errors();

@@ -363,6 +363,18 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
     std::vector<VkQueueFamilyProperties> families(count);
     vkGetPhysicalDeviceQueueFamilyProperties(in->physical_device, &count, families.data());
     in->timestamp_valid_bits = families[in->queue_family].timestampValidBits;
+    in->limits.max_image_dimension_2d = props.limits.maxImageDimension2D;
+    for (std::uint32_t h = 0; h < in->memory_properties.memoryHeapCount; ++h) {
+      const VkMemoryHeap& heap = in->memory_properties.memoryHeaps[h];
+      if (heap.flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+        in->limits.device_memory_bytes = std::max<std::uint64_t>(in->limits.device_memory_bytes, heap.size);
+    }
+    VkPhysicalDeviceMaintenance3Properties maintenance3{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &maintenance3;
+    vkGetPhysicalDeviceProperties2(in->physical_device, &props2);  // core in 1.1, which we require
+    in->limits.max_allocation_bytes = maintenance3.maxMemoryAllocationSize;
   }
 
   // Double precision is enabled where the device has it: a double reference kernel can then run
@@ -413,6 +425,31 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
 }
 
 const DeviceInfo& VulkanContext::device() const { return internals_->info; }
+const DeviceLimits& VulkanContext::limits() const { return internals_->limits; }
+
+Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, const DeviceLimits& limits,
+                        const std::string& device_name, const std::string& what) {
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (width <= 0 || height <= 0) return make_error(what + " size " + size + " must be positive");
+  const std::string parts = "; render the image in parts (crops or tiles, each within the limit) and merge them";
+  const std::uint32_t side = limits.max_image_dimension_2d;
+  if (side > 0 && (static_cast<std::uint32_t>(width) > side || static_cast<std::uint32_t>(height) > side)) {
+    return make_error("a " + size + " " + what + " is too large for " + device_name +
+                      ": its images may be at most " + std::to_string(side) + " pixels a side (maxImageDimension2D)" +
+                      parts);
+  }
+  const std::uint64_t bytes = std::uint64_t(width) * std::uint64_t(height) * bytes_per_pixel;
+  auto mib = [](std::uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB"; };
+  if (limits.device_memory_bytes > 0 && bytes > limits.device_memory_bytes) {
+    return make_error("a " + size + " " + what + " needs " + mib(bytes) + ", more than the " +
+                      mib(limits.device_memory_bytes) + " of " + device_name + "'s largest memory heap" + parts);
+  }
+  if (limits.max_allocation_bytes > 0 && bytes > limits.max_allocation_bytes) {
+    return make_error("a " + size + " " + what + " needs " + mib(bytes) + ", more than one allocation may hold on " +
+                      device_name + " (" + mib(limits.max_allocation_bytes) + ", maxMemoryAllocationSize)" + parts);
+  }
+  return Ok{};
+}
 bool VulkanContext::validation_enabled() const { return internals_->validation; }
 
 std::size_t VulkanContext::validation_error_count() const {
@@ -506,6 +543,14 @@ Status VulkanContext::Internals::write_buffer(Buffer& buffer, const void* data, 
 Result<StorageImage> VulkanContext::Internals::create_storage_image(std::uint32_t width,
                                                                     std::uint32_t height,
                                                                     VkFormat format) {
+  std::uint32_t texel_bytes = 4;
+  if (format == VK_FORMAT_R32G32B32A32_SFLOAT) texel_bytes = 16;
+  if (width > 0x7fffffffu || height > 0x7fffffffu) return make_error("image size out of range");
+  if (Status s = check_image_fits(static_cast<int>(width), static_cast<int>(height), texel_bytes, limits,
+                                  this->info.name, "image");
+      !s) {
+    return s.errors();
+  }
   StorageImage out;
   out.width = width;
   out.height = height;

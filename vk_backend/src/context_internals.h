@@ -67,6 +67,7 @@ struct VulkanContext::Internals {
   float timestamp_period_ns = 1.0f;
   VkPhysicalDeviceMemoryProperties memory_properties{};
   DeviceInfo info;
+  DeviceLimits limits;
   bool validation = false;
 
   std::mutex submit_mutex;  // the queue and the command pool need external synchronisation
@@ -80,7 +81,8 @@ struct VulkanContext::Internals {
   // Call only when no submitted work uses the buffer (every submission here waits to finish).
   Status write_buffer(Buffer& buffer, const void* data, VkDeviceSize size);
   // A 2D storage image of `format`, usable as transfer source and destination, already in
-  // VK_IMAGE_LAYOUT_GENERAL (the layout it keeps for its whole life).
+  // VK_IMAGE_LAYOUT_GENERAL (the layout it keeps for its whole life). A size beyond the device's
+  // limits is refused (check_image_fits) before vkCreateImage, where it would be invalid usage.
   Result<StorageImage> create_storage_image(std::uint32_t width, std::uint32_t height,
                                             VkFormat format);
   // Records commands into a fresh primary command buffer, submits it and waits for it.

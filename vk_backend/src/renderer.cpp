@@ -1,6 +1,7 @@
 // The progressive tiled renderer: program switching (prepared on any thread, swapped in on the
-// render thread) with a SPIR-V cache and a warm-up dispatch,
-// the parameter buffer, passes of tiles with timestamps and counters, and image readback.
+// render thread) with SPIR-V caches (memory, then disk) and a warm-up dispatch, the parameter
+// buffer, passes of tiles in bounded submissions and bounded dispatches with timestamps and
+// counters, and image readback.
 #include "procsdf/vk/renderer.h"
 
 #include <algorithm>
@@ -8,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "procsdf/vk/shader_compiler.h"
 #include "renderer_internals.h"
@@ -17,8 +20,88 @@ namespace {
 
 namespace si = shader_interface;
 
-constexpr double kTargetPassMs = 150;  // automatic pass size aims here (100-250 ms wanted)
+constexpr double kTargetPassMs = 150;  // automatic pass size aims here (100-250 ms wanted), and
+                                       // so does one submission of a pass split into several
 constexpr VkDeviceSize kStatsBytes = si::kCounterCount * sizeof(std::uint32_t);
+
+// One dispatch: a rectangle of accumulation pixels taking `samples` samples from sample index
+// samples_done + sample_offset.
+struct Dispatch {
+  PixelRect rect;
+  std::uint32_t sample_offset = 0;
+  std::uint32_t samples = 0;
+  std::uint64_t work() const { return std::uint64_t(rect.width()) * rect.height() * samples; }
+};
+
+// The dispatches of some tiles at `count` samples, each within `cap` pixel-samples (cap >=
+// kMinDispatchSamples): a tile too big is cut into strips of whole rows (a multiple of the
+// workgroup height where it can), or below one row into blocks one workgroup high; then each
+// piece's samples into runs. waves[k] holds the k-th run of every piece: the pieces of a wave
+// touch disjoint pixels, so only consecutive waves need a barrier between them, and each pixel
+// takes its samples in order (the kernel adds them one at a time, so its bits do not depend on
+// the split).
+std::vector<std::vector<Dispatch>> plan_dispatches(const std::vector<PixelRect>& tiles,
+                                                   std::uint32_t count, std::uint64_t cap) {
+  const std::int32_t group = static_cast<std::int32_t>(si::kWorkgroupSize);
+  std::vector<std::vector<Dispatch>> waves;
+  auto add = [&](const PixelRect& piece) {
+    const std::uint64_t pixels = std::uint64_t(piece.width()) * piece.height();
+    const auto per_run =
+        static_cast<std::uint32_t>(std::clamp<std::uint64_t>(cap / pixels, 1, count));
+    std::size_t wave = 0;
+    for (std::uint32_t offset = 0; offset < count; offset += per_run, ++wave) {
+      if (waves.size() <= wave) waves.emplace_back();
+      waves[wave].push_back(Dispatch{piece, offset, std::min(per_run, count - offset)});
+    }
+  };
+  for (const PixelRect& tile : tiles) {
+    const std::int32_t w = tile.width();
+    const std::int32_t h = tile.height();
+    if (std::uint64_t(w) * h <= cap) {
+      add(tile);
+      continue;
+    }
+    std::int32_t piece_w = w;
+    std::int32_t piece_h = 0;
+    if (const auto rows = static_cast<std::int32_t>(cap / std::uint64_t(w)); rows >= 1) {
+      piece_h = rows >= group ? rows - rows % group : rows;
+    } else {
+      piece_h = std::min(h, group);
+      piece_w = static_cast<std::int32_t>(cap / std::uint64_t(piece_h));
+      if (piece_w >= group) piece_w -= piece_w % group;
+    }
+    for (std::int32_t y = tile.y0; y < tile.y1; y += piece_h) {
+      for (std::int32_t x = tile.x0; x < tile.x1; x += piece_w) {
+        add(PixelRect{x, y, std::min(x + piece_w, tile.x1), std::min(y + piece_h, tile.y1)});
+      }
+    }
+  }
+  return waves;
+}
+
+// The next per-dispatch cap from a submission's measured dispatches (work in pixel-samples, ms):
+// any dispatch over the target lowers the cap to what would have taken 80% of the target at its
+// measured rate; when all were under a quarter of the target and the cap was what limited them,
+// it doubles, up to `max_cap`. A target of 0 turns adaptation off.
+std::uint64_t adapt_dispatch_cap(std::uint64_t cap, std::uint64_t max_cap, double target_ms,
+                                 const std::vector<std::pair<std::uint64_t, double>>& measured) {
+  if (target_ms <= 0 || measured.empty()) return cap;
+  std::uint64_t next = cap;
+  bool over = false;
+  double longest = 0;
+  std::uint64_t biggest = 0;
+  for (const auto& [work, ms] : measured) {
+    longest = std::max(longest, ms);
+    biggest = std::max(biggest, work);
+    if (ms > target_ms) {
+      over = true;
+      const double fits = static_cast<double>(work) * 0.8 * target_ms / ms;
+      next = std::min(next, std::max<std::uint64_t>(kMinDispatchSamples, static_cast<std::uint64_t>(fits)));
+    }
+  }
+  if (!over && longest < target_ms / 4 && biggest * 2 >= cap) next = std::min(max_cap, cap * 2);
+  return next;
+}
 
 double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -36,7 +119,26 @@ Status check_size(int width, int height) {
   return Ok{};
 }
 
+// The accumulation image (rgba32f) of w x h pixels fits the device: checked before any allocation.
+Status check_accumulation_fits(VulkanContext::Internals& vk, int w, int h) {
+  return check_image_fits(w, h, 4 * sizeof(float), vk.limits, vk.info.name, "accumulation image");
+}
+
 }  // namespace
+
+const char* spirv_origin_name(SpirvOrigin origin) {
+  switch (origin) {
+    case SpirvOrigin::Compiled: return "glslang";
+    case SpirvOrigin::MemoryCache: return "memory cache";
+    case SpirvOrigin::DiskCache: return "disk cache";
+  }
+  return "?";
+}
+
+void Renderer::Internals::reset_adaptive_sizes() {
+  dispatch_cap = std::max(options.max_dispatch_samples, kMinDispatchSamples);
+  submission_budget = std::uint64_t(options.tile_size) * std::uint64_t(options.tile_size);
+}
 
 bool Renderer::Internals::record_pending_clear(VkCommandBuffer cmd) {
   if (!clear_pending) return false;
@@ -71,14 +173,26 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
   if (options.tile_size <= 0) {
     return make_error("tile size " + std::to_string(options.tile_size) + " must be positive");
   }
+  if (!(options.target_dispatch_ms >= 0) || !std::isfinite(options.target_dispatch_ms)) {
+    return make_error("target dispatch time " + std::to_string(options.target_dispatch_ms) +
+                      " ms must be 0 (no adaptation) or positive");
+  }
   if (options.crop.empty()) {
     options.crop = PixelRect{0, 0, width, height};
   } else if (Status s = check_crop(options.crop, width, height); !s) {
     return s.errors();
   }
+  if (Status s = check_accumulation_fits(context.internals(), options.crop.width(), options.crop.height()); !s) {
+    return s.errors();
+  }
   auto in = std::make_unique<Internals>(context, options);
   in->full_width = width;
   in->full_height = height;
+  in->reset_adaptive_sizes();
+  if (options.disk_cache) {
+    const std::string root = options.cache_dir.empty() ? default_cache_dir() : options.cache_dir;
+    if (!root.empty()) in->disk_cache = std::make_unique<SpirvDiskCache>(root);
+  }
   VulkanContext::Internals& vk = in->vk;
 
   Result<KernelLayout> layout = create_kernel_layout(vk.vk_device());
@@ -102,16 +216,6 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
   Result<Buffer> probe = vk.create_buffer(16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
   if (!probe) return probe.errors();
   in->probe_dummy = std::move(probe.value());
-
-  if (vk.timestamp_valid_bits > 0) {
-    VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    info.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    info.queryCount = 2;
-    VkQueryPool pool = VK_NULL_HANDLE;
-    VkResult result = vkCreateQueryPool(vk.vk_device(), &info, nullptr, &pool);
-    if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateQueryPool", result));
-    in->timestamps = UniqueQueryPool(vk.vk_device(), pool);
-  }
 
   std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
   if (Status s = renderer->set_program(render_kernel); !s) return s.errors();
@@ -164,13 +268,33 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   if (spirv) {
     // The same source may come with another layout only through a generator bug; cheap to check.
     if (Status s = check_reflection(*spirv, scene); !s) return s.errors();
+    next.spirv_origin = SpirvOrigin::MemoryCache;
+    ++in.cache_stats.from_memory;
   } else {
-    Result<CompileResult> compiled = compile_glsl(scene);
-    if (!compiled) return compiled.errors();
-    next.glslang_ms = compiled->glslang_ms;
-    // Checked before caching, so the cache only holds SPIR-V that matched its layout.
-    if (Status s = check_reflection(compiled->spirv, scene); !s) return s.errors();
-    spirv = std::move(compiled->spirv);
+    if (in.disk_cache) {
+      std::vector<std::uint32_t> stored;
+      const DiskLookup found = in.disk_cache->load(scene.source, stored);
+      // A file that passed its checks but not reflection is as good as corrupt: recompile, which
+      // reports the real error if there is one, and overwrite it.
+      if (found == DiskLookup::Hit && check_reflection(stored, scene)) {
+        spirv = std::move(stored);
+        next.spirv_origin = SpirvOrigin::DiskCache;
+        ++in.cache_stats.from_disk;
+      } else if (found != DiskLookup::Miss) {
+        ++in.cache_stats.disk_rejected;
+      }
+    }
+    if (!spirv) {
+      Result<CompileResult> compiled = compile_glsl(scene);
+      if (!compiled) return compiled.errors();
+      next.glslang_ms = compiled->glslang_ms;
+      // Checked before caching, so the caches only hold SPIR-V that matched its layout.
+      if (Status s = check_reflection(compiled->spirv, scene); !s) return s.errors();
+      spirv = std::move(compiled->spirv);
+      next.spirv_origin = SpirvOrigin::Compiled;
+      ++in.cache_stats.compiled;
+      if (in.disk_cache && in.disk_cache->store(scene.source, *spirv)) ++in.cache_stats.disk_writes;
+    }
     std::lock_guard lock(in.spirv_cache_mutex);
     Internals::CachedSpirv& entry = in.spirv_cache[key];
     entry.source = scene.source;
@@ -252,6 +376,7 @@ Status Renderer::set_program(PreparedProgram prepared) {
   }
   in.program = std::move(next);
   in.has_program = true;
+  in.reset_adaptive_sizes();
   reset_accumulation();
   return Ok{};
 }
@@ -276,6 +401,9 @@ void Renderer::reset_accumulation() {
   in.partial_next = 0;
   in.gpu_ms = 0;
   in.wall_ms = 0;
+  in.dispatches = 0;
+  in.max_dispatch_samples = 0;
+  in.max_dispatch_ms = 0;
   std::fill(std::begin(in.counters), std::end(in.counters), 0u);
 }
 
@@ -284,6 +412,7 @@ Status Renderer::resize(int width, int height) {
   Internals& in = *internals_;
   const PixelRect whole{0, 0, width, height};
   if (in.options.crop == whole && width == in.full_width && height == in.full_height) return Ok{};
+  if (Status s = check_accumulation_fits(in.vk, width, height); !s) return s;
   Result<StorageImage> image = in.vk.create_storage_image(
       static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height),
       VK_FORMAT_R32G32B32A32_SFLOAT);
@@ -308,13 +437,38 @@ std::uint32_t Renderer::Internals::tile_count() const {
   return ((image.width + tile - 1) / tile) * ((image.height + tile - 1) / tile);
 }
 
+PixelRect Renderer::Internals::tile_area(std::uint32_t t) const {
+  const std::int32_t tile = options.tile_size;
+  const std::uint32_t tiles_x = (image.width + static_cast<std::uint32_t>(tile) - 1) / tile;
+  const std::int32_t x = static_cast<std::int32_t>(t % tiles_x) * tile;
+  const std::int32_t y = static_cast<std::int32_t>(t / tiles_x) * tile;
+  return PixelRect{x, y, std::min(x + tile, static_cast<std::int32_t>(image.width)),
+                   std::min(y + tile, static_cast<std::int32_t>(image.height))};
+}
+
 Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint32_t last,
                                                  std::uint32_t count) {
   const VkPipelineLayout pipeline_layout = layout.pipeline_layout.get();
-  const auto width = static_cast<std::int32_t>(image.width);
-  const auto height = static_cast<std::int32_t>(image.height);
-  const std::int32_t tile = options.tile_size;
-  const std::uint32_t tiles_x = (image.width + static_cast<std::uint32_t>(tile) - 1) / tile;
+  std::vector<PixelRect> tiles;
+  for (std::uint32_t t = first; t < last; ++t) tiles.push_back(tile_area(t));
+  const std::vector<std::vector<Dispatch>> waves = plan_dispatches(tiles, count, dispatch_cap);
+  std::vector<const Dispatch*> order;  // in recorded order, for the timestamps after each
+  for (const auto& wave : waves)
+    for (const Dispatch& d : wave) order.push_back(&d);
+
+  // Timestamp 0 before the first dispatch, i + 1 after dispatch i.
+  const auto stamp_count = static_cast<std::uint32_t>(order.size() + 1);
+  if (vk.timestamp_valid_bits > 0 && stamp_count > timestamp_capacity) {
+    VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    info.queryCount = std::max(stamp_count, 2 * timestamp_capacity);
+    VkQueryPool pool = VK_NULL_HANDLE;
+    const VkResult result = vkCreateQueryPool(vk.vk_device(), &info, nullptr, &pool);
+    if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateQueryPool", result));
+    timestamps = UniqueQueryPool(vk.vk_device(), pool);  // nothing is in flight: safe to replace
+    timestamp_capacity = info.queryCount;
+  }
+
   bool cleared = false;
   const auto start = std::chrono::steady_clock::now();
   Status submitted = vk.submit_and_wait([&](VkCommandBuffer cmd) {
@@ -323,37 +477,42 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
     // make those writes visible to this pass's reads.
     full_memory_barrier(cmd);
     if (timestamps) {
-      vkCmdResetQueryPool(cmd, timestamps.get(), 0, 2);
+      vkCmdResetQueryPool(cmd, timestamps.get(), 0, stamp_count);
       vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps.get(), 0);
     }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program.pipeline.get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1, &layout.set,
                             0, nullptr);
-    // Tiles of one pass touch disjoint pixels and the counters only by atomics, so they need no
-    // barriers between them and may overlap on a GPU. Tiles are numbered row by row.
-    for (std::uint32_t t = first; t < last; ++t) {
-      const std::int32_t x = static_cast<std::int32_t>(t % tiles_x) * tile;
-      const std::int32_t y = static_cast<std::int32_t>(t / tiles_x) * tile;
-      si::PushConstants push{};
-      // Tiles cover the crop (the whole image when there is none); the camera sees the full image.
-      push.tile_origin[0] = options.crop.x0 + x;
-      push.tile_origin[1] = options.crop.y0 + y;
-      push.tile_size[0] = std::min(tile, width - x);
-      push.tile_size[1] = std::min(tile, height - y);
-      push.image_size[0] = full_width;
-      push.image_size[1] = full_height;
-      push.accumulation_origin[0] = options.crop.x0;
-      push.accumulation_origin[1] = options.crop.y0;
-      push.sample_base = samples_done;
-      push.sample_count = count;
-      push.view = view;
-      push.probe_count = 0;
-      vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-      // The kernel skips the invocations past tile_size in the last, partial workgroups.
-      vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
-    }
-    if (timestamps) {
-      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), 1);
+    // Dispatches of one wave touch disjoint pixels and the counters only by atomics, so they need
+    // no barriers between them and may overlap on a GPU; the next wave adds further samples to
+    // the same pixels, so a barrier comes first. A timestamp after each dispatch (it ends when the
+    // work before it has) measures it for the cap's adaptation.
+    std::uint32_t stamp = 1;
+    for (std::size_t w = 0; w < waves.size(); ++w) {
+      if (w > 0) full_memory_barrier(cmd);
+      for (const Dispatch& d : waves[w]) {
+        si::PushConstants push{};
+        // Tiles cover the crop (the whole image when there is none); the camera sees the full
+        // image.
+        push.tile_origin[0] = options.crop.x0 + d.rect.x0;
+        push.tile_origin[1] = options.crop.y0 + d.rect.y0;
+        push.tile_size[0] = d.rect.width();
+        push.tile_size[1] = d.rect.height();
+        push.image_size[0] = full_width;
+        push.image_size[1] = full_height;
+        push.accumulation_origin[0] = options.crop.x0;
+        push.accumulation_origin[1] = options.crop.y0;
+        push.sample_base = samples_done + d.sample_offset;
+        push.sample_count = d.samples;
+        push.view = view;
+        push.probe_count = 0;
+        vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        // The kernel skips the invocations past tile_size in the last, partial workgroups.
+        vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
+        if (timestamps) {
+          vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), stamp++);
+        }
+      }
     }
     full_memory_barrier(cmd);
     const VkBufferCopy region{0, 0, kStatsBytes};
@@ -364,16 +523,27 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
   if (!submitted) return submitted.errors();
   if (cleared) clear_pending = false;
 
+  dispatches += order.size();
+  for (const Dispatch* d : order) max_dispatch_samples = std::max(max_dispatch_samples, d->work());
   if (timestamps) {
-    std::uint64_t stamps[2] = {};
+    std::vector<std::uint64_t> stamps(stamp_count);
     const VkResult result = vkGetQueryPoolResults(
-        vk.vk_device(), timestamps.get(), 0, 2, sizeof(stamps), stamps, sizeof(std::uint64_t),
-        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+        vk.vk_device(), timestamps.get(), 0, stamp_count, stamps.size() * sizeof(std::uint64_t),
+        stamps.data(), sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
     if (result == VK_SUCCESS) {
       const std::uint32_t bits = vk.timestamp_valid_bits;
       const std::uint64_t mask = bits >= 64 ? ~0ull : (1ull << bits) - 1;
-      const std::uint64_t ticks = (stamps[1] - stamps[0]) & mask;
-      gpu_ms += static_cast<double>(ticks) * vk.timestamp_period_ns * 1e-6;
+      auto ms_between = [&](std::size_t a, std::size_t b) {
+        return static_cast<double>((stamps[b] - stamps[a]) & mask) * vk.timestamp_period_ns * 1e-6;
+      };
+      gpu_ms += ms_between(0, stamp_count - 1);
+      std::vector<std::pair<std::uint64_t, double>> measured;
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        measured.emplace_back(order[i]->work(), ms_between(i, i + 1));
+        max_dispatch_ms = std::max(max_dispatch_ms, measured.back().second);
+      }
+      dispatch_cap = adapt_dispatch_cap(dispatch_cap, std::max(options.max_dispatch_samples, kMinDispatchSamples),
+                                        options.target_dispatch_ms, measured);
     }
   }
   std::memcpy(counters, stats_readback.mapped, kStatsBytes);
@@ -381,11 +551,56 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
   return pass_ms;
 }
 
+std::uint32_t Renderer::Internals::tiles_within_budget(std::uint32_t first, std::uint32_t count) const {
+  const std::uint32_t total = tile_count();
+  std::uint64_t work = 0;
+  std::uint32_t last = first;
+  while (last < total) {
+    const PixelRect r = tile_area(last);
+    const std::uint64_t more = std::uint64_t(r.width()) * r.height() * count;
+    if (last > first && work + more > submission_budget) break;
+    work += more;
+    ++last;
+  }
+  return last;
+}
+
+Result<std::uint32_t> Renderer::Internals::run_pass(std::uint32_t first, std::uint32_t count,
+                                                    const std::function<bool()>& cancelled,
+                                                    double* ms) {
+  const std::uint32_t total = tile_count();
+  while (first < total) {
+    const std::uint32_t last = tiles_within_budget(first, count);
+    Result<double> took = submit_tiles(first, last, count);
+    if (!took) return took.errors();
+    *ms += *took;
+    std::uint64_t work = 0;
+    for (std::uint32_t t = first; t < last; ++t) {
+      const PixelRect r = tile_area(t);
+      work += std::uint64_t(r.width()) * r.height() * count;
+    }
+    // Towards the pass target at the rate just measured: at most 4x larger (one quick submission
+    // may be noise on a shared machine), smaller at once.
+    const double ideal = *took > 0 ? static_cast<double>(work) * kTargetPassMs / *took
+                                   : 4.0 * static_cast<double>(submission_budget);
+    submission_budget = static_cast<std::uint64_t>(
+        std::clamp(ideal, 1.0, 4.0 * static_cast<double>(submission_budget)));
+    first = last;
+    if (first < total && cancelled && cancelled()) break;
+  }
+  return first;
+}
+
 Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks) {
   Internals& in = *internals_;
-  if (in.partial_next != 0) {  // finish a pass render_tiles left half done, so passes stay whole
-    if (Result<double> r = in.submit_tiles(in.partial_next, in.tile_count(), in.partial_samples); !r) {
-      return r.errors();
+  const std::uint32_t total = in.tile_count();
+  if (in.partial_next != 0) {  // finish a pass left half done, so passes stay whole
+    double ms = 0;
+    Result<std::uint32_t> stopped = in.run_pass(in.partial_next, in.partial_samples, callbacks.cancelled, &ms);
+    if (!stopped) return stopped.errors();
+    if (*stopped < total) {
+      in.partial_next = *stopped;
+      return Ok{};
     }
     in.samples_done += in.partial_samples;
     in.partial_next = 0;
@@ -396,8 +611,14 @@ Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks)
 
   while (done < samples) {
     const std::uint32_t count = std::min(per_pass, samples - done);
-    Result<double> pass_ms = in.submit_tiles(0, in.tile_count(), count);
-    if (!pass_ms) return pass_ms.errors();
+    double pass_ms = 0;
+    Result<std::uint32_t> stopped = in.run_pass(0, count, callbacks.cancelled, &pass_ms);
+    if (!stopped) return stopped.errors();
+    if (*stopped < total) {  // cancelled between two submissions of the pass
+      in.partial_next = *stopped;
+      in.partial_samples = count;
+      return Ok{};
+    }
     in.samples_done += count;
     done += count;
 
@@ -406,7 +627,7 @@ Status Renderer::render(std::uint32_t samples, const RenderCallbacks& callbacks)
     if (automatic) {
       // Grow towards the target (at most 4x a pass, as one fast pass may be noise on a shared
       // machine); shrink at once when a pass ran long.
-      const double ideal = *pass_ms > 0 ? count * kTargetPassMs / *pass_ms : 4.0 * per_pass;
+      const double ideal = pass_ms > 0 ? count * kTargetPassMs / pass_ms : 4.0 * per_pass;
       per_pass = static_cast<std::uint32_t>(
           std::clamp(std::floor(ideal), 1.0, 4.0 * static_cast<double>(per_pass)));
     }
@@ -490,8 +711,26 @@ RenderStats Renderer::stats() const {
   s.glslang_ms = in.program.glslang_ms;
   s.pipeline_ms = in.program.pipeline_ms;
   s.first_dispatch_ms = in.program.first_dispatch_ms;
+  s.spirv_origin = in.program.spirv_origin;
+  s.spirv_cache.compiled = in.cache_stats.compiled;
+  s.spirv_cache.from_memory = in.cache_stats.from_memory;
+  s.spirv_cache.from_disk = in.cache_stats.from_disk;
+  s.spirv_cache.disk_writes = in.cache_stats.disk_writes;
+  s.spirv_cache.disk_rejected = in.cache_stats.disk_rejected;
+  s.dispatches = in.dispatches;
+  s.max_dispatch_samples = in.max_dispatch_samples;
+  s.max_dispatch_ms = in.max_dispatch_ms;
+  s.dispatch_cap = in.dispatch_cap;
   std::copy(std::begin(in.counters), std::end(in.counters), s.counters);
   return s;
+}
+
+std::vector<std::string> Renderer::take_warnings() {
+  std::vector<std::string> out;
+  if (internals_->disk_cache) {
+    if (std::optional<std::string> w = internals_->disk_cache->take_warning()) out.push_back(std::move(*w));
+  }
+  return out;
 }
 
 std::size_t Renderer::pipelines_created() const { return internals_->pipelines_created.load(); }

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include "context_internals.h"
 #include "kernel_pipeline.h"
 #include "procsdf/vk/renderer.h"
+#include "procsdf/vk/spirv_disk_cache.h"
 
 namespace procsdf::vk {
 
@@ -31,7 +33,10 @@ struct Renderer::Internals {
   Buffer stats;                   // kCounterCount uints, written by shaders with atomics
   Buffer stats_readback;          // host copy of `stats`, refreshed at the end of every pass
   Buffer probe_dummy;             // binding 3 must be valid even though render kernels ignore it
-  UniqueQueryPool timestamps;     // two per pass; empty where the queue has no timestamps
+  // One timestamp before a submission's dispatches and one after each; empty where the queue has
+  // no timestamps. Grown (recreated) when a submission has more dispatches than it holds.
+  UniqueQueryPool timestamps;
+  std::uint32_t timestamp_capacity = 0;
 
   struct Program {
     UniquePipeline pipeline;
@@ -41,6 +46,7 @@ struct Renderer::Internals {
     double glslang_ms = 0;
     double pipeline_ms = 0;
     double first_dispatch_ms = 0;
+    SpirvOrigin spirv_origin = SpirvOrigin::Compiled;
   };
   Program program;
   bool has_program = false;
@@ -53,6 +59,12 @@ struct Renderer::Internals {
   std::mutex spirv_cache_mutex;
   std::unordered_map<std::uint64_t, CachedSpirv> spirv_cache;
   std::atomic<std::size_t> pipelines_created = 0;
+  std::unique_ptr<SpirvDiskCache> disk_cache;  // null when RendererOptions::disk_cache is off
+  struct AtomicCacheStats {
+    std::atomic<std::uint32_t> compiled = 0, from_memory = 0, from_disk = 0, disk_writes = 0,
+                               disk_rejected = 0;
+  };
+  AtomicCacheStats cache_stats;  // prepare_program may run on another thread
 
   std::uint32_t view = 0;
   std::uint32_t samples_done = 0;
@@ -65,14 +77,37 @@ struct Renderer::Internals {
   double wall_ms = 0;
   std::uint32_t counters[shader_interface::kCounterCount] = {};
 
+  // The per-dispatch cap now (adapted from options.max_dispatch_samples by measured dispatch
+  // times), and what the dispatches since the last reset did.
+  std::uint64_t dispatch_cap = 0;
+  std::uint64_t dispatches = 0;
+  std::uint64_t max_dispatch_samples = 0;
+  double max_dispatch_ms = 0;
+  // How many pixel-samples one of render()'s submissions takes: grown or shrunk from the measured
+  // rate so a submission lasts about a pass's target time; whole tiles, at least one.
+  std::uint64_t submission_budget = 0;
+  // Back to the starting values for a new program (whose cost may be anything).
+  void reset_adaptive_sizes();
+
   // Records the pending clear of the image and the counters, if any. Returns whether it did.
   bool record_pending_clear(VkCommandBuffer cmd);
   void bind_resources();
   std::uint32_t tile_count() const;
+  // The rectangle of tile t (row by row) in accumulation-image pixels.
+  PixelRect tile_area(std::uint32_t t) const;
   // One submission of tiles [first, last) (row by row), each pixel taking `count` samples from
-  // sample index samples_done: the pending clear, the dispatches, timestamps and the counters'
-  // readback. Returns its wall time in ms. Does not advance samples_done.
+  // sample index samples_done: the pending clear, the dispatches (each within dispatch_cap),
+  // timestamps and the counters' readback. Adapts dispatch_cap from the measured dispatch times.
+  // Returns its wall time in ms. Does not advance samples_done.
   Result<double> submit_tiles(std::uint32_t first, std::uint32_t last, std::uint32_t count);
+  // Tiles [first, result) take about submission_budget pixel-samples at `count` samples: at
+  // least one tile.
+  std::uint32_t tiles_within_budget(std::uint32_t first, std::uint32_t count) const;
+  // Runs tiles [first, tile_count()) at `count` samples in submissions of submission_budget,
+  // asking `cancelled` between them. Returns the tile it stopped before (tile_count() when done)
+  // and adds the submissions' wall time to *ms.
+  Result<std::uint32_t> run_pass(std::uint32_t first, std::uint32_t count,
+                                 const std::function<bool()>& cancelled, double* ms);
 };
 
 struct PreparedProgram::Internals {

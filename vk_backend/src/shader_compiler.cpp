@@ -5,6 +5,7 @@
 #include <glslang/Public/ResourceLimits.h>
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
+#include <glslang/build_info.h>
 
 #include <spirv_cross/spirv_cross.hpp>
 
@@ -22,6 +23,14 @@ namespace procsdf::vk {
 namespace {
 
 namespace si = shader_interface;
+
+// The compile options, in one place: compile_glsl uses them and compiler_identity names them, so
+// the SPIR-V disk cache's key changes whenever one of them does.
+constexpr int kGlslVersion = 460;
+constexpr int kVulkanClientVersion = 100;
+constexpr glslang::EShTargetClientVersion kTargetVulkan = glslang::EShTargetVulkan_1_1;
+constexpr glslang::EShTargetLanguageVersion kTargetSpirv = glslang::EShTargetSpv_1_3;
+constexpr int kMessages = EShMsgSpvRules | EShMsgVulkanRules;
 
 void initialise_glslang_once() {
   // glslang's process-wide tables; never finalised, as other threads may still be compiling
@@ -252,17 +261,18 @@ Result<CompileResult> compile_glsl(const CompiledScene& scene) {
   initialise_glslang_once();
   const auto start = std::chrono::steady_clock::now();
 
-  const EShMessages messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
+  const EShMessages messages = static_cast<EShMessages>(kMessages);
   glslang::TShader shader(EShLangCompute);
   const char* text = scene.source.c_str();
   const int length = static_cast<int>(scene.source.size());
   // Named, so lines before the first #line are reported as "<source_name>:N" rather than "0:N".
   const char* name = scene.source_name.c_str();
   shader.setStringsWithLengthsAndNames(&text, &length, &name, 1);
-  shader.setEnvInput(glslang::EShSourceGlsl, EShLangCompute, glslang::EShClientVulkan, 100);
-  shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_1);
-  shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_3);
-  if (!shader.parse(GetDefaultResources(), 460, false, messages)) {
+  shader.setEnvInput(glslang::EShSourceGlsl, EShLangCompute, glslang::EShClientVulkan,
+                     kVulkanClientVersion);
+  shader.setEnvClient(glslang::EShClientVulkan, kTargetVulkan);
+  shader.setEnvTarget(glslang::EShTargetSpv, kTargetSpirv);
+  if (!shader.parse(GetDefaultResources(), kGlslVersion, false, messages)) {
     Diagnostics errors = parse_glslang_log(shader.getInfoLog(), scene);
     if (errors.empty()) {
       errors.push_back(make_error("glslang failed: " + std::string(shader.getInfoLog()),
@@ -282,7 +292,7 @@ Result<CompileResult> compile_glsl(const CompiledScene& scene) {
   }
   CompileResult out;
   spv::SpvBuildLogger logger;
-  glslang::SpvOptions options;
+  glslang::SpvOptions options;  // the defaults: no debug info, no optimizer (see compiler_identity)
   glslang::GlslangToSpv(*program.getIntermediate(EShLangCompute), out.spirv, &logger, &options);
   const std::string spv_messages = logger.getAllMessages();
   if (out.spirv.empty()) {
@@ -290,6 +300,16 @@ Result<CompileResult> compile_glsl(const CompiledScene& scene) {
   }
   out.glslang_ms = ms_since(start);
   return out;
+}
+
+std::string compiler_identity() {
+  // SpvOptions are left at their defaults; say so, so a change there must change this text too.
+  return "glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
+         std::to_string(GLSLANG_VERSION_MINOR) + "." + std::to_string(GLSLANG_VERSION_PATCH) +
+         GLSLANG_VERSION_FLAVOR + "; compute glsl " + std::to_string(kGlslVersion) + " vulkan" +
+         std::to_string(kVulkanClientVersion) + " client " + std::to_string(kTargetVulkan) +
+         " spirv " + std::to_string(kTargetSpirv) + " messages " + std::to_string(kMessages) +
+         " default resources; SpvOptions default";
 }
 
 Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledScene& scene) {

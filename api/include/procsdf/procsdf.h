@@ -86,6 +86,12 @@ struct RendererOptions {
   // Render only these pixels of the scene's image (empty: all). Each equals the same pixel of the
   // full render with the same seed, so parts rendered apart merge into the full image exactly.
   PixelRect crop;
+  // The SPIR-V disk cache: a structure compiled by an earlier run skips glslang. It lives in
+  // cache_dir, or else $PROCSDF_CACHE_DIR, $XDG_CACHE_HOME/procsdf or ~/.cache/procsdf; false
+  // keeps compiled shaders in memory only. A folder that cannot be written is skipped
+  // (backend().take_warnings() says so once).
+  bool disk_cache = true;
+  std::string cache_dir;
 };
 
 // progress(done, total) after each pass; cancelled() asked after each pass (true stops early,

@@ -26,6 +26,20 @@ struct DeviceInfo {
   bool is_cpu = false;            // lavapipe/llvmpipe and other software rasterisers
 };
 
+// What a device can hold, read once when the context is created; image sizes are checked
+// against it before anything is allocated.
+struct DeviceLimits {
+  std::uint32_t max_image_dimension_2d = 0;  // VkPhysicalDeviceLimits::maxImageDimension2D
+  std::uint64_t device_memory_bytes = 0;     // the largest device-local memory heap
+  std::uint64_t max_allocation_bytes = 0;    // maxMemoryAllocationSize (Vulkan 1.1); 0: not known
+};
+
+// Ok when a width x height image of bytes_per_pixel fits `limits`; otherwise an error that names
+// the size, the limit it breaks and the way out (rendering the image in parts). `what` names the
+// image in the message ("accumulation image"). Allocates nothing.
+Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, const DeviceLimits& limits,
+                        const std::string& device_name, const std::string& what);
+
 // Every Vulkan device the loader sees. Fails only when there is no Vulkan driver at all.
 Result<std::vector<DeviceInfo>> list_vulkan_devices();
 
@@ -53,6 +67,7 @@ class VulkanContext {
   VulkanContext& operator=(const VulkanContext&) = delete;
 
   const DeviceInfo& device() const;
+  const DeviceLimits& limits() const;
   bool validation_enabled() const;
   // Messages of severity ERROR from the validation layer since creation.
   std::size_t validation_error_count() const;

@@ -5,14 +5,18 @@
 //
 // Programs and parameters are kept apart on purpose: set_program() with the same source (equal
 // structure) only rewrites the parameter buffer, and a SPIR-V cache keyed by source hash makes
-// going back to an earlier structure skip glslang. All work is submitted and waited for inside
-// each call, so nothing is in flight between calls. The VulkanContext must outlive the Renderer.
+// going back to an earlier structure skip glslang (a disk cache does the same for structures any
+// earlier process compiled). Each dispatch's work is capped (RendererOptions::
+// max_dispatch_samples). All work is submitted and waited for inside each call, so nothing is in
+// flight between calls. The VulkanContext must outlive the Renderer.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "procsdf/compiled_scene.h"
 #include "procsdf/diagnostics.h"
@@ -23,20 +27,56 @@
 
 namespace procsdf::vk {
 
+// The most pixel-samples one dispatch takes by default: a 256x256 tile at 16 samples.
+constexpr std::uint64_t kDefaultMaxDispatchSamples = 256u * 256u * 16u;
+// The least a dispatch cap can be: one workgroup (8x8 pixels) at one sample.
+constexpr std::uint64_t kMinDispatchSamples =
+    shader_interface::kWorkgroupSize * shader_interface::kWorkgroupSize;
+
 struct RendererOptions {
-  int tile_size = 256;  // pixels per side of a tile (one dispatch); the last tiles are clipped
+  int tile_size = 256;  // pixels per side of a tile; the last tiles are clipped
   // Only these pixels of the width x height image (empty: all of them). The accumulation image,
   // read_image() and width()/height() are then the crop's; each pixel is bit-identical to the
   // same pixel of the full render, whatever the tile size or pass sizes. resize() drops the crop.
   PixelRect crop;
+  // Bounds one dispatch's work, so a heavy scene cannot hold a GPU past a driver's watchdog
+  // (about 2 s on some systems resets the device). A dispatch takes at most this many
+  // pixel-samples (pixels x samples; raised to kMinDispatchSamples): a tile of a pass with more
+  // is dispatched as several, first by splitting its samples into runs (in order, so each pixel's
+  // bits do not change), then its pixels into strips. The cap also adapts: a dispatch measured
+  // (by timestamps) above target_dispatch_ms lowers it for the next ones in proportion, and
+  // dispatches well under the target raise it again, up to this value. 0 = never adapt.
+  std::uint64_t max_dispatch_samples = kDefaultMaxDispatchSamples;
+  double target_dispatch_ms = 100;
+  // The SPIR-V disk cache (procsdf/vk/spirv_disk_cache.h): a structure compiled by any earlier
+  // process skips glslang. cache_dir "" = default_cache_dir(); false = the memory cache only.
+  bool disk_cache = true;
+  std::string cache_dir;
 };
 
 struct RenderCallbacks {
   std::function<void(std::uint32_t done, std::uint32_t total)> progress;  // after each pass
-  std::function<bool()> cancelled;  // asked after each pass; true stops with what is done
+  // Asked after each submission (a pass of a large image is several, of about 150 ms each);
+  // true stops with what is done. A pass cut short is left half done as render_tiles leaves one:
+  // its finished tiles hold one pass more, samples_done() counts whole passes only, and the next
+  // render() completes it first.
+  std::function<bool()> cancelled;
   // Samples per pixel in one pass. 0 = automatic: start at 1 and grow so a pass takes about
   // 100-250 ms, keeping progress reports (and cancellation) flowing.
   std::uint32_t samples_per_pass = 0;
+};
+
+// Where a program's SPIR-V came from.
+enum class SpirvOrigin { Compiled, MemoryCache, DiskCache };
+const char* spirv_origin_name(SpirvOrigin origin);  // "glslang", "memory cache", "disk cache"
+
+// SPIR-V cache use since the renderer was created (every prepare_program).
+struct SpirvCacheStats {
+  std::uint32_t compiled = 0;       // by glslang
+  std::uint32_t from_memory = 0;    // this renderer's in-memory cache
+  std::uint32_t from_disk = 0;      // the disk cache
+  std::uint32_t disk_writes = 0;    // files written to the disk cache
+  std::uint32_t disk_rejected = 0;  // disk files that failed their checks (then recompiled)
 };
 
 // What one Renderer::render_tiles call did.
@@ -55,10 +95,19 @@ struct RenderStats {
   double glslang_ms = 0;         // compile of the current program (0 when it came from the cache)
   double pipeline_ms = 0;        // vkCreateComputePipelines of the current program
   double first_dispatch_ms = 0;  // its warm-up dispatch: where lavapipe really compiles (LLVM)
+  SpirvOrigin spirv_origin = SpirvOrigin::Compiled;  // of the current program
+  SpirvCacheStats spirv_cache;                        // since creation, not reset
+  // Dispatches since the last reset, the most pixel-samples one of them took, the longest one
+  // (timestamps: the time between the ends of consecutive dispatches, an estimate where they
+  // overlap on a GPU; 0 without timestamps), and the per-dispatch cap now in force.
+  std::uint64_t dispatches = 0;
+  std::uint64_t max_dispatch_samples = 0;
+  double max_dispatch_ms = 0;
+  std::uint64_t dispatch_cap = 0;
   std::uint32_t counters[shader_interface::kCounterCount] = {};  // see shader_interface::Counter
 };
 
-// A program compiled (by glslang, or from the SPIR-V cache), checked against its layout, with its
+// A program compiled (by glslang, or from a SPIR-V cache), checked against its layout, with its
 // pipeline built, but not yet current: the slow half of a program switch, which a viewer runs on
 // a worker thread while the old program keeps rendering. Move-only; Renderer::set_program takes it.
 class PreparedProgram {
@@ -133,6 +182,8 @@ class Renderer {
 
   std::uint32_t samples_done() const;
   RenderStats stats() const;
+  // Warnings the caller may show once (the disk cache could not be written); taken, not kept.
+  std::vector<std::string> take_warnings();
   std::size_t pipelines_created() const;
   int width() const;   // of the accumulation image: the crop's when there is one
   int height() const;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "procsdf/compiled_scene.h"
@@ -24,6 +25,11 @@ struct CompileResult {
 // glslang's text and the generated source from 3 lines before to 3 lines after the failing line.
 // Thread-safe.
 Result<CompileResult> compile_glsl(const CompiledScene& scene);
+
+// The compiler and every option compile_glsl passes it (glslang's version, GLSL, Vulkan and SPIR-V
+// targets, message rules), as text: part of the SPIR-V disk cache's key, so SPIR-V made by
+// another glslang or with other options is never reused.
+std::string compiler_identity();
 
 // Checks the SPIR-V against the host's view of the interface: the SceneParams block at
 // shader_interface::kBindingParams has exactly scene.layout's fields (names, offsets, types), the
