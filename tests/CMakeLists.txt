@@ -178,3 +178,19 @@ function(procsdf_tests_keep_spirv_cache_in_build)
   endforeach()
 endfunction()
 cmake_language(DEFER CALL procsdf_tests_keep_spirv_cache_in_build)
+
+# Long renders and the SPIR-V disk cache (issues 6 and 7). Ctrl-C during a long render: exit 130,
+# a line naming the samples done and the file, and a valid PNG of the requested size.
+add_test(NAME "procsdf render stops on Ctrl-C and writes the samples so far"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:procsdf>
+                 ${PROJECT_SOURCE_DIR}/samples/scenes/default.json ${CMAKE_CURRENT_BINARY_DIR}/interrupt)
+set_tests_properties("procsdf render stops on Ctrl-C and writes the samples so far" PROPERTIES
+  TIMEOUT 240 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+# A second process loads the SPIR-V from disk; --no-cache and an unwritable folder.
+add_test(NAME "procsdf render: a second process takes the SPIR-V from the disk cache"
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf>
+                 -DSCENE=${PROJECT_SOURCE_DIR}/samples/scenes/default.json
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/spirv_cache_cli
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/spirv_cache_test.cmake)
+set_tests_properties("procsdf render: a second process takes the SPIR-V from the disk cache" PROPERTIES
+  TIMEOUT 240 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")

@@ -32,6 +32,7 @@ struct BenchSettings {
   std::uint32_t reference_samples;
   std::uint32_t max_samples;
   double threshold_relmse;  // the error whose time-to-reach the summary reports
+  bool disk_cache = true;   // false (--no-cache): every shader through glslang, for cold compile times
 };
 
 struct Point {
@@ -110,6 +111,8 @@ Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file
   scene.render.height = b.height;
   SceneResult result;
   result.name = file.stem().string();
+  vk::RendererOptions renderer_options;
+  renderer_options.disk_cache = b.disk_cache;
 
   // The reference: its own seed, so its noise is independent of the measured render's.
   Scene reference_scene = scene;
@@ -126,7 +129,7 @@ Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file
   const fs::path cached = cache_dir / (result.name + "-" + key + ".ref");
   ImageRGBA32F reference;
   if (!read_cached(cached, reference) || reference.width != b.width || reference.height != b.height) {
-    auto renderer = vk::Renderer::create(context, *reference_kernel, b.width, b.height);
+    auto renderer = vk::Renderer::create(context, *reference_kernel, b.width, b.height, renderer_options);
     if (!renderer) return renderer.errors();
     if (Status s = (*renderer)->render(b.reference_samples); !s) return s.errors();
     auto image = (*renderer)->read_image();
@@ -137,7 +140,7 @@ Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file
 
   Result<CompiledScene> kernel = compile_scene(scene);
   if (!kernel) return kernel.errors();
-  auto created = vk::Renderer::create(context, *kernel, b.width, b.height);
+  auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
   if (!created) return created.errors();
   vk::Renderer& renderer = **created;
   {
@@ -233,6 +236,7 @@ int bench_command(int argc, char** argv) {
   const auto csv_path = args.take("--csv");
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
+  const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache: cold compile times
   if (!args.error().empty() || !args.rest().empty()) {
     std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n");
     return 2;
@@ -248,7 +252,8 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  const BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.02} : BenchSettings{256, 160, 2048, 256, 0.005};
+  BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.02} : BenchSettings{256, 160, 2048, 256, 0.005};
+  b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
 

@@ -1,5 +1,7 @@
 // procsdf render / devices / nodes: load a scene, generate its shader, render it progressively on
-// a Vulkan device and write the image, with a progress line on a terminal.
+// a Vulkan device and write the image, with a progress line on a terminal. Ctrl-C (or SIGTERM)
+// stops the render after the current submission and still writes the image so far, exiting 130
+// (143); a second Ctrl-C exits at once.
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +14,8 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "interrupt.h"
+#include "png_text.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
 #include "procsdf/node_table.h"
@@ -60,6 +64,8 @@ int render_command(int argc, char** argv) {
   const bool validation = args.flag("--validation");
   const bool quiet = args.flag("--quiet");
   const bool timings = args.flag("--timings");
+  const bool no_cache = args.flag("--no-cache");           // no SPIR-V disk cache
+  const bool progress_lines = args.flag("--progress");     // progress even when not on a terminal
   const auto view_name = args.take("--view");
   const auto exposure = args.take("--exposure");
   const auto tonemap = args.take("--tonemap");
@@ -117,7 +123,10 @@ int render_command(int argc, char** argv) {
   if (exposure) scene.render.exposure = exposure_stops;
   if (tonemap) scene.render.tonemap = *tonemap;
 
+  const auto generate_start = std::chrono::steady_clock::now();
   Result<CompiledScene> compiled = compile_scene(scene);
+  const double generator_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - generate_start).count();
   if (!compiled) {
     print_errors(compiled.errors());
     return 1;
@@ -143,6 +152,10 @@ int render_command(int argc, char** argv) {
   options.validation = validation;
   if (split->tile_size) options.tile_size = *split->tile_size;
   options.crop = *part;
+  options.disk_cache = !no_cache;
+  // From here on, Ctrl-C means "stop and write what there is"; during the compile in create(),
+  // it stops before the first sample.
+  install_interrupt_handlers();
   Result<Renderer> api = Renderer::create(scene, options);
   if (!api) {
     print_errors(api.errors());
@@ -151,8 +164,17 @@ int render_command(int argc, char** argv) {
   vk::Renderer* renderer = &api->backend();
   vk::VulkanContext* context = &api->context();
   renderer->set_view(view);
+  auto print_warnings = [&] {
+    for (const std::string& w : renderer->take_warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  };
+  print_warnings();
+  if (interrupt_signal() != 0) {
+    std::fprintf(stderr, "interrupted before the first sample; nothing written\n");
+    return interrupted_exit_status();
+  }
 
-  const bool show_progress = !quiet && isatty(fileno(stderr));
+  const bool on_terminal = isatty(fileno(stderr));
+  const bool show_progress = !quiet && (on_terminal || progress_lines);
   std::chrono::steady_clock::time_point start;
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -162,10 +184,12 @@ int render_command(int argc, char** argv) {
     if (!show_progress) return;
     const double t = elapsed();
     const double left = done > 0 ? t * (double(total) - done) / done : 0;
-    std::fprintf(stderr, "\r%u/%u samples, %s elapsed, %s left   ", done, total,
-                 format_seconds(t).c_str(), format_seconds(left).c_str());
+    // On a terminal one line rewritten in place; elsewhere (a log, a pipe) one line a pass.
+    std::fprintf(stderr, "%s%u/%u samples, %s elapsed, %s left%s", on_terminal ? "\r" : "", done, total,
+                 format_seconds(t).c_str(), format_seconds(left).c_str(), on_terminal ? "   " : "\n");
     std::fflush(stderr);
   };
+  callbacks.cancelled = [] { return interrupt_signal() != 0; };
   // One frame, or each of --frames A:B with its --animate values; the output path of a frame
   // gets its number (frame_path). A part also gets its placement sidecar for `procsdf merge`.
   std::string written;
@@ -177,7 +201,7 @@ int render_command(int argc, char** argv) {
     }
     start = std::chrono::steady_clock::now();
     Status rendered = api->render(std::uint32_t(scene.render.samples), callbacks);
-    if (show_progress) std::fprintf(stderr, "\n");
+    if (show_progress && on_terminal) std::fprintf(stderr, "\n");
     if (!rendered) {
       print_errors(rendered.errors());
       return 1;
@@ -191,6 +215,20 @@ int render_command(int argc, char** argv) {
       print_errors(saved.errors());
       return 1;
     }
+    if (interrupt_signal() != 0) {
+      // samples_done counts whole passes; the tiles a cut pass finished hold one pass more.
+      const std::uint32_t done = renderer->samples_done();
+      const std::uint32_t total = std::uint32_t(scene.render.samples);
+      const bool png = written.size() >= 4 && written.compare(written.size() - 4, 4, ".png") == 0;
+      if (png) {
+        Status text = add_png_text(written, "procsdf samples",
+                                   std::to_string(done) + " of " + std::to_string(total) + " (interrupted)");
+        if (!text) print_errors(text.errors());
+      }
+      std::fprintf(stderr, "interrupted after %u of %u samples, wrote %s\n", done, total, written.c_str());
+      print_warnings();
+      return interrupted_exit_status();
+    }
     if (split->frames && frame != split->render_last)
       std::fprintf(stderr, "%s: %u samples in %.2f s\n", written.c_str(), renderer->samples_done(), seconds);
   }
@@ -199,12 +237,18 @@ int render_command(int argc, char** argv) {
   std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
                written.c_str(), renderer->width(), renderer->height(), stats.samples_done,
                seconds, msamples / seconds, context->device().name.c_str());
+  print_warnings();
   if (timings) {
     std::fprintf(stderr,
-                 "timings: glslang %.1f ms, pipeline %.1f ms, first dispatch %.1f ms, device %.1f ms "
-                 "(%u samples), %u rays, %.1f steps per ray, %u out of steps, %u cut by max_bounces\n",
-                 stats.glslang_ms, stats.pipeline_ms, stats.first_dispatch_ms, stats.gpu_ms,
-                 stats.samples_done, stats.counters[shader_interface::kCounterRays],
+                 "timings: generator %.1f ms, glslang %.1f ms (SPIR-V from %s), pipeline %.1f ms, "
+                 "first dispatch %.1f ms, device %.1f ms (%u samples, %llu dispatches of at most %llu "
+                 "pixel-samples, longest %.1f ms), %u rays, %.1f steps per ray, %u out of steps, %u cut "
+                 "by max_bounces\n",
+                 generator_ms, stats.glslang_ms, vk::spirv_origin_name(stats.spirv_origin), stats.pipeline_ms,
+                 stats.first_dispatch_ms, stats.gpu_ms, stats.samples_done,
+                 static_cast<unsigned long long>(stats.dispatches),
+                 static_cast<unsigned long long>(stats.max_dispatch_samples), stats.max_dispatch_ms,
+                 stats.counters[shader_interface::kCounterRays],
                  stats.counters[shader_interface::kCounterRays]
                      ? double(stats.counters[shader_interface::kCounterSteps]) /
                            stats.counters[shader_interface::kCounterRays]
