@@ -13,8 +13,6 @@
 // estimate stays unbiased. Random numbers: group 0 the pixel and lens, then per bounce k group
 // 1 + 2k for the material and group 2 + 2k for the light and the roulette.
 
-// The hit threshold is this fraction of a pixel's footprint at the hit's distance.
-const float HIT_FRACTION_OF_PIXEL = 0.25;
 const int ROULETTE_FROM_BOUNCE = 3;
 
 const uint VIEW_BEAUTY = 0u;

@@ -34,11 +34,15 @@ struct TraceResult {
 // would shade the far side of a silhouette, where a reflection points into the object and a
 // mirror then traps the path inside; so the march goes on.
 //
-// A ray that runs out of steps is still creeping along a surface (grazing rays do). If the
-// closest it came, relative to the threshold there, is within EXHAUSTED_HIT_THRESHOLDS
-// thresholds (two pixels' footprint), it counts as a hit at that point rather than a gap;
-// steps_exhausted stays set either way so the statistics report it.
-const float EXHAUSTED_HIT_THRESHOLDS = 8.0;
+// A ray that runs out of steps is creeping along a surface (grazing rays do). If it was still
+// closing in on it and the closest it came is within EXHAUSTED_HIT_PIXELS of the pixel's
+// footprint, it counts as a hit at that point rather than a gap; a ray moving away (just above
+// a horizon) stays a miss. steps_exhausted is set either way so the statistics report it.
+//
+// `footprint` is the hit threshold per unit distance: HIT_FRACTION_OF_PIXEL of the pixel's cone.
+// The threshold widens silhouettes by about that fraction of a pixel.
+const float HIT_FRACTION_OF_PIXEL = 0.1;
+const float EXHAUSTED_HIT_PIXELS = 2.0;
 
 TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s) {
     TraceResult r;
@@ -51,7 +55,8 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     float t = 0.0;
     float omega = max(1.0, s.relaxation);
     bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
-    float previous_d = 0.0;   // the distance at the point the last step started from
+    float previous_d = INFINITY;  // the distance at the point the last step started from
+    bool approaching = false;     // the distance fell over the last step
     float step = 0.0;         // the last step's length
     bool confirming = false;
     float candidate_t = 0.0;
@@ -106,6 +111,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             closest_d = d;
             closest_object = h.object;
         }
+        approaching = d < previous_d;
         previous_d = d;
         step = omega * d;
         relaxed = omega > 1.0;
@@ -118,7 +124,8 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         r.steps_exhausted = false;
     }
     r.epsilon = max(s.min_hit_distance, t * footprint);
-    if (r.steps_exhausted && closest_ratio <= EXHAUSTED_HIT_THRESHOLDS) {
+    if (r.steps_exhausted && approaching &&
+        closest_ratio <= EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL) {
         r.hit = true;
         r.object = closest_object;
         t = closest_t;
