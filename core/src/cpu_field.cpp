@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string_view>
+#include <unordered_map>
 
 namespace procsdf {
 
@@ -39,11 +41,18 @@ Status CpuField::missing_cpu_functions(const Scene& scene) {
 }
 
 CpuField::CpuField(const Scene& scene) : types_(scene.types ? scene.types : TypeRegistry::builtin()) {
+  // Names to indices once (Scene::node_index scans: quadratic over a large scene).
+  std::unordered_map<std::string_view, int> index;
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) index.emplace(scene.nodes[i].name, int(i));
+  auto index_of = [&](const std::string& name) {
+    const auto it = index.find(name);
+    return it == index.end() ? -1 : it->second;
+  };
   entries_.reserve(scene.nodes.size());
   for (const Node& n : scene.nodes) {
     Entry e;
     e.type = types_->find_node_type(n.type);
-    for (const std::string& in : n.inputs) e.inputs.push_back(scene.node_index(in));
+    for (const std::string& in : n.inputs) e.inputs.push_back(index_of(in));
     e.params = &n.params;
     if (e.type && e.type->is_similarity()) {
       const Similarity motion = e.type->cpu_transform(n.params);
@@ -54,7 +63,7 @@ CpuField::CpuField(const Scene& scene) : types_(scene.types ? scene.types : Type
     }
     entries_.push_back(std::move(e));
   }
-  for (const std::string& o : scene.objects) objects_.push_back(scene.node_index(o));
+  for (const std::string& o : scene.objects) objects_.push_back(index_of(o));
 }
 
 double CpuField::evaluate_node(int index, const glm::dvec3& p) const {

@@ -11,6 +11,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 
 #include "code_writer.h"
 #include "procsdf/glsl_templates.h"
@@ -41,7 +43,11 @@ struct Statement {
 class Generator {
  public:
   Generator(const Scene& scene, const GeneratorOptions& options)
-      : scene_(scene), types_(scene.registry()), options_(options) {}
+      : scene_(scene), types_(scene.registry()), options_(options) {
+    // Names to indices once: Scene::node_index scans, which made 100,000 nodes quadratic.
+    for (std::size_t i = 0; i < scene.nodes.size(); ++i) node_indices_.emplace(scene.nodes[i].name, int(i));
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) material_indices_.emplace(scene.materials[i].name, int(i));
+  }
 
   Result<CompiledScene> run() {
     add_frame_fields();
@@ -53,6 +59,15 @@ class Generator {
   }
 
  private:
+  int index_of(const std::string& name) const {
+    const auto it = node_indices_.find(name);
+    return it == node_indices_.end() ? -1 : it->second;
+  }
+  const Node* node_named(const std::string& name) const {
+    const int i = index_of(name);
+    return i < 0 ? nullptr : &scene_.nodes[std::size_t(i)];
+  }
+
   // ---- parameter block ----
   std::string field(const std::string& name, FieldType type, glm::dvec4 value) {
     const std::uint32_t offset = layout_.add(name, type);
@@ -150,7 +165,7 @@ class Generator {
     std::string result;
     switch (type.category) {
       case NodeCategory::Object:
-        result = eval(scene_.node_index(node.inputs[0]), point);
+        result = eval(index_of(node.inputs[0]), point);
         break;
       case NodeCategory::Primitive: {
         use_code_of(type, node);
@@ -162,7 +177,7 @@ class Generator {
       case NodeCategory::Operation: {
         use_code_of(type, node);
         std::vector<std::string> inputs;
-        for (const std::string& in : node.inputs) inputs.push_back(eval(scene_.node_index(in), point));
+        for (const std::string& in : node.inputs) inputs.push_back(eval(index_of(in), point));
         const std::string params = argument_list(type.params, node_params(node_index));
         std::string acc = inputs[0];
         if (type.custom) {
@@ -197,7 +212,7 @@ class Generator {
     statements_.push_back({"vec3 p" + std::to_string(local_point) + " = " + type.glsl_function + "(p" +
                                std::to_string(point) + argument_list(type.params, node_params(node_index)) + ");",
                            node_index});
-    const std::string inner = eval(scene_.node_index(node.inputs[0]), local_point);
+    const std::string inner = eval(index_of(node.inputs[0]), local_point);
     return emit_distance(lipschitz_scaled(type, inner), node_index);
   }
 
@@ -213,7 +228,7 @@ class Generator {
       const NodeType& t = *types_.find_node_type(n.type);
       if (!t.is_similarity()) break;
       chain.push_back(cursor);
-      cursor = scene_.node_index(n.inputs[0]);
+      cursor = index_of(n.inputs[0]);
     }
     // The innermost transform moves the shape first; each one above applies after it.
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
@@ -272,7 +287,7 @@ class Generator {
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
-      const int index = scene_.node_index(scene_.objects[i]);
+      const int index = index_of(scene_.objects[i]);
       if (index < 0) {
         errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
         continue;
@@ -288,8 +303,9 @@ class Generator {
   void add_material_fields() {
     std::map<int, MaterialCalls> call_by_material;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
-      const Node& object = *scene_.find_node(scene_.objects[i]);
-      const int m = scene_.material_index(object.params[0].text);
+      const Node& object = scene_.nodes[std::size_t(index_of(scene_.objects[i]))];
+      const auto found = material_indices_.find(object.params[0].text);
+      const int m = found == material_indices_.end() ? -1 : found->second;
       if (m < 0) {
         errors_.push_back(make_error("unknown material '" + object.params[0].text + "'",
                                      scene_.source_file, object.line, object.name));
@@ -345,10 +361,10 @@ class Generator {
     if (material.type != "emissive") return;
     Similarity motion;
     std::vector<const Node*> chain;
-    const Node* cursor = scene_.find_node(object.inputs[0]);
+    const Node* cursor = node_named(object.inputs[0]);
     while (cursor && types_.find_node_type(cursor->type)->is_similarity()) {
       chain.push_back(cursor);
-      cursor = scene_.find_node(cursor->inputs[0]);
+      cursor = node_named(cursor->inputs[0]);
     }
     if (!cursor || cursor->type != "sphere") return;
     for (auto it = chain.rbegin(); it != chain.rend(); ++it)
@@ -576,6 +592,7 @@ class Generator {
 
   const Scene& scene_;
   const TypeRegistry& types_;
+  std::unordered_map<std::string_view, int> node_indices_, material_indices_;
   GeneratorOptions options_;
   ParamLayout layout_;
   std::vector<PendingValue> values_;
