@@ -179,6 +179,15 @@ TEST_CASE("long renders: an image beyond maxImageDimension2D is refused before a
   CHECK(contains(text, std::to_string(limits.max_image_dimension_2d) + " pixels a side (maxImageDimension2D)"));
   CHECK(contains(text, "render the image in parts"));
 
+  // The largest square the device allows, where its memory cannot hold it with its read-back copy
+  // (lavapipe: 2 x 4 GiB against a 2 GiB heap), is refused before allocation too.
+  const int side = static_cast<int>(limits.max_image_dimension_2d);
+  if (!vk::check_image_fits(side, side, 16, limits, "", "", true).ok()) {
+    auto huge = vk::Renderer::create(*context, kernel, side, side);
+    REQUIRE_FALSE(huge.ok());
+    CHECK(contains(huge.error_text(), "accumulation image and its read-back copy need"));
+  }
+
   // A renderer refuses to grow past it too, and keeps working at its old size.
   auto r = make_renderer(*context, kernel, 32, 24);
   Status grown = r->resize(10, 100000);
@@ -197,14 +206,31 @@ TEST_CASE("long renders: an image that would not fit device memory is refused wi
   vk::DeviceLimits limits;
   limits.max_image_dimension_2d = 16384;
   limits.device_memory_bytes = std::uint64_t(1) << 30;  // 1 GiB
-  Status fits = vk::check_image_fits(4096, 4096, 16, limits, "test device", "accumulation image");
-  CHECK(fits.ok());  // 256 MiB
-  Status heap = vk::check_image_fits(16384, 16384, 16, limits, "test device", "accumulation image");
+  limits.host_visible_bytes = std::uint64_t(256) << 20;
+  const auto fits = [&](int w, int h, bool read_back) {
+    return vk::check_image_fits(w, h, 16, limits, "test device", "accumulation image", read_back);
+  };
+  CHECK(fits(4096, 4096, false).ok());  // 256 MiB
+  Status heap = fits(16384, 16384, false);
   REQUIRE_FALSE(heap.ok());
   CHECK(contains(heap.error_text(), "16384x16384 accumulation image needs 4096 MiB"));
   CHECK(contains(heap.error_text(), "1024 MiB of test device's largest memory heap"));
+  // Separate heaps: the read-back copy must fit the host-visible one.
+  CHECK(fits(4096, 4096, true).ok());
+  Status host = fits(4096, 8192, true);
+  REQUIRE_FALSE(host.ok());
+  CHECK(contains(host.error_text(), "and its read-back copy need 512 MiB each"));
+  CHECK(contains(host.error_text(), "256 MiB of test device's largest host-visible memory heap"));
+  // One heap for both (lavapipe, integrated GPUs): together they must fit it.
+  limits.one_heap = true;
+  limits.host_visible_bytes = limits.device_memory_bytes;
+  CHECK(fits(4096, 8192, true).ok());  // 2 x 512 MiB
+  Status both = fits(8192, 8192, true);
+  REQUIRE_FALSE(both.ok());
+  CHECK(contains(both.error_text(), "8192x8192 accumulation image and its read-back copy need 2048 MiB"));
+  CHECK(fits(8192, 8192, false).ok());  // the image alone would fit
   limits.max_allocation_bytes = std::uint64_t(128) << 20;
-  Status one = vk::check_image_fits(4096, 4096, 16, limits, "test device", "accumulation image");
+  Status one = fits(4096, 4096, false);
   REQUIRE_FALSE(one.ok());
   CHECK(contains(one.error_text(), "more than one allocation may hold on test device (128 MiB"));
   CHECK_FALSE(vk::check_image_fits(0, 10, 16, limits, "test device", "image").ok());

@@ -364,11 +364,23 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
     vkGetPhysicalDeviceQueueFamilyProperties(in->physical_device, &count, families.data());
     in->timestamp_valid_bits = families[in->queue_family].timestampValidBits;
     in->limits.max_image_dimension_2d = props.limits.maxImageDimension2D;
-    for (std::uint32_t h = 0; h < in->memory_properties.memoryHeapCount; ++h) {
-      const VkMemoryHeap& heap = in->memory_properties.memoryHeaps[h];
-      if (heap.flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
-        in->limits.device_memory_bytes = std::max<std::uint64_t>(in->limits.device_memory_bytes, heap.size);
+    const VkPhysicalDeviceMemoryProperties& memory = in->memory_properties;
+    std::optional<std::uint32_t> device_heap, host_heap;
+    for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h) {
+      const VkDeviceSize size = memory.memoryHeaps[h].size;
+      if ((memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) &&
+          (!device_heap || size > memory.memoryHeaps[*device_heap].size))
+        device_heap = h;
     }
+    for (std::uint32_t t = 0; t < memory.memoryTypeCount; ++t) {
+      const std::uint32_t h = memory.memoryTypes[t].heapIndex;
+      if ((memory.memoryTypes[t].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) &&
+          (!host_heap || memory.memoryHeaps[h].size > memory.memoryHeaps[*host_heap].size))
+        host_heap = h;
+    }
+    if (device_heap) in->limits.device_memory_bytes = memory.memoryHeaps[*device_heap].size;
+    if (host_heap) in->limits.host_visible_bytes = memory.memoryHeaps[*host_heap].size;
+    in->limits.one_heap = device_heap && host_heap && *device_heap == *host_heap;
     VkPhysicalDeviceMaintenance3Properties maintenance3{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
@@ -428,7 +440,7 @@ const DeviceInfo& VulkanContext::device() const { return internals_->info; }
 const DeviceLimits& VulkanContext::limits() const { return internals_->limits; }
 
 Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, const DeviceLimits& limits,
-                        const std::string& device_name, const std::string& what) {
+                        const std::string& device_name, const std::string& what, bool read_back) {
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   if (width <= 0 || height <= 0) return make_error(what + " size " + size + " must be positive");
   const std::string parts = "; render the image in parts (crops or tiles, each within the limit) and merge them";
@@ -440,9 +452,21 @@ Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, co
   }
   const std::uint64_t bytes = std::uint64_t(width) * std::uint64_t(height) * bytes_per_pixel;
   auto mib = [](std::uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB"; };
-  if (limits.device_memory_bytes > 0 && bytes > limits.device_memory_bytes) {
-    return make_error("a " + size + " " + what + " needs " + mib(bytes) + ", more than the " +
-                      mib(limits.device_memory_bytes) + " of " + device_name + "'s largest memory heap" + parts);
+  const std::string subject = "a " + size + " " + what + (read_back ? " and its read-back copy need " : " needs ");
+  if (read_back && limits.one_heap) {
+    if (limits.device_memory_bytes > 0 && 2 * bytes > limits.device_memory_bytes) {
+      return make_error(subject + mib(2 * bytes) + ", more than the " + mib(limits.device_memory_bytes) + " of " +
+                        device_name + "'s memory heap" + parts);
+    }
+  } else {
+    if (limits.device_memory_bytes > 0 && bytes > limits.device_memory_bytes) {
+      return make_error(subject + mib(bytes) + (read_back ? " each" : "") + ", more than the " +
+                        mib(limits.device_memory_bytes) + " of " + device_name + "'s largest memory heap" + parts);
+    }
+    if (read_back && limits.host_visible_bytes > 0 && bytes > limits.host_visible_bytes) {
+      return make_error(subject + mib(bytes) + " each, more than the " + mib(limits.host_visible_bytes) + " of " +
+                        device_name + "'s largest host-visible memory heap" + parts);
+    }
   }
   if (limits.max_allocation_bytes > 0 && bytes > limits.max_allocation_bytes) {
     return make_error("a " + size + " " + what + " needs " + mib(bytes) + ", more than one allocation may hold on " +
@@ -450,6 +474,7 @@ Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, co
   }
   return Ok{};
 }
+
 bool VulkanContext::validation_enabled() const { return internals_->validation; }
 
 std::size_t VulkanContext::validation_error_count() const {

@@ -119,9 +119,11 @@ Status check_size(int width, int height) {
   return Ok{};
 }
 
-// The accumulation image (rgba32f) of w x h pixels fits the device: checked before any allocation.
+// The accumulation image (rgba32f) of w x h pixels, and the copy read_accumulation reads it back
+// through, fit the device: checked before any allocation, not after a long render.
 Status check_accumulation_fits(VulkanContext::Internals& vk, int w, int h) {
-  return check_image_fits(w, h, 4 * sizeof(float), vk.limits, vk.info.name, "accumulation image");
+  return check_image_fits(w, h, 4 * sizeof(float), vk.limits, vk.info.name, "accumulation image",
+                          /*read_back=*/true);
 }
 
 }  // namespace

@@ -31,14 +31,18 @@ struct DeviceInfo {
 struct DeviceLimits {
   std::uint32_t max_image_dimension_2d = 0;  // VkPhysicalDeviceLimits::maxImageDimension2D
   std::uint64_t device_memory_bytes = 0;     // the largest device-local memory heap
+  std::uint64_t host_visible_bytes = 0;      // the largest heap with host-visible memory (readback)
+  bool one_heap = false;  // those two are the same heap (lavapipe, integrated GPUs): both draw on it
   std::uint64_t max_allocation_bytes = 0;    // maxMemoryAllocationSize (Vulkan 1.1); 0: not known
 };
 
-// Ok when a width x height image of bytes_per_pixel fits `limits`; otherwise an error that names
-// the size, the limit it breaks and the way out (rendering the image in parts). `what` names the
-// image in the message ("accumulation image"). Allocates nothing.
+// Ok when a width x height image of bytes_per_pixel fits `limits`, together with a host-visible
+// copy of the same size when `read_back` (reading an image back needs one, and a render that
+// could not be read back would be lost at the end); otherwise an error that names the size, the
+// limit it breaks and the way out (rendering the image in parts). `what` names the image in the
+// message ("accumulation image"). Allocates nothing.
 Status check_image_fits(int width, int height, std::uint32_t bytes_per_pixel, const DeviceLimits& limits,
-                        const std::string& device_name, const std::string& what);
+                        const std::string& device_name, const std::string& what, bool read_back = false);
 
 // Every Vulkan device the loader sees. Fails only when there is no Vulkan driver at all.
 Result<std::vector<DeviceInfo>> list_vulkan_devices();
