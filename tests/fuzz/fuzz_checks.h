@@ -95,6 +95,17 @@ inline void exercise_scene(const Scene& scene, Findings& out) {
     if (!packed) out.push_back("pack_parameters refused the scene it was compiled from: " + packed.error_text());
   }
 
+  // A parameter edit that sets a value the scene already holds is always allowed.
+  Scene edited = scene;
+  for (const Node& n : scene.nodes) {
+    const NodeType* t = scene.registry().find_node_type(n.type);
+    for (std::size_t i = 0; t && i < t->params.size() && i < n.params.size(); ++i) {
+      if (t->params[i].kind == ParamKind::Name || n.name.empty()) continue;
+      if (Status s = set_parameter(edited, n.name, t->params[i].name, n.params[i].v); !s)
+        out.push_back("set_parameter refused a node's own value: " + s.error_text());
+    }
+  }
+
   if (CpuField::missing_cpu_functions(scene)) {
     const CpuField field(scene);
     const glm::dvec3 points[] = {glm::dvec3(0.0), scene.camera.position, scene.camera.target,
