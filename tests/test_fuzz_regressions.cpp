@@ -165,3 +165,14 @@ TEST_CASE("fuzz regressions: every kept input has an expectation and every expec
     CHECK_MESSAGE(std::find(kept.begin(), kept.end(), k) != kept.end(), "an expectation whose file is gone");
   }
 }
+
+// The function scan of the custom parser searched for the ')' after every '(' afresh: quadratic,
+// some 12 minutes for these 8 MiB (a custom file may have 16). Linear now, so this ends at once;
+// before, the ctest timeout ended it. The input is made here rather than kept: it is only its size.
+TEST_CASE("fuzz regressions: 8 MiB of open parentheses in a custom file is an error at its name line") {
+  const std::string text = "// type primitive\n// name Deep\n" + std::string(std::size_t(8) << 20, '(') + ")";
+  ParsedCustomType parsed = parse_custom_glsl(text, "deep.glsl");
+  REQUIRE(parsed.errors.size() == 1);
+  CHECK(parsed.errors[0].line == 2);
+  CHECK(parsed.errors[0].message.find("matches no function") != std::string::npos);
+}

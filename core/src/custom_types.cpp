@@ -121,10 +121,28 @@ bool is_keyword(const std::string& w) {
 // Function definitions: `type name ( params ) {`, scanned on the comment-free text.
 std::vector<GlslFunction> find_functions(const std::string& code) {
   std::vector<GlslFunction> out;
+  // Linear in the text however it is written: a definition's line by binary search over the
+  // newlines, and the ')' after a '(' (with the first non-blank after it) kept for the next '('
+  // that shares it. Counting and searching afresh for each '(' was quadratic, minutes for a
+  // megabyte of "f(){}" or of "((((...)".
+  std::vector<std::size_t> newlines;
+  for (std::size_t k = 0; k < code.size(); ++k)
+    if (code[k] == '\n') newlines.push_back(k);
+  auto line_at = [&](std::size_t pos) {
+    return 1 + int(std::lower_bound(newlines.begin(), newlines.end(), pos) - newlines.begin());
+  };
+  std::size_t close = std::string::npos, after = 0;
   std::size_t i = 0;
-  auto line_at = [&](std::size_t pos) { return 1 + int(std::count(code.begin(), code.begin() + long(pos), '\n')); };
   while ((i = code.find('(', i)) != std::string::npos) {
     const std::size_t open = i++;
+    if (close == std::string::npos || close < open) {
+      close = code.find(')', open);
+      if (close == std::string::npos) break;
+      after = close + 1;
+      while (after < code.size() && std::isspace(static_cast<unsigned char>(code[after]))) ++after;
+    }
+    // A parameter list holds no '(' (GLSL has no default arguments): the inner '(' is tried next.
+    if (code.find('(', open + 1) < close) continue;
     // name and return type before the parenthesis
     std::size_t e = open;
     while (e > 0 && std::isspace(static_cast<unsigned char>(code[e - 1]))) --e;
@@ -136,10 +154,6 @@ std::vector<GlslFunction> find_functions(const std::string& code) {
     std::size_t rb = re;
     while (rb > 0 && (std::isalnum(static_cast<unsigned char>(code[rb - 1])) || code[rb - 1] == '_')) --rb;
     const std::string ret = code.substr(rb, re - rb);
-    const std::size_t close = code.find(')', open);
-    if (close == std::string::npos) break;
-    std::size_t after = close + 1;
-    while (after < code.size() && std::isspace(static_cast<unsigned char>(code[after]))) ++after;
     if (after >= code.size() || code[after] != '{' || !is_identifier(name) || !is_identifier(ret) ||
         is_keyword(name) || is_keyword(ret))
       continue;
