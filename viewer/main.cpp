@@ -25,10 +25,13 @@ void usage(std::FILE* out) {
       "      --dump-shader PATH    also write the generated GLSL compute shader\n"
       "      --validation          enable the Vulkan validation layer when installed\n"
       "      --quiet               no progress line\n"
+      "      --progress            a progress line per pass even when stderr is not a terminal\n"
       "      --timings             print compile, first-dispatch and device times\n"
+      "      --no-cache            compile with glslang even if the SPIR-V disk cache has the shader\n"
       "      --view V              beauty (default), normals, depth, steps or albedo\n"
       "      --exposure STOPS      override the scene's exposure (8-bit outputs)\n"
       "      --tonemap clamp|filmic  override the scene's tone map (8-bit outputs)\n"
+      "      Ctrl-C stops and writes the samples so far (exit 130); a second Ctrl-C exits at once\n"
       "  view SCENE                open a window that refines the image and follows edits to SCENE\n"
       "      --width W --height H  window size (default: the scene's render block)\n"
       "      --max-samples N       stop refining at N samples per pixel (default: the scene's)\n"
@@ -40,7 +43,7 @@ void usage(std::FILE* out) {
       "  convert IN -o OUT.json    a ProcSDF project (.procsdf) or scene as our JSON, custom GLSL beside it\n"
       "  check FILE.glsl           sample a custom primitive on the device: NaN, Lipschitz, exactness, bounds\n"
       "      --region R --points N --param NAME=V  (see procsdf check --help)\n"
-      "  bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg]\n"
+      "  bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--no-cache]\n"
       "                            time against error over a suite of scenes (samples/bench)\n",
       out);
 }
