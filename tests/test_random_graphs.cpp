@@ -79,12 +79,13 @@ ParamValue random_param(Rng& rng, const ParamSpec& spec) {
 std::string random_name(Rng& rng, const std::string& stem, int index) {
   static const char* const odd[] = {" ", "-", ".", "/", "~", "~1", "\"", "'", "\\", "\n", "\t", "*/",
                                     "//", "#", "%", "$", "{", "}", "é", "日本", "\xF0\x9F\x98\x80", "(a)"};
-  std::string name = stem;
+  // The index right after the stem keeps names unique: no odd part starts with a digit.
+  std::string name = stem + std::to_string(index);
   if (chance(rng, 0.3)) {
     const int parts = uniform_int(rng, 1, 3);
     for (int i = 0; i < parts; ++i) name += odd[uniform_int(rng, 0, int(std::size(odd)) - 1)];
   }
-  return name + std::to_string(index);
+  return name;
 }
 
 std::vector<const NodeType*> types_of(NodeCategory category) {
@@ -130,25 +131,46 @@ Scene random_scene(std::uint32_t seed) {
 
   // The graph, bottom up: each node takes its inputs from the nodes made before it, half the time
   // the newest (long chains, deep nesting), otherwise any (sub-graphs shared by several nodes).
+  // A node that would unfold (shared inputs counted once per use, limits::kMaxUnfoldedNodes)
+  // into more than kMaxUnfolded evaluations becomes a primitive instead: such scenes are refused
+  // far above this, and this keeps each scene's CPU evaluation quick.
+  constexpr std::uint64_t kMaxUnfolded = 5000;
   const int node_count = chance(rng, 0.05) ? uniform_int(rng, 40, 160) : uniform_int(rng, 1, 40);
   std::vector<int> uses;
-  auto input = [&]() {
-    const int i = chance(rng, 0.5) ? int(s.nodes.size()) - 1 : uniform_int(rng, 0, int(s.nodes.size()) - 1);
-    ++uses[std::size_t(i)];
-    return s.nodes[std::size_t(i)].name;
-  };
+  std::vector<std::uint64_t> unfolded;
   for (int i = 0; i < node_count; ++i) {
     const double r = uniform(rng, 0, 1);
     const NodeType* type = s.nodes.empty() || r < 0.3 ? pick(primitives) : r < 0.65 ? pick(transforms) : pick(operations);
+    const int inputs = type->max_inputs >= 0 ? uniform_int(rng, type->min_inputs, type->max_inputs)
+                                             : type->min_inputs + (chance(rng, 0.2) ? uniform_int(rng, 2, 12) : uniform_int(rng, 0, 2));
+    std::vector<int> from;
+    std::uint64_t size = 1;
+    for (int k = 0; k < inputs; ++k) {
+      from.push_back(chance(rng, 0.5) ? int(s.nodes.size()) - 1 : uniform_int(rng, 0, int(s.nodes.size()) - 1));
+      size += unfolded[std::size_t(from.back())];
+    }
+    if (size > kMaxUnfolded) {
+      type = pick(primitives);
+      from.clear();
+      size = 1;
+    }
     Node n;
     n.name = random_name(rng, "n", i);
     n.type = type->name;
-    const int inputs = type->max_inputs >= 0 ? uniform_int(rng, type->min_inputs, type->max_inputs)
-                                             : type->min_inputs + (chance(rng, 0.2) ? uniform_int(rng, 2, 12) : uniform_int(rng, 0, 2));
-    for (int k = 0; k < inputs; ++k) n.inputs.push_back(input());
-    for (const ParamSpec& p : type->params) n.params.push_back(random_param(rng, p));
+    for (int k : from) {
+      n.inputs.push_back(s.nodes[std::size_t(k)].name);
+      ++uses[std::size_t(k)];
+    }
+    // Values each in range, drawn again while they break a rule across parameters (a
+    // cylinder's two ends the same point).
+    int attempts = 0;
+    do {
+      n.params.clear();
+      for (const ParamSpec& p : type->params) n.params.push_back(random_param(rng, p));
+    } while (type->check_params && !type->check_params(n.params).empty() && ++attempts < 20);
     s.nodes.push_back(std::move(n));
     uses.push_back(0);
+    unfolded.push_back(size);
   }
 
   // Objects: mostly on the graph's roots (nodes nothing else uses), sometimes on inner nodes.

@@ -601,17 +601,20 @@ TEST_CASE("validate_scene: a scene built in code passes - and a broken one names
     CHECK(d.front().format().find("node 'cube'") != std::string::npos);
   }
   SUBCASE("a long chain is not a problem for the cycle check") {
-    // Depth-first search by recursion would overflow the stack long before this.
+    // Depth-first search by recursion would overflow the stack long before this. The chain is
+    // deeper than limits::kMaxGraphDepth, which the same search reports (test_limits.cpp).
     std::string below = "lifted";
-    for (int i = 0; i < 100000; ++i) {
+    for (int i = 0; i < 99000; ++i) {
       const std::string name = "t" + std::to_string(i);
       s.nodes.push_back(make_node(name, "rotate_y", {below}));
       below = name;
     }
     s.find_node("thing")->inputs = {below};
-    CHECK(validate_scene(s).empty());
+    const Diagnostics deep = validate_scene(s);
+    REQUIRE(deep.size() == 1);
+    CHECK(deep.front().format().find("more than 1000 nodes deep") != std::string::npos);
     s.find_node("ball")->type = "translate";
-    s.find_node("ball")->inputs = {"t99999"};
+    s.find_node("ball")->inputs = {"t98999"};
     s.find_node("ball")->params = make_node("x", "translate", {}).params;
     const Diagnostics d = validate_scene(s);
     REQUIRE_FALSE(d.empty());

@@ -15,6 +15,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "load_flags.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
 #include "procsdf/scene_io.h"
@@ -103,8 +104,9 @@ double time_to_reach(const std::vector<Point>& points, double threshold) {
 }
 
 Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
-                                const fs::path& cache_dir, std::FILE* csv, const std::string& settings_text) {
-  Result<Scene> loaded = load_scene_file(file.string());
+                                const fs::path& cache_dir, std::FILE* csv, const std::string& settings_text,
+                                const LoadOptions& load_options) {
+  Result<Scene> loaded = load_scene_file(file.string(), load_options);
   if (!loaded) return loaded.errors();
   Scene scene = std::move(loaded).value();
   scene.render.width = b.width;
@@ -237,8 +239,10 @@ int bench_command(int argc, char** argv) {
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
   const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache: cold compile times
+  const LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
-    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n");
+    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
+                         "                     [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
   const fs::path dir = suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR));
@@ -279,7 +283,7 @@ int bench_command(int argc, char** argv) {
     if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
     const auto start = std::chrono::steady_clock::now();
     Result<SceneResult> r = bench_scene(**context, f, b, cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
-                                        settings_text);
+                                        settings_text, load_options);
     if (!r) {
       for (const Diagnostic& d : r.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       ++failures;

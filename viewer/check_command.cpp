@@ -10,6 +10,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "load_flags.h"
 #include "procsdf/field_check.h"
 #include "procsdf/vk/context.h"
 #include "procsdf/vk/probe.h"
@@ -43,6 +44,9 @@ int check_command(int argc, char** argv) {
   const auto device = args.take("--device");
   std::vector<std::string> param_texts;
   while (auto p = args.take("--param")) param_texts.push_back(*p);
+  // The scene-loading flags, taken so that one set of flags works for every command: check runs
+  // the custom code it is given, so --no-custom-code refuses that outright.
+  const LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || args.rest().size() != 1) {
     if (!args.error().empty()) std::fprintf(stderr, "procsdf check: %s\n", args.error().c_str());
     std::fprintf(stderr,
@@ -74,6 +78,11 @@ int check_command(int argc, char** argv) {
     options.params[name] = v;
   }
   const std::string path = args.rest()[0];
+  if (!load_options.allow_custom_code) {
+    std::fprintf(stderr, "%s: custom code is refused (--no-custom-code), and check compiles and runs it on the device\n",
+                 path.c_str());
+    return 2;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::fprintf(stderr, "%s: cannot open the custom file\n", path.c_str());

@@ -5,6 +5,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "load_flags.h"
 #include "procsdf/scene_io.h"
 
 namespace procsdf::cli {
@@ -12,15 +13,16 @@ namespace procsdf::cli {
 int convert_command(int argc, char** argv) {
   Args args(argc, argv, 2);
   const auto out = args.take("--output", "-o");
+  const LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty()) {
     std::fprintf(stderr, "procsdf convert: %s\n", args.error().c_str());
     return 2;
   }
   if (args.rest().size() != 1 || !out) {
-    std::fprintf(stderr, "usage: procsdf convert IN.procsdf -o OUT.json\n");
+    std::fprintf(stderr, "usage: procsdf convert IN.procsdf -o OUT.json [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
-  Result<Scene> scene = load_scene_file(args.rest()[0]);
+  Result<Scene> scene = load_scene_file(args.rest()[0], load_options);
   if (!scene) {
     std::fprintf(stderr, "%s\n", scene.error_text().c_str());
     return 1;

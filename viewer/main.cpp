@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.h"
+#include "load_flags.h"
 
 namespace {
 
@@ -44,8 +45,11 @@ void usage(std::FILE* out) {
       "  check FILE.glsl           sample a custom primitive on the device: NaN, Lipschitz, exactness, bounds\n"
       "      --region R --points N --param NAME=V  (see procsdf check --help)\n"
       "  bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--no-cache]\n"
-      "                            time against error over a suite of scenes (samples/bench)\n",
+      "                            time against error over a suite of scenes (samples/bench)\n"
+      "\n"
+      "render, view, convert, bench and check also take (docs/ROBUSTNESS.md, \"Untrusted scenes\"):\n",
       out);
+  std::fputs(procsdf::cli::kLoadFlagsUsage, out);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "interrupt.h"
 #include "png_text.h"
+#include "load_flags.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
 #include "procsdf/node_table.h"
@@ -69,6 +70,7 @@ int render_command(int argc, char** argv) {
   const auto view_name = args.take("--view");
   const auto exposure = args.take("--exposure");
   const auto tonemap = args.take("--tonemap");
+  const LoadOptions load_options = take_load_flags(args);  // --no-custom-code, --allow-custom-outside
   Result<SplitFlags> split = take_split_flags(args);  // --crop, --tile, --frames, --animate
   if (!split) {
     std::fprintf(stderr, "procsdf render: %s\n", split.errors().front().message.c_str());
@@ -109,7 +111,7 @@ int render_command(int argc, char** argv) {
     }
   }
 
-  Result<Scene> loaded = load_scene_file(args.rest()[0]);
+  Result<Scene> loaded = load_scene_file(args.rest()[0], load_options);
   if (!loaded) {
     print_errors(loaded.errors());
     return 1;

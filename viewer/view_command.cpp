@@ -18,6 +18,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "load_flags.h"
 #include "orbit_camera.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
@@ -178,12 +179,14 @@ int view_command(int argc, char** argv) {
   const auto max_samples_arg = args.take_int<int>("--max-samples", 1, 1 << 24);
   const auto device = args.take("--device");
   const bool validation = args.flag("--validation");
+  const LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty()) {
     std::fprintf(stderr, "procsdf view: %s\n", args.error().c_str());
     return 2;
   }
   if (args.rest().size() != 1) {
-    std::fprintf(stderr, "usage: procsdf view SCENE [--width W --height H --max-samples N --device D]\n");
+    std::fprintf(stderr, "usage: procsdf view SCENE [--width W --height H --max-samples N --device D]\n"
+                         "                          [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
   const std::string scene_path = args.rest()[0];
@@ -199,7 +202,7 @@ int view_command(int argc, char** argv) {
     return 1;
   }
 
-  Result<Scene> loaded = load_scene_file(scene_path);
+  Result<Scene> loaded = load_scene_file(scene_path, load_options);
   if (!loaded) {
     for (const Diagnostic& d : loaded.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
@@ -351,7 +354,7 @@ int view_command(int argc, char** argv) {
 
   auto reload = [&] {
     const auto start = Clock::now();
-    Result<Scene> next_loaded = load_scene_file(scene_path);
+    Result<Scene> next_loaded = load_scene_file(scene_path, load_options);
     if (!next_loaded) {
       report(next_loaded.errors(), title_error);
       live.in_error = true;

@@ -185,10 +185,14 @@ class Generator {
           for (std::size_t i = 1; i < inputs.size(); ++i) acc += ", " + inputs[i];
           acc = lipschitz_scaled(type, type.glsl_function + "(" + acc + params + ")");
         } else {
-          // n-ary built-in operations fold left, exactly as the CPU evaluator does.
+          // n-ary built-in operations fold left, exactly as the CPU evaluator does, one statement
+          // a step: one nested call per input would pass the depth glslang's parser takes
+          // ("memory exhausted" at 10,000) for a union of many inputs.
           if (inputs.size() == 1) acc = type.glsl_function + "(" + acc + params + ")";
-          for (std::size_t i = 1; i < inputs.size(); ++i)
+          for (std::size_t i = 1; i < inputs.size(); ++i) {
+            if (i > 1) acc = emit_distance(acc, node_index);
             acc = type.glsl_function + "(" + acc + ", " + inputs[i] + params + ")";
+          }
         }
         result = emit_distance(acc, node_index);
         break;

@@ -5,6 +5,8 @@
 #include <iterator>
 #include <vector>
 
+#include "procsdf/limits.h"
+
 namespace procsdf {
 namespace {
 
@@ -71,7 +73,17 @@ class LocatingSax {
     f.key = k;
     f.key_pending = true;
     f.key_line = current_line();
-    if (f.node->contains(k)) {
+    if (k.size() > limits::kMaxKeyBytes) {
+      // Every value below a key repeats it in its pointer: a huge key would cost that many times.
+      fail(make_error("a key of " + std::to_string(k.size()) + " bytes; expected at most " +
+                          std::to_string(limits::kMaxKeyBytes) + " (docs/ROBUSTNESS.md, \"Limits\")",
+                      file_, f.key_line),
+           /*with_pending_key=*/false);
+      return false;
+    }
+    // Each key placed so far has its pointer in `lines`: a logarithmic look-up, where the ordered
+    // object's own would scan every key (quadratic over the 100,000 nodes a scene may have).
+    if (out_.lines.count(f.pointer + "/" + json_pointer_token(k))) {
       const int first = out_.line_of(f.pointer + "/" + json_pointer_token(k));
       failure_.duplicate_key = k;
       failure_.first_line = first;
@@ -184,6 +196,7 @@ class LocatingSax {
   };
   Placed place(Json v) {
     const int value_line = current_line();
+    ++values_;
     if (stack_.empty()) {
       out_.root = std::move(v);
       out_.lines[""] = value_line;
@@ -193,8 +206,10 @@ class LocatingSax {
     Frame& f = stack_.back();
     if (f.node->is_object()) {
       const std::string ptr = f.pointer + "/" + json_pointer_token(f.key);
-      Json& slot = (*f.node)[f.key];
-      slot = std::move(v);
+      // The key is new (key() checked), so it is appended without the ordered object's scan.
+      auto& members = static_cast<Json::object_t::Container&>(f.node->get_ref<Json::object_t&>());
+      members.emplace_back(f.key, std::move(v));
+      Json& slot = members.back().second;
       out_.lines[ptr] = f.key_line;
       out_.value_lines[ptr] = value_line;
       f.key_pending = false;
@@ -208,12 +223,24 @@ class LocatingSax {
     return {&f.node->back(), ptr, index};
   }
 
+  // Past the limit the document is refused: each value costs two map entries here.
+  bool too_many_values() {
+    if (values_ < limits::kMaxJsonValues) return false;
+    fail(make_error("the file holds more than " + std::to_string(limits::kMaxJsonValues) +
+                        " JSON values; expected at most that (docs/ROBUSTNESS.md, \"Limits\")",
+                    file_, current_line()),
+         /*with_pending_key=*/true);
+    return true;
+  }
+
   template <class V>
   bool value(V&& v) {
+    if (too_many_values()) return false;
     place(Json(std::forward<V>(v)));
     return true;
   }
   bool open(Json container) {
+    if (too_many_values()) return false;
     // Every open container keeps its pointer, so depth costs memory quadratically; no scene comes
     // near this, and a file that does is damaged or hostile.
     if (stack_.size() >= kMaxDepth) {
@@ -238,6 +265,7 @@ class LocatingSax {
   LocatedJson& out_;
   std::vector<std::size_t> newlines_;
   std::vector<Frame> stack_;
+  std::size_t values_ = 0;
   Diagnostic error_;
   JsonFailure failure_;
 };

@@ -12,6 +12,7 @@
 
 #include "located_json.h"
 #include "procsdf/custom_types.h"
+#include "procsdf/limits.h"
 #include "scene_checks.h"
 
 namespace procsdf {
@@ -74,7 +75,8 @@ const std::map<std::string, BuiltinMapping>& builtin_mappings() {
 
 class ProcsdfImporter {
  public:
-  ProcsdfImporter(const LocatedJson& doc, std::string file) : doc_(doc), root_(doc.root), file_(std::move(file)) {}
+  ProcsdfImporter(const LocatedJson& doc, std::string file, const LoadOptions& options)
+      : doc_(doc), root_(doc.root), file_(std::move(file)), options_(options) {}
 
   Result<Scene> run() {
     scene_.source_file = file_;
@@ -87,6 +89,7 @@ class ProcsdfImporter {
     read_world(root_["worldSettings"]);
     read_render(root_["renderSettings"]);
     read_custom_code();
+    if (!errors_.empty() && !options_.allow_custom_code) return errors_;  // the refusals alone
     read_materials(root_["materialSettings"]);
     read_graph(root_["nodeGraphSettings"]);
     if (!errors_.empty()) return errors_;
@@ -225,6 +228,13 @@ class ProcsdfImporter {
         if (!it.value().is_string()) {
           error(std::string("/") + section + "/customFileContent/" + json_pointer_token(it.key()), "",
                 "embedded custom code '" + it.key() + "' must be a string of GLSL");
+          continue;
+        }
+        if (!options_.allow_custom_code) {
+          error(std::string("/") + section + "/customFileContent/" + json_pointer_token(it.key()), "",
+                "embedded custom code '" + it.key() + "' is refused: custom code is GLSL that runs on the "
+                "device, and custom code is not allowed here (--no-custom-code; LoadOptions::allow_custom_code); "
+                "load the project without that option only if you trust it");
           continue;
         }
         embedded_.insert(it.key());
@@ -461,8 +471,10 @@ class ProcsdfImporter {
   }
 
   // Imports node `id` and what feeds it (depth first, each node once); returns its scene name.
+  // `depth` counts the nodes above it, so a chain too deep for the recursion is an error here.
   std::string import_node(const Json& g, const std::string& id,
-                          std::map<std::string, std::map<std::size_t, std::vector<std::string>>>& sources) {
+                          std::map<std::string, std::map<std::size_t, std::vector<std::string>>>& sources,
+                          int depth = 1) {
     if (auto it = imported_.find(id); it != imported_.end()) return it->second;
     const Json& n = g[id];
     const std::string ptr = node_ptr(id);
@@ -471,6 +483,14 @@ class ProcsdfImporter {
     node.name = snake(proc_name) + "_" + id;
     node.line = line(ptr);
     imported_[id] = node.name;  // before the inputs: a cycle then ends here and validate_scene reports it
+    if (depth > limits::kMaxGraphDepth) {
+      if (!too_deep_) error(ptr, who(id), "the graph is more than " + std::to_string(limits::kMaxGraphDepth) +
+                                              " nodes deep here, counted from the Final node; expected at most " +
+                                              std::to_string(limits::kMaxGraphDepth) +
+                                              " nodes along any chain of links (docs/ROBUSTNESS.md, \"Limits\")");
+      too_deep_ = true;
+      return node.name;
+    }
     const std::size_t pin_count = n.contains("inputIDs") && n["inputIDs"].is_array() ? n["inputIDs"].size() : 0;
     for (std::size_t pin = 0; pin < pin_count; ++pin) {
       const std::vector<std::string>& from = sources[id][pin];
@@ -480,7 +500,7 @@ class ProcsdfImporter {
       }
       if (from.size() > 1) error(ptr, who(id), "input pin " + std::to_string(pin + 1) + " has " + std::to_string(from.size()) + " links; it takes one");
       if (!g.contains(from[0]) || !g[from[0]].is_object()) continue;
-      node.inputs.push_back(import_node(g, from[0], sources));
+      node.inputs.push_back(import_node(g, from[0], sources, depth + 1));
     }
     std::vector<double> f = floats_of(n);
     std::vector<glm::dvec3> v = vec3s_of(n);
@@ -534,6 +554,8 @@ class ProcsdfImporter {
   std::string file_;
   Scene scene_;
   std::shared_ptr<const TypeRegistry> types_ = TypeRegistry::builtin();
+  LoadOptions options_;
+  bool too_deep_ = false;
   std::set<std::string> embedded_;
   std::map<std::string, std::string> imported_;  // ProcSDF node id -> scene node name
   Diagnostics errors_, warnings_;
@@ -547,10 +569,14 @@ bool is_procsdf_project(const std::string& path, const std::string& text) {
   return text.find("\"nodeGraphSettings\"") != std::string::npos && text.find("\"nodes\"") == std::string::npos;
 }
 
-Result<Scene> import_procsdf(const std::string& text, const std::string& file_name) {
+Result<Scene> import_procsdf(const std::string& text, const std::string& file_name, const LoadOptions& options) {
+  if (text.size() > limits::kMaxSceneFileBytes)
+    return make_error("the project is " + std::to_string(text.size()) + " bytes; expected at most " +
+                          std::to_string(limits::kMaxSceneFileBytes) + " (docs/ROBUSTNESS.md, \"Limits\")",
+                      file_name);
   Result<LocatedJson> doc = parse_located_json(text, file_name);
   if (!doc) return doc.errors();
-  return ProcsdfImporter(*doc, file_name).run();
+  return ProcsdfImporter(*doc, file_name, options).run();
 }
 
 }  // namespace procsdf

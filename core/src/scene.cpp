@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <set>
 #include <unordered_map>
 
+#include "procsdf/limits.h"
 #include "scene_checks.h"
 
 namespace procsdf {
@@ -79,6 +81,49 @@ std::string input_count_text(const NodeType& t) {
 
 namespace {
 
+// A name short enough to quote in a message about its length.
+std::string short_name(const std::string& name) {
+  return name.size() <= 64 ? name : name.substr(0, 60) + "...";
+}
+
+std::string name_too_long(const std::string& name) {
+  return "the name is " + std::to_string(name.size()) + " bytes long; expected at most " +
+         std::to_string(limits::kMaxNameBytes) + " (docs/ROBUSTNESS.md, \"Limits\")";
+}
+
+// "'a' -> 'b' -> ... -> 'z', 1001 nodes": the deepest chain below `node`, its ends named.
+std::string chain_text(const Scene& scene, std::size_t node, const std::vector<std::size_t>& deepest_input) {
+  std::vector<std::size_t> chain;
+  for (std::size_t i = node; i != SIZE_MAX; i = deepest_input[i]) chain.push_back(i);
+  std::string out;
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    if (k == 3 && chain.size() > 5) {
+      out += " -> ...";
+      k = chain.size() - 1;
+    }
+    out += (k == 0 ? "'" : " -> '") + short_name(scene.nodes[chain[k]].name) + "'";
+  }
+  return out + ", " + std::to_string(chain.size()) + " nodes";
+}
+
+// The render block of a scene built in code gets the loader's ranges (the loader never stores a
+// value outside them, so for a loaded scene this finds nothing).
+void check_render_settings(const RenderSettings& r, const std::string& file, Diagnostics& errors) {
+  auto check = [&](const char* what, long long value, long long min, long long max) {
+    if (value < min || value > max)
+      errors.push_back(make_error(std::string(what) + " is " + std::to_string(value) + "; expected an integer in [" +
+                                      std::to_string(min) + ", " + std::to_string(max) + "]",
+                                  file));
+  };
+  check("render width", r.width, 1, limits::kMaxImageSide);
+  check("render height", r.height, 1, limits::kMaxImageSide);
+  check("render samples", r.samples, 1, limits::kMaxSamples);
+  check("max_bounces", r.max_bounces, 0, limits::kMaxBounces);
+  check("max_steps", r.max_steps, 1, limits::kMaxSteps);
+  if (!(r.max_distance >= 1e-6 && r.max_distance <= 1e12))
+    errors.push_back(make_error("max_distance is " + number_text(r.max_distance) + "; expected a value in [1e-06, 1000000000000]", file));
+}
+
 std::string param_names(const std::vector<ParamSpec>& specs) {
   std::string out;
   for (const ParamSpec& p : specs) out += (out.empty() ? "" : ", ") + p.name;
@@ -100,10 +145,24 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
     errors.back().subject = "material";
   };
 
+  // Sizes first: past them nothing else is looked at, so a hostile scene costs no more than this.
+  if (scene.nodes.size() > limits::kMaxNodes)
+    error("the scene has " + std::to_string(scene.nodes.size()) + " nodes; expected at most " +
+              std::to_string(limits::kMaxNodes) + " (docs/ROBUSTNESS.md, \"Limits\")",
+          scene.nodes[limits::kMaxNodes].line, scene.nodes[limits::kMaxNodes].name);
+  if (scene.materials.size() > limits::kMaxMaterials)
+    material_error("the scene has " + std::to_string(scene.materials.size()) + " materials; expected at most " +
+                       std::to_string(limits::kMaxMaterials) + " (docs/ROBUSTNESS.md, \"Limits\")",
+                   scene.materials[limits::kMaxMaterials].line, scene.materials[limits::kMaxMaterials].name);
+  if (!errors.empty()) return errors;
+  check_render_settings(scene.render, file, errors);
+
   const TypeRegistry& types = scene.registry();
   std::set<std::string> material_names;
   for (const Material& m : scene.materials) {
     if (m.name.empty()) material_error("a material name must not be empty", m.line, m.name);
+    if (m.name.size() > limits::kMaxNameBytes)
+      material_error(name_too_long(m.name), m.line, short_name(m.name));
     if (!material_names.insert(m.name).second) material_error("a second material of the same name", m.line, m.name);
     const MaterialType* type = types.find_material_type(m.type);
     if (!type) {
@@ -127,6 +186,7 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
     const Node& n = scene.nodes[i];
     if (n.name.empty()) error("a node name must not be empty", n.line, n.name);
+    if (n.name.size() > limits::kMaxNameBytes) error(name_too_long(n.name), n.line, short_name(n.name));
     if (!index.emplace(n.name, i).second) error("a second node of the same name", n.line, n.name);
   }
   auto find = [&](const std::string& name) -> const Node* {
@@ -162,18 +222,21 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
             n.line, n.name);
       continue;
     }
+    bool params_in_range = true;
     for (std::size_t i = 0; i < type->params.size(); ++i) {
       const ParamSpec& spec = type->params[i];
       if (spec.kind != ParamKind::Name) {
-        if (std::string p = param_value_problem(spec, n.params[i].v); !p.empty())
+        if (std::string p = param_value_problem(spec, n.params[i].v); !p.empty()) {
           error(p, lines.param(n, i), n.name);
+          params_in_range = false;
+        }
         continue;
       }
       // The only name parameter is an object's material.
       const std::string& material = n.params[i].text;
       if (material.empty()) {
         error("an object node needs a material; expected \"material\": \"<name>\"", lines.param(n, i), n.name);
-      } else if (!scene.find_material(material)) {
+      } else if (!material_names.count(material)) {
         std::string known;
         for (const Material& m : scene.materials) known += (known.empty() ? "" : ", ") + m.name;
         error("material '" + material + "' is not defined in \"materials\"" +
@@ -181,12 +244,54 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
               lines.param(n, i), n.name);
       }
     }
+    // What per-parameter ranges cannot say (a cylinder's ends must differ).
+    if (params_in_range && type->check_params)
+      if (std::string p = type->check_params(n.params); !p.empty()) error(p, n.line, n.name);
   }
 
-  // Cycles: an iterative depth-first search (a long chain of transforms must not exhaust the call
-  // stack), reporting each loop at the node whose input closes it.
+  // Cycles, depth and unfolded size: an iterative depth-first search (a long chain of transforms
+  // must not exhaust the call stack), reporting each loop at the node whose input closes it. When
+  // a node is done its inputs are, so its depth (the longest input chain below it, itself
+  // included) and its unfolded size (shared inputs counted once per use) follow from theirs.
   enum : char { Unvisited, OnPath, Done };
   std::vector<char> state(scene.nodes.size(), Unvisited);
+  std::vector<int> depth(scene.nodes.size(), 0);
+  std::vector<std::size_t> deepest_input(scene.nodes.size(), SIZE_MAX);
+  std::vector<std::uint64_t> unfolded(scene.nodes.size(), 0);
+  bool depth_reported = false, unfolded_reported = false;
+  auto finish = [&](std::size_t node) {
+    const Node& n = scene.nodes[node];
+    int d = 0;
+    std::uint64_t size = 1;
+    bool inputs_fit = true;
+    for (const std::string& in : n.inputs) {
+      auto it = index.find(in);
+      if (it == index.end() || state[it->second] != Done) continue;  // reported above / a cycle
+      const std::size_t i = it->second;
+      if (depth[i] > d) d = depth[i], deepest_input[node] = i;
+      // Saturating: the sum stops just past the limit, so it never overflows.
+      size = std::min(size + unfolded[i], limits::kMaxUnfoldedNodes + 1);
+      inputs_fit &= unfolded[i] <= limits::kMaxUnfoldedNodes;
+    }
+    depth[node] = d + 1;
+    unfolded[node] = size;
+    if (depth[node] > limits::kMaxGraphDepth && !depth_reported) {
+      depth_reported = true;
+      error("the graph is more than " + std::to_string(limits::kMaxGraphDepth) +
+                " nodes deep here (" + chain_text(scene, node, deepest_input) +
+                "); expected at most " + std::to_string(limits::kMaxGraphDepth) +
+                " nodes along any chain of inputs (docs/ROBUSTNESS.md, \"Limits\")",
+            n.line, n.name);
+    }
+    if (size > limits::kMaxUnfoldedNodes && inputs_fit && !unfolded_reported) {
+      unfolded_reported = true;
+      error("the graph below this node unfolds into more than " + std::to_string(limits::kMaxUnfoldedNodes) +
+                " node evaluations per point (a node that feeds several others is evaluated once for "
+                "each path that reaches it, and here its inputs together need that many); expected at most " +
+                std::to_string(limits::kMaxUnfoldedNodes) + " (docs/ROBUSTNESS.md, \"Limits\")",
+            lines.inputs(n), n.name);
+    }
+  };
   struct Step {
     std::size_t node;
     std::size_t next_input;
@@ -201,6 +306,7 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
       const Node& n = scene.nodes[step.node];
       if (step.next_input == n.inputs.size()) {
         state[step.node] = Done;
+        finish(step.node);
         path.pop_back();
         continue;
       }
@@ -235,6 +341,17 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
     } else if (!listed.insert(o).second) {
       error("\"objects\" lists '" + o + "' twice", line, o);
     }
+  }
+  // Every object is evaluated at each point; together they must fit too.
+  if (!unfolded_reported) {
+    std::uint64_t total = 0;
+    for (const std::string& o : listed) total = std::min(total + unfolded[index.at(o)], limits::kMaxUnfoldedNodes + 1);
+    if (total > limits::kMaxUnfoldedNodes)
+      error("the scene's " + std::to_string(listed.size()) + " objects unfold into more than " +
+                std::to_string(limits::kMaxUnfoldedNodes) + " node evaluations per point (a node that feeds "
+                "several others is evaluated once for each path that reaches it); expected at most " +
+                std::to_string(limits::kMaxUnfoldedNodes) + " (docs/ROBUSTNESS.md, \"Limits\")",
+            lines.objects(), "");
   }
   return errors;
 }

@@ -411,6 +411,7 @@ class SceneReader {
                                    "; a scene may only use custom files in its own folder or below it, since they "
                                    "are code. If you trust this scene, allow it with --allow-custom-outside "
                                    "(LoadOptions::allow_custom_outside)");
+          custom_refused_ = true;
           continue;
         }
       }

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "procsdf/load_options.h"
 #include "procsdf/scene.h"
 
 namespace procsdf {
@@ -17,6 +18,9 @@ bool is_procsdf_project(const std::string& path, const std::string& text);
 // Converts a project. Errors name the file, the line and the ProcSDF node ("node 21
 // (Mandelbulb)"); embedded custom code is parsed as custom types whose diagnostics name
 // "<project>[<embedded file>]". load_scene_file calls this for .procsdf files.
-Result<Scene> import_procsdf(const std::string& text, const std::string& file_name);
+// With options.allow_custom_code false, a project that embeds custom code is refused, each
+// embedded file named at its line.
+Result<Scene> import_procsdf(const std::string& text, const std::string& file_name,
+                             const LoadOptions& options = {});
 
 }  // namespace procsdf

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "procsdf/custom_types.h"
+#include "procsdf/load_options.h"
 #include "procsdf/scene.h"
 
 namespace procsdf {
@@ -16,9 +17,15 @@ Result<Scene> load_scene_from_string(const std::string& text, const std::string&
 // "custom" files (for programs that generate their GLSL, and for tests).
 Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
                                      const std::vector<CustomSource>& custom_sources);
+// The same under `options` (load_options.h): whether the scene may bring custom code, and from
+// where. The two overloads above use the default options.
+Result<Scene> load_scene_from_string(const std::string& text, const std::string& file_name,
+                                     const std::vector<CustomSource>& custom_sources,
+                                     const LoadOptions& options);
 // Loads a scene file: our JSON format, or a ProcSDF project (by its .procsdf extension or its
-// content), which is converted by import_procsdf (procsdf_import.h).
-Result<Scene> load_scene_file(const std::string& path);
+// content), which is converted by import_procsdf (procsdf_import.h). A file larger than
+// limits::kMaxSceneFileBytes (procsdf/limits.h) is refused before it is read.
+Result<Scene> load_scene_file(const std::string& path, const LoadOptions& options = {});
 
 // Writes every field (defaults made explicit) in a stable order; load(save(s)) == s.
 std::string save_scene_to_string(const Scene& scene);
