@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 #include "located_json.h"
 #include "procsdf/custom_types.h"
@@ -86,6 +87,8 @@ class ProcsdfImporter {
         error("", "", std::string("missing the \"") + section + "\" section (a .procsdf file has worldSettings, "
                       "renderSettings, nodeGraphSettings and materialSettings)");
     if (!errors_.empty()) return errors_;
+    graph_members_ = members_of(root_["nodeGraphSettings"]);
+    material_members_ = members_of(root_["materialSettings"]);
     read_world(root_["worldSettings"]);
     read_render(root_["renderSettings"]);
     read_custom_code();
@@ -101,6 +104,20 @@ class ProcsdfImporter {
   }
 
  private:
+  // A section's members by key. ProcSDF's sections hold one member per node or material id, and
+  // the ordered JSON object's own look-up scans every member: quadratic over a large project
+  // (half a minute for 40,000 nodes), where this index is not.
+  using Members = std::unordered_map<std::string, const Json*>;
+  static Members members_of(const Json& section) {
+    Members out;
+    for (auto it = section.begin(); it != section.end(); ++it) out.emplace(it.key(), &it.value());
+    return out;
+  }
+  static const Json* find(const Members& members, const std::string& key) {
+    auto it = members.find(key);
+    return it == members.end() ? nullptr : it->second;
+  }
+
   int line(std::string ptr) const {
     for (;;) {
       if (int l = doc_.line_of(ptr)) return l;
@@ -319,11 +336,12 @@ class ProcsdfImporter {
                                                           : (id_json.is_string() ? id_json.get<std::string>() : "?");
       const std::string ptr = "/materialSettings/" + json_pointer_token(id);
       const std::string name = "material_" + id;
-      if (!ms.contains(id) || !ms[id].is_object()) {
+      const Json* entry = find(material_members_, id);
+      if (!entry || !entry->is_object()) {
         error("/materialSettings/materialID", name, "materialID lists " + id + ", but materialSettings has no entry \"" + id + "\"");
         continue;
       }
-      const Json& m = ms[id];
+      const Json& m = *entry;
       const std::string kind = m.contains("materialType") && m["materialType"].is_string() ? m["materialType"].get<std::string>() : "";
       glm::dvec3 color = glm::dvec3(0.8);
       if (m.contains("color") && !as_vec3(m["color"], color)) error(ptr + "/color", name, "color must be 3 numbers");
@@ -404,11 +422,12 @@ class ProcsdfImporter {
     std::map<long long, Pin> input_pins, output_pins;
     std::string final_id;
     for (const std::string& id : ids) {
-      if (!g.contains(id) || !g[id].is_object()) {
+      const Json* entry = find(graph_members_, id);
+      if (!entry || !entry->is_object()) {
         error("/nodeGraphSettings/nodeID", "", "nodeID lists " + id + ", but nodeGraphSettings has no entry \"" + id + "\"");
         continue;
       }
-      const Json& n = g[id];
+      const Json& n = *entry;
       auto pins = [&](const char* key, std::map<long long, Pin>& into) {
         if (!n.contains(key) || !n[key].is_array()) return;
         for (std::size_t i = 0; i < n[key].size(); ++i)
@@ -424,9 +443,9 @@ class ProcsdfImporter {
     }
     // links: for each input pin, the node whose output feeds it (the Final node's pin takes many)
     std::map<std::string, std::map<std::size_t, std::vector<std::string>>> sources;
-    if (g.contains("nodeLink") && g["nodeLink"].is_array()) {
-      for (std::size_t i = 0; i < g["nodeLink"].size(); ++i) {
-        const Json& l = g["nodeLink"][i];
+    if (const Json* links = find(graph_members_, "nodeLink"); links && links->is_array()) {
+      for (std::size_t i = 0; i < links->size(); ++i) {
+        const Json& l = (*links)[i];
         const std::string ptr = "/nodeGraphSettings/nodeLink/" + std::to_string(i);
         if (!l.is_array() || l.size() != 2 || !l[0].is_number_integer() || !l[1].is_number_integer()) {
           error(ptr, "", "each nodeLink entry must be [output pin id, input pin id]");
@@ -450,14 +469,14 @@ class ProcsdfImporter {
                                                "link an Object node to it");
     for (const std::string& id : ids) {
       if (!final_inputs.count(id)) continue;
-      if (name_of(g[id]) != "Object node") {
+      if (name_of(*find(graph_members_, id)) != "Object node") {
         error(node_ptr(id), who(id), "is linked to the Final node, which takes Object nodes only");
         continue;
       }
       scene_.objects.push_back(import_node(g, id, sources));
     }
     for (const std::string& id : ids)
-      if (id != final_id && !imported_.count(id) && g.contains(id) && g[id].is_object())
+      if (id != final_id && !imported_.count(id) && find(graph_members_, id) && find(graph_members_, id)->is_object())
         warning(node_ptr(id), who(id), "is not connected to the Final node; it is left out");
   }
 
@@ -466,8 +485,8 @@ class ProcsdfImporter {
   }
   std::string node_ptr(const std::string& id) const { return "/nodeGraphSettings/" + json_pointer_token(id); }
   std::string who(const std::string& id) const {
-    const Json& g = root_["nodeGraphSettings"];
-    return id + " (" + (g.contains(id) ? name_of(g[id]) : std::string("?")) + ")";
+    const Json* n = find(graph_members_, id);
+    return id + " (" + (n ? name_of(*n) : std::string("?")) + ")";
   }
 
   // Imports node `id` and what feeds it (depth first, each node once); returns its scene name.
@@ -476,7 +495,7 @@ class ProcsdfImporter {
                           std::map<std::string, std::map<std::size_t, std::vector<std::string>>>& sources,
                           int depth = 1) {
     if (auto it = imported_.find(id); it != imported_.end()) return it->second;
-    const Json& n = g[id];
+    const Json& n = *find(graph_members_, id);
     const std::string ptr = node_ptr(id);
     const std::string proc_name = name_of(n);
     Node node;
@@ -499,7 +518,7 @@ class ProcsdfImporter {
         continue;
       }
       if (from.size() > 1) error(ptr, who(id), "input pin " + std::to_string(pin + 1) + " has " + std::to_string(from.size()) + " links; it takes one");
-      if (!g.contains(from[0]) || !g[from[0]].is_object()) continue;
+      if (const Json* input = find(graph_members_, from[0]); !input || !input->is_object()) continue;
       node.inputs.push_back(import_node(g, from[0], sources, depth + 1));
     }
     std::vector<double> f = floats_of(n);
@@ -558,6 +577,7 @@ class ProcsdfImporter {
   bool too_deep_ = false;
   std::set<std::string> embedded_;
   std::map<std::string, std::string> imported_;  // ProcSDF node id -> scene node name
+  Members graph_members_, material_members_;
   Diagnostics errors_, warnings_;
 };
 
