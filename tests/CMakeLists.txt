@@ -149,8 +149,29 @@ add_test(NAME "procsdf render of a project missing its custom code names the fil
          COMMAND procsdf render ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/MandelbulbMetallic.procsdf -o ${CMAKE_CURRENT_BINARY_DIR}/bulb.png)
 set_tests_properties("procsdf render of a project missing its custom code names the file" PROPERTIES
   PASS_REGULAR_EXPRESSION "MandelbulbMetallic.procsdf:33: node '21 \\(Mandelbulb\\)': uses custom code 'mandelbulb.glsl', which this file does not embed")
+# Untrusted scenes (docs/ROBUSTNESS.md): --no-custom-code refuses custom code in every command that
+# loads a scene, naming the file, the line and the entry; the same scene renders without the flag
+# ("procsdf render takes the converted scene" above renders custom code).
+add_test(NAME "procsdf render --no-custom-code refuses a scene with custom nodes"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/custom/custom_showcase.json -o ${CMAKE_CURRENT_BINARY_DIR}/refused.png
+                 --no-custom-code)
+set_tests_properties("procsdf render --no-custom-code refuses a scene with custom nodes" PROPERTIES
+  PASS_REGULAR_EXPRESSION "custom_showcase.json:[0-9]+: custom file 'mandelbulb.glsl' is refused: custom nodes and materials are GLSL")
+add_test(NAME "procsdf convert --no-custom-code refuses a project that embeds custom code"
+         COMMAND procsdf convert ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/test_checkbox_octahedron.procsdf
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/refused/checkbox.json --no-custom-code)
+set_tests_properties("procsdf convert --no-custom-code refuses a project that embeds custom code" PROPERTIES
+  PASS_REGULAR_EXPRESSION "test_checkbox_octahedron.procsdf:[0-9]+: embedded custom code '[a-z_]+.glsl' is refused")
+add_test(NAME "procsdf check --no-custom-code refuses to run the file"
+         COMMAND procsdf check ${CUSTOM_CHECK}/exact_sphere.glsl --no-custom-code)
+set_tests_properties("procsdf check --no-custom-code refuses to run the file" PROPERTIES
+  PASS_REGULAR_EXPRESSION "exact_sphere.glsl: custom code is refused [(]--no-custom-code[)]")
+add_test(NAME "procsdf render --no-custom-code renders a scene without custom code"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json --no-custom-code
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/no_custom.png --width 32 --height 24 --samples 2 --quiet)
 set_tests_properties("procsdf check passes an exact sphere" "procsdf check reports a Lipschitz 3 declared as 1"
   "procsdf check exits non-zero on a NaN" "procsdf render takes the converted scene"
+  "procsdf render --no-custom-code renders a scene without custom code"
   PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
 
 # The SPIR-V disk cache (issue 6).

@@ -417,7 +417,8 @@ class SceneReader {
       }
       std::string text;
       if (std::string problem = read_limited(resolved, limits::kMaxCustomFileBytes, text); !problem.empty()) {
-        value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + "): it " + problem);
+        value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + ")" +
+                                 (problem == "cannot be opened" ? std::string() : ": it " + problem));
         continue;
       }
       total_bytes += text.size();

@@ -28,7 +28,11 @@
 namespace procsdf {
 
 // Scene loading is core's: load_scene_file(path), load_scene_from_string(text, name) and
-// save_scene_file(scene, path) (procsdf/scene_io.h) return Result<Scene> / Status.
+// save_scene_file(scene, path) (procsdf/scene_io.h) return Result<Scene> / Status. For a scene
+// from elsewhere, load_scene_file(path, options) with LoadOptions::allow_custom_code = false
+// takes it as data only (its custom GLSL is refused), and custom files outside the scene's folder
+// are refused unless LoadOptions::allow_custom_outside (procsdf/load_options.h,
+// docs/ROBUSTNESS.md "Untrusted scenes"). Scenes past procsdf/limits.h are errors.
 
 // Builds a scene in code, with the loader's checks. Calls chain; a mistake (an unknown node type,
 // a parameter out of range) is remembered and reported by build(), with every other one.
