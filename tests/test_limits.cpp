@@ -173,11 +173,19 @@ TEST_CASE("limits: more than 100000 nodes are refused at the nodes key - 100000 
 
 TEST_CASE("limits: a union of 12000 inputs compiles - no nesting as deep as its inputs") {
   // The fold of an n-ary union as one nested call would be 12,000 calls deep, past the 10,000
-  // glslang's parser takes ("memory exhausted"); one statement per step it is flat.
-  Result<Scene> s = load_scene_from_string(wide_scene(12000), "wide.json");
+  // glslang's parser takes ("memory exhausted"); one statement per step it is flat. One sphere
+  // feeds every input, so the shader holds little else.
+  std::string inputs = "\"s\"";
+  for (int i = 1; i < 12000; ++i) inputs += ", \"s\"";
+  Result<Scene> s = load_scene_from_string(
+      "{\"materials\": {\"m\": {\"type\": \"diffuse\"}},\n\"nodes\": {\"s\": {\"type\": \"sphere\"},\n"
+      "\"all\": {\"type\": \"union\", \"inputs\": [" + inputs + "]},\n"
+      "\"obj\": {\"type\": \"object\", \"input\": \"all\", \"material\": \"m\"}},\n\"objects\": [\"obj\"]}\n",
+      "wide.json");
   REQUIRE(s.ok());
   Result<CompiledScene> compiled = compile_scene(*s);
   REQUIRE(compiled.ok());
+  CHECK(compiled->source.find("op_union(op_union(") == std::string::npos);
   Result<vk::CompileResult> spirv = vk::compile_glsl(*compiled);
   INFO(spirv.error_text().substr(0, 2000));
   CHECK(spirv.ok());
