@@ -172,6 +172,14 @@ TEST_CASE("untrusted: custom paths that leave the scene's folder are refused unl
     CHECK(refused.error_text().find("is refused: a symbolic link on the way leads out of the folder") != std::string::npos);
     CHECK(load_scene_file(scene.string(), custom_outside()).ok());
   }
+  SUBCASE("an empty path") {
+    // It would resolve to the folder itself: refused as what it is, not as a way out.
+    const fs::path scene = f.scenes / "empty.json";
+    write(scene, blob_scene(""));
+    Result<Scene> refused = load_scene_file(scene.string());
+    REQUIRE_FALSE(refused.ok());
+    CHECK(refused.error_text().find(scene.string() + ":2: a custom file path must not be empty") == 0);
+  }
   SUBCASE("the sample scenes name files inside their folders") {
     for (const char* sample : {"samples/custom/custom_showcase.json"}) {
       Result<Scene> s = load_scene_file(test::source_path(sample));

@@ -387,6 +387,10 @@ class SceneReader {
         continue;
       }
       const std::string entry = c[i].get<std::string>();
+      if (entry.empty()) {
+        value_error(ptr, "", "a custom file path must not be empty; expected the path of a .glsl file, relative to the scene's folder");
+        continue;
+      }
       if (entry.size() > limits::kMaxCustomPathBytes) {
         value_error(ptr, "", "a custom file path of " + std::to_string(entry.size()) + " bytes; expected at most " +
                                  std::to_string(limits::kMaxCustomPathBytes) + limit_text());
