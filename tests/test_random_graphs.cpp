@@ -32,9 +32,9 @@ namespace {
 
 constexpr std::uint32_t kFirstSeed = 7000;
 constexpr int kGraphs = 1000;
-// Every scene goes through glslang: that is most of the test's time, about 13 ms of CPU a scene
-// (13 s for the 1,000, 20 s of wall time on a loaded two-core machine), against about 1 s for
-// generating and evaluating them all, so no subset is needed to stay well under a minute.
+// Every scene goes through glslang: that is most of the test's time, about 10 ms of CPU a scene
+// (11 s of CPU for the 1,000, 16 to 20 s of wall time on a busy two-core machine), against about
+// 1 s for generating and evaluating them all, so no subset is needed to stay well under a minute.
 constexpr int kPoints = 300;
 
 using Rng = std::mt19937_64;
