@@ -69,6 +69,8 @@ Camera scene_camera();
 World scene_world();
 TraceSettings scene_settings();
 SceneHit scene_map(vec3 p);
+// The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
+void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);
 // position: the surface point (custom materials may pattern by it); normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;
 // inside: the ray travels inside the object (it entered through a transmission); u: four
 // uniform random numbers in [0, 1). A direction below the normal's plane crosses the surface.

@@ -52,7 +52,17 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.object = -1;
     r.steps = 0;
     r.evaluations = 0;
-    float t = 0.0;
+    // March only where the scene's bounds say a hit is possible.
+    float t_enter, t_exit;
+    scene_ray_interval(origin, direction, t_enter, t_exit);
+    max_distance = min(max_distance, t_exit);
+    if (t_enter > max_distance) {
+        r.steps_exhausted = false;
+        r.t = max_distance;
+        r.epsilon = max(s.min_hit_distance, max_distance * footprint);
+        return r;
+    }
+    float t = t_enter;
     float omega = max(1.0, s.relaxation);
     bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
     float previous_d = INFINITY;  // the distance at the point the last step started from
@@ -115,6 +125,11 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         previous_d = d;
         step = omega * d;
         relaxed = omega > 1.0;
+        if (t + step > max_distance) {
+            // Past the end only on a step known to be safe: the plain one.
+            step = d;
+            relaxed = false;
+        }
         t += step;
         if (t > max_distance) {
             break;

@@ -150,7 +150,8 @@ TEST_CASE("generator: the parameter block follows std430 and the source declares
   const ParamLayout& layout = compiled->layout;
   for (const ParamField& f : layout.fields()) {
     CHECK(f.offset % std430_alignment(f.type) == 0);
-    CHECK(compiled->source.find(std::string(glsl_type_name(f.type)) + " " + f.name + ";") != std::string::npos);
+    const std::string count = f.count > 0 ? "[" + std::to_string(f.count) + "]" : "";
+    CHECK(compiled->source.find(std::string(glsl_type_name(f.type)) + " " + f.name + count + ";") != std::string::npos);
   }
   CHECK(layout.size_bytes() % 16 == 0);
   CHECK(compiled->params.size() == layout.size_bytes());

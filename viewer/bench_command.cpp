@@ -42,8 +42,17 @@ struct Point {
   double rmse, relmse;
 };
 
+// The switches of issue 6 that the bench turns on and off, each a render setting: culling
+// (bounds, the hierarchy, rays clipped to the scene's sphere) and over-relaxed steps.
+struct Switches {
+  std::string name;
+  bool culling;
+  bool relaxation;
+};
+
 struct SceneResult {
   std::string name;
+  std::string switches;
   std::vector<Point> points;
   double time_to_threshold = -1;  // seconds; -1 when not reached
   double msamples_per_second = 0;
@@ -103,22 +112,26 @@ double time_to_reach(const std::vector<Point>& points, double threshold) {
   return -1;
 }
 
-Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
-                                const fs::path& cache_dir, std::FILE* csv, const std::string& settings_text,
-                                const LoadOptions& load_options) {
+// One scene under each set of switches, against one reference rendered with every switch off
+// (the plain renderer), so the error also shows that a switch changes nothing but the time.
+Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
+                                             const std::vector<Switches>& configs, const fs::path& cache_dir,
+                                             std::FILE* csv, const std::string& settings_text,
+                                             const LoadOptions& load_options) {
   Result<Scene> loaded = load_scene_file(file.string(), load_options);
   if (!loaded) return loaded.errors();
   Scene scene = std::move(loaded).value();
   scene.render.width = b.width;
   scene.render.height = b.height;
-  SceneResult result;
-  result.name = file.stem().string();
   vk::RendererOptions renderer_options;
   renderer_options.disk_cache = b.disk_cache;
+  const std::string name = file.stem().string();
 
   // The reference: its own seed, so its noise is independent of the measured render's.
   Scene reference_scene = scene;
   reference_scene.render.seed = scene.render.seed + 7919;
+  reference_scene.render.culling = false;
+  reference_scene.render.relaxation = 1;
   Result<CompiledScene> reference_kernel = compile_scene(reference_scene);
   if (!reference_kernel) return reference_kernel.errors();
   std::ifstream text(file, std::ios::binary);
@@ -128,7 +141,7 @@ Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file
                                                   std::to_string(b.height) + "|" +
                                                   std::to_string(b.reference_samples) + "|" +
                                                   std::to_string(reference_kernel->source_hash)));
-  const fs::path cached = cache_dir / (result.name + "-" + key + ".ref");
+  const fs::path cached = cache_dir / (name + "-" + key + ".ref");
   ImageRGBA32F reference;
   if (!read_cached(cached, reference) || reference.width != b.width || reference.height != b.height) {
     auto renderer = vk::Renderer::create(context, *reference_kernel, b.width, b.height, renderer_options);
@@ -140,56 +153,67 @@ Result<SceneResult> bench_scene(vk::VulkanContext& context, const fs::path& file
     write_cached(cached, reference);
   }
 
-  Result<CompiledScene> kernel = compile_scene(scene);
-  if (!kernel) return kernel.errors();
-  auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
-  if (!created) return created.errors();
-  vk::Renderer& renderer = **created;
-  {
-    const vk::RenderStats s = renderer.stats();
-    result.glslang_ms = s.glslang_ms;
-    result.pipeline_ms = s.pipeline_ms;
-    result.first_dispatch_ms = s.first_dispatch_ms;
-  }
-  // Samples double from 1: each render() adds to the accumulation, so the device time of all
-  // passes so far is the time this many samples cost.
-  std::uint32_t done = 0;
-  for (std::uint32_t target = 1; target <= b.max_samples; target *= 2) {
-    vk::RenderCallbacks callbacks;
-    callbacks.samples_per_pass = target - done;
-    if (Status s = renderer.render(target - done, callbacks); !s) return s.errors();
-    done = target;
-    auto image = renderer.read_image();
-    if (!image) return image.errors();
-    const vk::RenderStats s = renderer.stats();
-    Point p{done, s.gpu_ms / 1000.0, 0, 0};
-    errors(*image, reference, p.rmse, p.relmse);
-    result.points.push_back(p);
-    std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
-                 p.rmse, p.relmse, context.device().name.c_str(), settings_text.c_str());
-    if (target == b.max_samples) {
-      const double rays = s.counters[si::kCounterRays];
-      result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
-      const double pixel_samples = double(b.width) * b.height * done;
-      result.evaluations_per_sample = s.counters[si::kCounterEvaluations] / pixel_samples;
-      result.msamples_per_second = pixel_samples / 1e6 / std::max(p.seconds, 1e-9);
+  std::vector<SceneResult> results;
+  for (const Switches& config : configs) {
+    Scene variant = scene;
+    if (!config.culling) variant.render.culling = false;
+    if (!config.relaxation) variant.render.relaxation = 1;
+    SceneResult result;
+    result.name = name;
+    result.switches = config.name;
+    const std::string row_settings = settings_text + " switches=" + config.name;
+    Result<CompiledScene> kernel = compile_scene(variant);
+    if (!kernel) return kernel.errors();
+    auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
+    if (!created) return created.errors();
+    vk::Renderer& renderer = **created;
+    {
+      const vk::RenderStats s = renderer.stats();
+      result.glslang_ms = s.glslang_ms;
+      result.pipeline_ms = s.pipeline_ms;
+      result.first_dispatch_ms = s.first_dispatch_ms;
     }
-  }
-  std::fflush(csv);
-  result.time_to_threshold = time_to_reach(result.points, b.threshold_relmse);
+    // Samples double from 1: each render() adds to the accumulation, so the device time of all
+    // passes so far is the time this many samples cost.
+    std::uint32_t done = 0;
+    for (std::uint32_t target = 1; target <= b.max_samples; target *= 2) {
+      vk::RenderCallbacks callbacks;
+      callbacks.samples_per_pass = target - done;
+      if (Status s = renderer.render(target - done, callbacks); !s) return s.errors();
+      done = target;
+      auto image = renderer.read_image();
+      if (!image) return image.errors();
+      const vk::RenderStats s = renderer.stats();
+      Point p{done, s.gpu_ms / 1000.0, 0, 0};
+      errors(*image, reference, p.rmse, p.relmse);
+      result.points.push_back(p);
+      std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
+                   p.rmse, p.relmse, context.device().name.c_str(), row_settings.c_str());
+      if (target == b.max_samples) {
+        const double rays = s.counters[si::kCounterRays];
+        result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
+        const double pixel_samples = double(b.width) * b.height * done;
+        result.evaluations_per_sample = s.counters[si::kCounterEvaluations] / pixel_samples;
+        result.msamples_per_second = pixel_samples / 1e6 / std::max(p.seconds, 1e-9);
+      }
+    }
+    std::fflush(csv);
+    result.time_to_threshold = time_to_reach(result.points, b.threshold_relmse);
 
-  // The 99th percentile of steps per camera ray, from one sample of the steps view (which
-  // writes steps / max_steps in red).
-  renderer.set_view(3);
-  if (Status s = renderer.render(1); !s) return s.errors();
-  auto steps = renderer.read_image();
-  if (!steps) return steps.errors();
-  std::vector<float> per_pixel;
-  for (std::size_t i = 0; i < steps->pixels.size(); i += 4)
-    per_pixel.push_back(steps->pixels[i] * float(scene.render.max_steps));
-  std::sort(per_pixel.begin(), per_pixel.end());
-  result.steps_p99 = per_pixel[std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())))];
-  return result;
+    // The 99th percentile of steps per camera ray, from one sample of the steps view (which
+    // writes steps / max_steps in red).
+    renderer.set_view(3);
+    if (Status s = renderer.render(1); !s) return s.errors();
+    auto steps = renderer.read_image();
+    if (!steps) return steps.errors();
+    std::vector<float> per_pixel;
+    for (std::size_t i = 0; i < steps->pixels.size(); i += 4)
+      per_pixel.push_back(steps->pixels[i] * float(scene.render.max_steps));
+    std::sort(per_pixel.begin(), per_pixel.end());
+    result.steps_p99 = per_pixel[std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())))];
+    results.push_back(std::move(result));
+  }
+  return results;
 }
 
 // Error against time on log-log axes, one polyline per scene.
@@ -227,6 +251,47 @@ void write_plot(const std::vector<SceneResult>& results, const std::string& path
         << results[k].name << "</text>\n";
   }
   svg << "</svg>\n";
+}
+
+const SceneResult* find_result(const std::vector<SceneResult>& results, const std::string& scene,
+                               const std::string& switches) {
+  for (const SceneResult& r : results)
+    if (r.name == scene && r.switches == switches) return &r;
+  return nullptr;
+}
+
+// Time to the threshold with a switch off over with everything on, per scene and as the
+// geometric mean over the scenes where both reached it; and the 1,000-object scene's cost per
+// sample against the 10-object one's.
+void print_gains(const std::vector<SceneResult>& results, const std::vector<Switches>& configs) {
+  std::vector<std::string> scenes;
+  for (const SceneResult& r : results)
+    if (std::find(scenes.begin(), scenes.end(), r.name) == scenes.end()) scenes.push_back(r.name);
+  for (const Switches& c : configs) {
+    if (c.name == "on") continue;
+    double log_sum = 0;
+    int n = 0;
+    std::printf("gain of %s (time to threshold, %s / on):", c.name == "off" ? "all switches" : c.name.c_str() + 3,
+                c.name.c_str());
+    for (const std::string& scene : scenes) {
+      const SceneResult* on = find_result(results, scene, "on");
+      const SceneResult* other = find_result(results, scene, c.name);
+      if (!on || !other || on->time_to_threshold <= 0 || other->time_to_threshold <= 0) continue;
+      const double ratio = other->time_to_threshold / on->time_to_threshold;
+      std::printf(" %s %.2fx", scene.c_str(), ratio);
+      log_sum += std::log(ratio);
+      ++n;
+    }
+    if (n > 0) std::printf("; geometric mean %.2fx", std::exp(log_sum / n));
+    std::printf("\n");
+  }
+  for (const char* switches : {"on", "off"}) {
+    const SceneResult* many = find_result(results, "full_thousand", switches);
+    const SceneResult* few = find_result(results, "full_ten", switches);
+    if (many && few && many->msamples_per_second > 0)
+      std::printf("cost per sample, full_thousand / full_ten, switches %s: %.2fx\n", switches,
+                  few->msamples_per_second / many->msamples_per_second);
+  }
 }
 
 }  // namespace
@@ -277,38 +342,50 @@ int bench_command(int argc, char** argv) {
   }
   std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
+  // Every switch on and every switch off in each run; a full run also turns each off alone, for
+  // each switch's own gain.
+  std::vector<Switches> configs = {{"on", true, true}, {"off", false, false}};
+  if (!quick) {
+    configs.push_back({"no_culling", false, true});
+    configs.push_back({"no_relaxation", true, false});
+  }
   std::vector<SceneResult> results;
   int failures = 0;
   for (const fs::path& f : files) {
     if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
     const auto start = std::chrono::steady_clock::now();
-    Result<SceneResult> r = bench_scene(**context, f, b, cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
-                                        settings_text, load_options);
+    Result<std::vector<SceneResult>> r = bench_scene(**context, f, b, configs,
+                                                     cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
+                                                     settings_text, load_options);
     if (!r) {
       for (const Diagnostic& d : r.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       ++failures;
       continue;
     }
-    std::fprintf(stderr, "bench: %s done in %.1f s\n", r->name.c_str(),
+    std::fprintf(stderr, "bench: %s done in %.1f s\n", f.stem().string().c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    results.push_back(std::move(r).value());
+    for (SceneResult& one : *r) results.push_back(std::move(one));
   }
   std::fclose(csv);
 
   std::printf("device: %s; %s; threshold relMSE %g\n", (*context)->device().name.c_str(), settings_text.c_str(),
               b.threshold_relmse);
-  std::printf("%-22s %12s %10s %10s %9s %12s %10s %10s %10s\n", "scene", "t_thresh_s", "Msamples/s", "steps/ray",
-              "p99_steps", "evals/sample", "glslang_ms", "pipe_ms", "first_ms");
+  std::printf("%-22s %-14s %12s %10s %10s %9s %12s %10s %10s %10s\n", "scene", "switches", "t_thresh_s",
+              "Msamples/s", "steps/ray", "p99_steps", "evals/sample", "glslang_ms", "pipe_ms", "first_ms");
   for (const SceneResult& r : results) {
     char t[32];
     if (r.time_to_threshold >= 0) std::snprintf(t, sizeof t, "%.3f", r.time_to_threshold);
     else std::snprintf(t, sizeof t, "not reached");
-    std::printf("%-22s %12s %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(), t,
-                r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample, r.glslang_ms,
-                r.pipeline_ms, r.first_dispatch_ms);
+    std::printf("%-22s %-14s %12s %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(),
+                r.switches.c_str(), t, r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample,
+                r.glslang_ms, r.pipeline_ms, r.first_dispatch_ms);
   }
+  print_gains(results, configs);
   const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
-  write_plot(results, plot.empty() ? "bench.svg" : plot, b.threshold_relmse);
+  std::vector<SceneResult> on;
+  for (const SceneResult& r : results)
+    if (r.switches == "on") on.push_back(r);
+  write_plot(on, plot.empty() ? "bench.svg" : plot, b.threshold_relmse);
   std::printf("CSV: %s; plot: %s\n", csv_file.c_str(), plot.c_str());
   return failures == 0 ? 0 : 1;
 }

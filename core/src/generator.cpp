@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "code_writer.h"
+#include "procsdf/bounds.h"
 #include "procsdf/glsl_templates.h"
 
 namespace procsdf {
@@ -70,6 +71,13 @@ class Generator {
 
   // ---- parameter block ----
   std::string field(const std::string& name, FieldType type, glm::dvec4 value) {
+    if (instance_) {
+      // An instanced object's values go to its row of its group's array (see flatten_objects);
+      // the code names them by position, so equal structures give equal code.
+      const std::size_t j = instance_->size();
+      instance_->push_back({type, value});
+      return "@" + std::to_string(j) + "@";
+    }
     const std::uint32_t offset = layout_.add(name, type);
     values_.push_back({offset, type, value});
     return "P." + name;
@@ -288,18 +296,172 @@ class Generator {
   // eval_transform_chain). An unused p1 costs nothing: the compiler drops it.
   static constexpr int kWorldPoint = 1;
 
+  // Objects without bounds (planes, custom nodes without a bounding annotation) are evaluated
+  // at every point. With culling on (render kernels only: the probe kernel is the CPU's exact
+  // twin), a bounded object is evaluated only where its bounding sphere is nearer than the
+  // nearest distance found so far; skipping it cannot change the minimum. Up to
+  // kBvhMinObjects objects that is an inline test per object: SIMD lanes (lavapipe's and a
+  // GPU's) stay in step. From there on a bounding-volume hierarchy (bvh.glsl): each object is
+  // one case of scene_object_distance, and a point visits only the subtrees that can be nearer,
+  // so the cost grows with the objects near the point rather than with all of them.
+  static constexpr std::size_t kBvhMinObjects = 64;
+
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
-    for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+    std::vector<std::optional<BoundingSphere>> bounds;
+    if (options_.kind == KernelKind::Render && scene_.render.culling) bounds = object_bounds(scene_);
+    bounds.resize(scene_.objects.size());
+    std::vector<int> bounded;
+    for (std::size_t i = 0; i < bounds.size(); ++i)
+      if (bounds[i]) bounded.push_back(int(i));
+    const bool use_bvh = bounded.size() >= kBvhMinObjects;
+    // Unbounded objects first: a plane under the scene gives a tight distance to cull against.
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i)
+      if (!bounds[i]) order.push_back(i);
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i)
+      if (bounds[i] && !use_bvh) order.push_back(i);
+    std::uint32_t guard_offset = 0;
+    if (!use_bvh && !bounded.empty())
+      guard_offset = layout_.add_vec4_array("object_sphere", std::uint32_t(bounded.size()));
+    int guards = 0;
+    for (std::size_t i : order) {
       const int index = index_of(scene_.objects[i]);
       if (index < 0) {
         errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
         continue;
       }
+      if (!bounds[i]) {
+        const std::string d = eval(index, kWorldPoint);
+        statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
+                                   "; hit.object = " + std::to_string(i) + "; }",
+                               index});
+        continue;
+      }
+      // A guarded block of its own: nothing computed inside is shared with what follows.
+      const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
+      add_sphere_value(guard_offset + 16 * std::uint32_t(guards), *bounds[i]);
+      ++guards;
+      statements_.push_back({"if (length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance) {", -1});
+      memo_.clear();
       const std::string d = eval(index, kWorldPoint);
+      memo_.clear();
       statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
                                  "; hit.object = " + std::to_string(i) + "; }",
                              index});
+      statements_.push_back({"}", -1});
+    }
+    if (!bounded.empty() && bounded.size() == scene_.objects.size()) {
+      BoundingSphere all = *bounds[std::size_t(bounded[0])];
+      for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
+      scene_sphere_ = true;
+      use_template("ray_sphere.glsl");
+      add_sphere_value(layout_.add("scene_sphere", FieldType::Vec4), all);
+    }
+    if (!use_bvh) return;
+    // Objects of equal structure (a thousand translated copies of one shape, say) share one case
+    // of scene_object_distance: each object's values are one row of its group's array, and the
+    // code reads them by the object's row. Code size then grows with the structures, not with
+    // the objects, and so does lavapipe's compile time.
+    std::vector<Statement> top = std::move(statements_);
+    std::vector<InstanceValue> values;
+    std::vector<std::pair<int, int>> group_and_row(scene_.objects.size(), {-1, -1});
+    for (int i : bounded) {
+      statements_.clear();
+      memo_.clear();
+      node_params_.clear();
+      chain_fields_.clear();
+      values.clear();
+      instance_ = &values;
+      // Names restart per object (each case is its own scope), so equal structures read alike.
+      const int saved_value = next_value_, saved_point = next_point_;
+      next_value_ = 0;
+      next_point_ = kWorldPoint + 1;
+      const std::string d = eval(index_of(scene_.objects[std::size_t(i)]), kWorldPoint);
+      next_value_ = saved_value;
+      next_point_ = saved_point;
+      instance_ = nullptr;
+      std::string signature = d;
+      for (const Statement& st : statements_) signature += "\n" + st.text;
+      for (const InstanceValue& v : values) signature += " " + std::to_string(int(v.type));
+      auto g = std::find_if(object_groups_.begin(), object_groups_.end(),
+                            [&](const ObjectGroup& og) { return og.signature == signature; });
+      if (g == object_groups_.end()) {
+        std::vector<FieldType> types;
+        for (const InstanceValue& v : values) types.push_back(v.type);
+        object_groups_.push_back({signature, std::move(statements_), d, values.size(), {}, types});
+        g = object_groups_.end() - 1;
+      }
+      group_and_row[std::size_t(i)] = {int(g - object_groups_.begin()), int(g->rows.size())};
+      g->rows.push_back(values);
+    }
+    statements_ = std::move(top);
+    memo_.clear();
+    node_params_.clear();
+    chain_fields_.clear();
+    for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
+      ObjectGroup& g = object_groups_[gi];
+      const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
+      const std::uint32_t offset = layout_.add_vec4_array("group" + std::to_string(gi), count);
+      for (std::size_t r = 0; r < g.rows.size(); ++r)
+        for (std::size_t j = 0; j < g.stride; ++j)
+          values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
+      g.rows.clear();
+    }
+    const std::uint32_t ids = layout_.add_vec4_array("object_group", std::uint32_t(scene_.objects.size()));
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i)
+      values_.push_back({ids + 16 * std::uint32_t(i), FieldType::Vec4,
+                         glm::dvec4(group_and_row[i].first, group_and_row[i].second, 0, 0)});
+    add_bvh_fields(bounds, bounded);
+  }
+
+  // An instanced group's code with its value placeholders (@j@) read from row `row` of its array.
+  static std::string instance_code(const std::string& text, std::size_t group, std::size_t stride,
+                                   const std::vector<FieldType>& types) {
+    std::string out;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      if (text[i] != '@') {
+        out += text[i];
+        continue;
+      }
+      const std::size_t end = text.find('@', i + 1);
+      const std::size_t j = std::stoul(text.substr(i + 1, end - i - 1));
+      const char* swizzle = types[j] == FieldType::Vec4 ? "" : types[j] == FieldType::Vec3 ? ".xyz" : ".x";
+      const std::string element = "P.group" + std::to_string(group) + "[row * " + std::to_string(stride) +
+                                  " + " + std::to_string(j) + "]" + swizzle;
+      out += types[j] == FieldType::Int ? "int(" + element + ")" : types[j] == FieldType::UInt ? "uint(" + element + ")" : element;
+      i = end;
+    }
+    return out;
+  }
+
+  // A bounding sphere as a block value: its centre relative to frame_origin, its radius with
+  // room for float rounding of the centre and of the object's own evaluation.
+  BoundingSphere frame_sphere(BoundingSphere s) const {
+    s.center -= frame_origin_;
+    s.radius = s.radius * (1 + 1e-5) + 1e-6 * glm::length(s.center);
+    return s;
+  }
+  void add_sphere_value(std::uint32_t offset, const BoundingSphere& world) {
+    const BoundingSphere s = frame_sphere(world);
+    values_.push_back({offset, FieldType::Vec4, glm::dvec4(s.center, s.radius)});
+  }
+
+  // The hierarchy's nodes as two vec4 arrays: the sphere (frame-relative centre, radius) and the
+  // link (x: the second child, or -1 - object for a leaf). Its shape is fixed by the object count,
+  // so a parameter edit rebuilds it here without changing the source.
+  void add_bvh_fields(const std::vector<std::optional<BoundingSphere>>& bounds, const std::vector<int>& bounded) {
+    std::vector<BoundingSphere> spheres;
+    for (int i : bounded) spheres.push_back(frame_sphere(*bounds[std::size_t(i)]));
+    const std::vector<BvhNode> nodes = build_bvh(spheres);
+    const std::uint32_t sphere_offset = layout_.add_vec4_array("bvh_sphere", std::uint32_t(nodes.size()));
+    const std::uint32_t link_offset = layout_.add_vec4_array("bvh_link", std::uint32_t(nodes.size()));
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      const BvhNode& node = nodes[n];
+      values_.push_back({sphere_offset + 16 * std::uint32_t(n), FieldType::Vec4,
+                         glm::dvec4(node.sphere.center, node.sphere.radius)});
+      const double link = node.item >= 0 ? -1.0 - bounded[std::size_t(node.item)] : double(node.second);
+      values_.push_back({link_offset + 16 * std::uint32_t(n), FieldType::Vec4, glm::dvec4(link, 0, 0, 0)});
     }
   }
 
@@ -449,17 +611,21 @@ class Generator {
     w.line("                         P.debug_distance_color, P.debug_steps_color);");
     w.line("}");
 
+    if (!object_groups_.empty()) write_bounded_objects(w, written);
     w.line("SceneHit scene_map(vec3 p0) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
-    for (const Statement& s : statements_) {
-      if (s.node < 0) {
-        w.line("    " + s.text);
-        continue;
-      }
-      const Node& n = scene_.nodes[std::size_t(s.node)];
-      w.node_line("    " + s.text + "  // " + n.type + " '" + comment_text(n.name) + "'", scene_.source_file, n.line, n.name);
-    }
+    write_statements(w, statements_, "    ");
+    if (!object_groups_.empty()) w.line("    bvh_closest(p0, hit);");
     w.line("    return hit;");
+    w.line("}");
+    // Where a ray can meet anything: with every object bounded, inside the root's sphere.
+    w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
+    if (scene_sphere_) {
+      w.line("    ray_sphere_interval(origin, direction, P.scene_sphere, t_enter, t_exit);");
+    } else {
+      w.line("    t_enter = 0.0;");
+      w.line("    t_exit = INFINITY;");
+    }
     w.line("}");
 
     if (options_.kind != KernelKind::Probe) {
@@ -484,6 +650,45 @@ class Generator {
     return out;
   }
 
+  void write_statements(CodeWriter& w, const std::vector<Statement>& statements, const std::string& indent) {
+    for (const Statement& s : statements) {
+      if (s.node < 0) {
+        w.line(indent + s.text);
+        continue;
+      }
+      const Node& n = scene_.nodes[std::size_t(s.node)];
+      w.node_line(indent + s.text + "  // " + n.type + " '" + comment_text(n.name) + "'", scene_.source_file,
+                  n.line, n.name);
+    }
+  }
+
+  void write_bounded_objects(CodeWriter& w, std::set<std::string>& written) {
+    w.line("vec4 scene_bvh_sphere(int node) {");
+    w.line("    return P.bvh_sphere[node];");
+    w.line("}");
+    w.line("int scene_bvh_link(int node) {");
+    w.line("    return int(P.bvh_link[node].x);");
+    w.line("}");
+    w.line("float scene_object_distance(int object, vec3 p0) {");
+    w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
+    w.line("    vec4 id = P.object_group[object];");
+    w.line("    int row = int(id.y);");
+    w.line("    switch (int(id.x)) {");
+    for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
+      const ObjectGroup& g = object_groups_[gi];
+      w.line("    case " + std::to_string(gi) + ": {");
+      std::vector<Statement> code = g.statements;
+      for (Statement& st : code) st.text = instance_code(st.text, gi, g.stride, g.types);
+      write_statements(w, code, "        ");
+      w.line("        return " + g.distance + ";");
+      w.line("    }");
+    }
+    w.line("    }");
+    w.line("    return INFINITY;");
+    w.line("}");
+    write_template(w, "bvh.glsl", written);
+  }
+
   // One switch per material entry point, over the objects (each object has one material).
   void write_material_dispatch(CodeWriter& w) {
     // Materials see world positions; the integrator's are frame-relative.
@@ -492,10 +697,24 @@ class Generator {
       w.line(signature + " {");
       if (signature.find("frame_position") != std::string::npos)
         w.line("    vec3 position = frame_position + P.frame_origin;");
-      w.line("    switch (object) {");
+      // Objects that share a material share one call: one case list per distinct call, and no
+      // switch at all when every object has the same material.
+      std::vector<std::pair<std::string, std::vector<std::size_t>>> groups;
       for (std::size_t i = 0; i < material_calls_.size(); ++i) {
-        w.line("    case " + std::to_string(i) + ":");
-        w.line("        return " + material_calls_[i].*call + ";");
+        const std::string& text = material_calls_[i].*call;
+        auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == text; });
+        if (it == groups.end()) groups.push_back({text, {i}});
+        else it->second.push_back(i);
+      }
+      if (groups.size() == 1) {
+        w.line("    return " + groups[0].first + ";");
+        w.line("}");
+        return;
+      }
+      w.line("    switch (object) {");
+      for (const auto& [text, objects] : groups) {
+        for (std::size_t i : objects) w.line("    case " + std::to_string(i) + ":");
+        w.line("        return " + text + ";");
       }
       w.line("    }");
       w.line("    return " + fallback + ";");
@@ -618,6 +837,21 @@ class Generator {
   std::vector<MaterialCalls> material_calls_;
   std::vector<Light> lights_;
   std::map<std::pair<int, int>, std::string> memo_;
+  struct InstanceValue {
+    FieldType type;
+    glm::dvec4 value;
+  };
+  struct ObjectGroup {
+    std::string signature;  // the code with placeholders, and the value types
+    std::vector<Statement> statements;
+    std::string distance;
+    std::size_t stride;     // values per object
+    std::vector<std::vector<InstanceValue>> rows;  // until laid out
+    std::vector<FieldType> types;
+  };
+  std::vector<ObjectGroup> object_groups_;
+  std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
+  bool scene_sphere_ = false;  // every object is bounded: rays march only inside P.scene_sphere
   std::map<int, std::vector<std::string>> node_params_;
   std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
   int next_value_ = 0;

@@ -37,6 +37,13 @@ std::uint32_t ParamLayout::add(std::string name, FieldType type) {
   return offset;
 }
 
+std::uint32_t ParamLayout::add_vec4_array(std::string name, std::uint32_t count) {
+  const std::uint32_t offset = (end_ + 15) / 16 * 16;
+  fields_.push_back(ParamField{std::move(name), FieldType::Vec4, offset, count});
+  end_ = offset + 16 * count;
+  return offset;
+}
+
 const ParamField* ParamLayout::find(std::string_view name) const {
   for (const ParamField& f : fields_)
     if (f.name == name) return &f;
@@ -55,6 +62,7 @@ std::string ParamLayout::glsl_members() const {
     out += glsl_type_name(f.type);
     out += ' ';
     out += f.name;
+    if (f.count > 0) out += "[" + std::to_string(f.count) + "]";
     out += ";\n";
   }
   if (fields_.empty()) out += "    vec4 unused;\n";

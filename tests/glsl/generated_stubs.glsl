@@ -30,3 +30,16 @@ SphereLight scene_light(int index) {
 int light_of_object(int object) {
     return object == 1 ? 0 : -1;
 }
+void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {
+    t_enter = 0.0;
+    t_exit = INFINITY;
+}
+vec4 scene_bvh_sphere(int node) {
+    return vec4(0.0, 0.0, 0.0, 1.0);
+}
+int scene_bvh_link(int node) {
+    return -1;
+}
+float scene_object_distance(int object, vec3 p0) {
+    return length(p0) - 1.0;
+}

@@ -133,8 +133,8 @@ ExpectedType expected_type(FieldType type) {
   return {B::Unknown, 0};
 }
 
-bool type_is(const spirv_cross::SPIRType& t, ExpectedType e) {
-  return t.basetype == e.base && t.vecsize == e.vecsize && t.columns == 1 && t.array.empty();
+bool type_is(const spirv_cross::SPIRType& t, ExpectedType e, bool array = false) {
+  return t.basetype == e.base && t.vecsize == e.vecsize && t.columns == 1 && t.array.empty() != array;
 }
 
 std::string type_text(const spirv_cross::SPIRType& t) {
@@ -181,7 +181,13 @@ void check_params_block(const spirv_cross::Compiler& comp, const spirv_cross::Re
                                   std::to_string(it->offset) + ", layout offset " +
                                   std::to_string(field.offset)));
     }
-    if (!type_is(*it->type, expected_type(field.type))) {
+    const std::uint32_t shader_count = it->type->array.empty() ? 0 : it->type->array[0];
+    if (shader_count != field.count) {
+      errors.push_back(make_error("parameter field '" + field.name + "': shader array length " +
+                                  std::to_string(shader_count) + ", layout length " +
+                                  std::to_string(field.count)));
+    }
+    if (!type_is(*it->type, expected_type(field.type), field.count > 0)) {
       errors.push_back(make_error("parameter field '" + field.name + "': shader type " +
                                   type_text(*it->type) + ", layout type " +
                                   glsl_type_name(field.type)));

@@ -24,12 +24,15 @@ struct ParamField {
   std::string name;  // a valid GLSL identifier, unique in the block
   FieldType type;
   std::uint32_t offset;  // bytes from the start of the block, std430 rules
+  std::uint32_t count = 0;  // 0: one value; n: an array of n (vec4 only, stride 16)
 };
 
 class ParamLayout {
  public:
   // Appends a field at the next std430 position and returns its offset.
   std::uint32_t add(std::string name, FieldType type);
+  // Appends an array of `count` vec4s (std430 stride 16) and returns its offset.
+  std::uint32_t add_vec4_array(std::string name, std::uint32_t count);
 
   const std::vector<ParamField>& fields() const { return fields_; }
   const ParamField* find(std::string_view name) const;

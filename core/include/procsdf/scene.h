@@ -44,6 +44,9 @@ struct RenderSettings {
   // Over-relaxed sphere tracing: steps of this many times the distance, checked and undone when
   // unsafe (docs/RENDERING.md). 1 is plain sphere tracing; below 2.
   double relaxation = 1.6;
+  // Culling: bounds for every object from the graph, a bounding-volume hierarchy over them, and
+  // rays marched only inside the scene's bounds (docs/RENDERING.md). Off: every object everywhere.
+  bool culling = true;
   std::uint32_t seed = 1;
   double exposure = 0;
   std::string tonemap = "clamp";  // "clamp" or "filmic"

@@ -1,0 +1,203 @@
+// See bounds.h. Each built-in primitive's sphere is written from its formula; operations and
+// transforms combine their inputs' spheres.
+#include "procsdf/bounds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <unordered_map>
+#include <numeric>
+
+#include "procsdf/node_table.h"
+#include "procsdf/type_registry.h"
+
+namespace procsdf {
+namespace {
+
+using glm::dvec3;
+
+std::optional<BoundingSphere> primitive_bounds(const NodeType& type, const ParamValues& v) {
+  const auto param = [&](const char* name) { return v[std::size_t(type.param_index(name))].v; };
+  if (type.custom) {
+    if (!type.bounds) return std::nullopt;
+    const DeclaredBounds& b = *type.bounds;
+    if (b.is_sphere) return BoundingSphere{b.center, b.radius};
+    return BoundingSphere{0.5 * (b.min + b.max), 0.5 * glm::length(b.max - b.min)};
+  }
+  const std::string& n = type.name;
+  if (n == "sphere") return BoundingSphere{dvec3(0), param("radius").x};
+  if (n == "box" || n == "round_box" || n == "box_frame")
+    return BoundingSphere{dvec3(0), 0.5 * glm::length(param("size"))};
+  if (n == "torus") return BoundingSphere{dvec3(0), std::abs(param("major_radius").x) + param("minor_radius").x};
+  if (n == "cone") {
+    const double h = param("height").x;
+    const double base = h * std::tan(param("angle").x * 3.14159265358979323846 / 180.0);
+    return BoundingSphere{dvec3(0, 0.5 * h, 0), std::sqrt(base * base + 0.25 * h * h)};
+  }
+  if (n == "capsule") {
+    const dvec3 a = param("a"), b = param("b");
+    return BoundingSphere{0.5 * (a + b), 0.5 * glm::length(b - a) + param("radius").x};
+  }
+  if (n == "cylinder") {
+    const dvec3 a = param("a"), b = param("b");
+    const double half = 0.5 * glm::length(b - a), r = param("radius").x;
+    return BoundingSphere{0.5 * (a + b), std::sqrt(half * half + r * r)};
+  }
+  return std::nullopt;  // plane, and anything unknown: unbounded
+}
+
+BoundingSphere grown(BoundingSphere s, double by) {
+  s.radius += by;
+  return s;
+}
+
+class BoundsAnalysis {
+ public:
+  explicit BoundsAnalysis(const Scene& scene) : scene_(scene), types_(scene.registry()) {
+    for (std::size_t i = 0; i < scene.nodes.size(); ++i) index_.emplace(scene.nodes[i].name, int(i));
+  }
+
+  int index_of(const std::string& name) const {
+    const auto it = index_.find(name);
+    return it == index_.end() ? -1 : it->second;
+  }
+
+  std::optional<BoundingSphere> of(int index) {
+    if (index < 0) return std::nullopt;
+    if (auto it = memo_.find(index); it != memo_.end()) return it->second;
+    const Node& node = scene_.nodes[std::size_t(index)];
+    const NodeType* type = types_.find_node_type(node.type);
+    std::optional<BoundingSphere> out;
+    if (type) out = compute(node, *type);
+    memo_[index] = out;
+    return out;
+  }
+
+ private:
+  std::optional<BoundingSphere> input(const Node& node, std::size_t i) {
+    return i < node.inputs.size() ? of(index_of(node.inputs[i])) : std::nullopt;
+  }
+
+  std::optional<BoundingSphere> compute(const Node& node, const NodeType& type) {
+    switch (type.category) {
+      case NodeCategory::Object:
+        return input(node, 0);
+      case NodeCategory::Primitive:
+        return primitive_bounds(type, node.params);
+      case NodeCategory::Transform: {
+        if (!type.is_similarity()) return std::nullopt;  // a custom warp can move anything anywhere
+        const std::optional<BoundingSphere> in = input(node, 0);
+        if (!in) return std::nullopt;
+        const Similarity m = type.cpu_transform(node.params);
+        return BoundingSphere{m.apply(in->center), m.scale * in->radius};
+      }
+      case NodeCategory::Operation:
+        return operation(node, type);
+    }
+    return std::nullopt;
+  }
+
+  std::optional<BoundingSphere> operation(const Node& node, const NodeType& type) {
+    if (type.custom) return std::nullopt;
+    const std::string& n = type.name;
+    const auto k = [&] { return node.params[std::size_t(type.param_index("k"))].v.x; };
+    if (n == "union" || n == "smooth_union") {
+      // The polynomial smooth minimum lies at most k/4 below the minimum: the surface moves out
+      // by at most that (for 1-Lipschitz inputs).
+      std::optional<BoundingSphere> all;
+      for (std::size_t i = 0; i < node.inputs.size(); ++i) {
+        const std::optional<BoundingSphere> in = input(node, i);
+        if (!in) return std::nullopt;
+        all = all ? enclose(*all, *in) : *in;
+      }
+      if (all && n == "smooth_union") all = grown(*all, 0.25 * k());
+      return all;
+    }
+    if (n == "intersection" || n == "smooth_intersection") {
+      // Both lie at or above the maximum: inside every input's bounds, so the smallest will do.
+      std::optional<BoundingSphere> best;
+      for (std::size_t i = 0; i < node.inputs.size(); ++i) {
+        const std::optional<BoundingSphere> in = input(node, i);
+        if (in && (!best || in->radius < best->radius)) best = in;
+      }
+      return best;
+    }
+    if (n == "subtraction" || n == "smooth_subtraction") return input(node, 0);
+    if (n == "round") {
+      const std::optional<BoundingSphere> in = input(node, 0);
+      return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
+    }
+    if (n == "onion") {
+      const std::optional<BoundingSphere> in = input(node, 0);
+      return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
+    }
+    return std::nullopt;
+  }
+
+  const Scene& scene_;
+  const TypeRegistry& types_;
+  std::unordered_map<std::string, int> index_;
+  std::unordered_map<int, std::optional<BoundingSphere>> memo_;
+};
+
+int build(const std::vector<BoundingSphere>& items, std::vector<int>& order, int begin, int end,
+          std::vector<BvhNode>& out) {
+  const int index = int(out.size());
+  out.push_back({});
+  if (end - begin == 1) {
+    out[std::size_t(index)].sphere = items[std::size_t(order[std::size_t(begin)])];
+    out[std::size_t(index)].item = order[std::size_t(begin)];
+    return index;
+  }
+  dvec3 lo(INFINITY), hi(-INFINITY);
+  for (int i = begin; i < end; ++i) {
+    lo = glm::min(lo, items[std::size_t(order[std::size_t(i)])].center);
+    hi = glm::max(hi, items[std::size_t(order[std::size_t(i)])].center);
+  }
+  const dvec3 extent = hi - lo;
+  const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+  const int middle = begin + (end - begin) / 2;
+  std::nth_element(order.begin() + begin, order.begin() + middle, order.begin() + end, [&](int a, int b) {
+    return items[std::size_t(a)].center[axis] < items[std::size_t(b)].center[axis];
+  });
+  const int first = build(items, order, begin, middle, out);
+  const int second = build(items, order, middle, end, out);
+  out[std::size_t(index)].sphere = enclose(out[std::size_t(first)].sphere, out[std::size_t(second)].sphere);
+  out[std::size_t(index)].second = second;
+  return index;
+}
+
+}  // namespace
+
+BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b) {
+  const dvec3 ab = b.center - a.center;
+  const double d = glm::length(ab);
+  if (d + b.radius <= a.radius) return a;
+  if (d + a.radius <= b.radius) return b;
+  const double radius = 0.5 * (d + a.radius + b.radius);
+  // Slightly larger than exact, so float rounding on the device never cuts a surface.
+  return BoundingSphere{a.center + ab * ((radius - a.radius) / d), radius * (1 + 1e-6)};
+}
+
+std::optional<BoundingSphere> node_bounds(const Scene& scene, int node_index) {
+  return BoundsAnalysis(scene).of(node_index);
+}
+
+std::vector<std::optional<BoundingSphere>> object_bounds(const Scene& scene) {
+  BoundsAnalysis analysis(scene);
+  std::vector<std::optional<BoundingSphere>> out;
+  for (const std::string& name : scene.objects) out.push_back(analysis.of(analysis.index_of(name)));
+  return out;
+}
+
+std::vector<BvhNode> build_bvh(const std::vector<BoundingSphere>& items) {
+  std::vector<BvhNode> out;
+  if (items.empty()) return out;
+  std::vector<int> order(items.size());
+  std::iota(order.begin(), order.end(), 0);
+  out.reserve(2 * items.size());
+  build(items, order, 0, int(items.size()), out);
+  return out;
+}
+
+}  // namespace procsdf

@@ -1,0 +1,233 @@
+// Culling (issue 6): the CPU's bounds hold every surface, the hierarchy over them is sound, and a
+// culled render equals the plain one within noise on every scene of the bench suite.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <set>
+
+#include "procsdf/bounds.h"
+#include "procsdf/cpu_field.h"
+#include "procsdf/type_registry.h"
+#include "test_support.h"
+
+namespace procsdf {
+namespace {
+
+constexpr std::uint32_t kAlbedoView = 4;
+
+// A parameter value in the range of its spec and the few-units scale of the test volume.
+glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
+  double lo = std::max(spec.min, -1.5), hi = std::min(spec.max, 1.5);
+  if (spec.name == "degrees" || spec.name == "angle") {
+    lo = std::max(spec.min, 5.0);
+    hi = std::min(spec.max, 80.0);
+  }
+  if (spec.name == "size" || spec.name == "factor" || spec.name == "height") lo = std::max(lo, 0.2);
+  std::uniform_real_distribution<double> u(lo, hi);
+  return {u(rng), u(rng), u(rng)};
+}
+
+TEST_CASE("bounds: every built-in node's sphere holds its surface and bounds its distance") {
+  const std::shared_ptr<const TypeRegistry> registry = TypeRegistry::builtin();
+  std::mt19937 rng(7);
+  int checked_types = 0;
+  for (const NodeType& type : registry->node_types()) {
+    if (type.category == NodeCategory::Object) continue;
+    CAPTURE(type.name);
+    std::string inputs;
+    if (type.min_inputs >= 2) inputs = R"(, "inputs": ["a", "b_at"])";
+    else if (type.min_inputs == 1) inputs = R"(, "input": "b_at")";
+    const Scene base = test::load_text(R"({"procsdf": 1,
+      "materials": {"clay": {"type": "diffuse"}},
+      "nodes": {"a": {"type": "sphere", "radius": 0.5},
+                "b": {"type": "box", "size": [0.6, 0.9, 0.4]},
+                "b_at": {"type": "translate", "input": "b", "offset": [0.4, 0.1, 0]},
+                "subject": {"type": ")" + type.name + "\"" + inputs + R"(},
+                "thing": {"type": "object", "input": "subject", "material": "clay"}},
+      "objects": ["thing"]})");
+    for (int trial = 0; trial < 4; ++trial) {
+      Scene scene = base;
+      if (trial > 0)
+        for (const ParamSpec& p : type.params)
+          if (p.kind != ParamKind::Name) (void)set_parameter(scene, "subject", p.name, random_value(p, rng));
+      const std::optional<BoundingSphere> sphere = object_bounds(scene)[0];
+      if (type.name == "plane") {
+        CHECK_FALSE(sphere.has_value());
+        continue;
+      }
+      REQUIRE(sphere.has_value());
+      const CpuField field(scene);
+      std::uniform_real_distribution<double> u(-4.0, 4.0);
+      int inside = 0;
+      for (int i = 0; i < 4000; ++i) {
+        const glm::dvec3 p(u(rng), u(rng), u(rng));
+        const double d = field.evaluate(p).distance;
+        const double lower = sphere->lower_distance(p);
+        if (d <= 0) {
+          ++inside;
+          CHECK(lower <= 1e-9);
+        }
+        // Outside the sphere, the distance to the surface is at least the distance to the sphere:
+        // checked where the field is exact (a bound field may be smaller than the true distance).
+        if (type.exact_distance && lower > 0) CHECK(d >= lower - 1e-9);
+      }
+      (void)inside;
+    }
+    ++checked_types;
+  }
+  CHECK(checked_types > 15);
+}
+
+TEST_CASE("bounds: the hierarchy holds each object once and each child inside its parent") {
+  std::mt19937 rng(3);
+  for (int n : {1, 2, 3, 17, 100, 1000}) {
+    CAPTURE(n);
+    std::uniform_real_distribution<double> u(-10, 10), r(0.01, 2);
+    std::vector<BoundingSphere> items;
+    for (int i = 0; i < n; ++i) items.push_back({{u(rng), u(rng), u(rng)}, r(rng)});
+    const std::vector<BvhNode> nodes = build_bvh(items);
+    REQUIRE(nodes.size() == std::size_t(2 * n - 1));
+    std::multiset<int> seen;
+    int depth_limit = 1;
+    while ((1 << (depth_limit - 1)) < n) ++depth_limit;
+    // Walk it: children inside parents, depth within ceil(log2 n) + 1 levels.
+    std::vector<std::pair<int, int>> stack{{0, 1}};
+    int deepest = 0;
+    while (!stack.empty()) {
+      const auto [i, depth] = stack.back();
+      stack.pop_back();
+      deepest = std::max(deepest, depth);
+      const BvhNode& node = nodes[std::size_t(i)];
+      if (node.item >= 0) {
+        seen.insert(node.item);
+        const BoundingSphere& s = items[std::size_t(node.item)];
+        CHECK(glm::length(node.sphere.center - s.center) + s.radius <= node.sphere.radius + 1e-9);
+        continue;
+      }
+      for (int child : {i + 1, node.second}) {
+        const BvhNode& c = nodes[std::size_t(child)];
+        CHECK(glm::length(c.sphere.center - node.sphere.center) + c.sphere.radius <= node.sphere.radius * (1 + 1e-5));
+        stack.push_back({child, depth + 1});
+      }
+    }
+    CHECK(seen.size() == std::size_t(n));
+    CHECK(std::set<int>(seen.begin(), seen.end()).size() == std::size_t(n));
+    CHECK(deepest <= depth_limit);
+  }
+}
+
+double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
+  double sum = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    if (i % 4 != 3) sum += (double(a.pixels[i]) - b.pixels[i]) * (double(a.pixels[i]) - b.pixels[i]);
+  return std::sqrt(sum / double(a.pixels.size() * 3 / 4));
+}
+
+// Renders scene variants, one renderer per distinct structure: the variants that differ only in
+// parameters (seed, relaxation) share a pipeline, so lavapipe compiles each structure once.
+class VariantRenderer {
+ public:
+  explicit VariantRenderer(vk::VulkanContext& context) : context_(context) {}
+  ImageRGBA32F render(const Scene& scene, std::uint32_t view = 0) {
+    auto compiled = compile_scene(scene);
+    INFO(compiled.error_text());
+    REQUIRE(compiled.ok());
+    std::unique_ptr<vk::Renderer>& renderer = renderers_[compiled->source_hash];
+    if (!renderer) {
+      auto created = vk::Renderer::create(context_, *compiled, scene.render.width, scene.render.height);
+      INFO(created.error_text());
+      REQUIRE(created.ok());
+      renderer = std::move(created).value();
+    }
+    REQUIRE(renderer->update_params(compiled->params).ok());
+    renderer->set_view(view);
+    renderer->reset_accumulation();
+    REQUIRE(renderer->render(std::uint32_t(scene.render.samples)).ok());
+    CHECK(renderer->stats().counters[shader_interface::kCounterNanDropped] == 0);
+    auto image = renderer->read_image();
+    REQUIRE(image.ok());
+    return std::move(image).value();
+  }
+
+ private:
+  vk::VulkanContext& context_;
+  std::map<std::uint64_t, std::unique_ptr<vk::Renderer>> renderers_;
+};
+
+// Every scene of the bench suite (but the 1,000-object one, whose plain form takes minutes to
+// compile on lavapipe; its culled form is in the bench), and a 100-object grid that takes the
+// hierarchy path: culled and relaxed against plain. What a camera ray hits (the albedo view, at
+// the same sample positions) must agree but for the odd silhouette sample; the image must differ
+// from plain by no more than plain differs from itself under another seed. A path that starts a
+// march elsewhere (a relaxed step, a ray clipped to the scene's sphere) lands a hair away and
+// may continue differently, so the beauty images are independent estimates, not equal bits.
+TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise on every bench scene") {
+  std::vector<Scene> scenes;
+  for (const auto& entry : std::filesystem::directory_iterator(test::source_path("samples/bench"))) {
+    if (entry.path().extension() != ".json" || entry.path().stem().string() == "full_thousand") continue;
+    auto s = load_scene_file(entry.path().string());
+    INFO(s.error_text());
+    REQUIRE(s.ok());
+    scenes.push_back(std::move(s).value());
+  }
+  {
+    std::string nodes = R"("ball": {"type": "sphere", "radius": 0.3}, "ground": {"type": "plane"},
+                           "floor": {"type": "object", "input": "ground", "material": "c0"})";
+    std::string objects = R"("floor")";
+    for (int i = 0; i < 100; ++i) {
+      const std::string n = "b" + std::to_string(i);
+      nodes += ",\"" + n + "\": {\"type\": \"translate\", \"input\": \"ball\", \"offset\": [" +
+               std::to_string((i % 10) * 0.7 - 3.2) + ", 0.3, " + std::to_string((i / 10) * 0.7 - 3.2) + "]}";
+      nodes += ",\"" + n + "_o\": {\"type\": \"object\", \"input\": \"" + n + "\", \"material\": \"c" +
+               std::to_string(i % 3) + "\"}";
+      objects += ",\"" + n + "_o\"";
+    }
+    scenes.push_back(test::load_text(R"({"procsdf": 1,
+      "camera": {"position": [4, 3, 6], "target": [0, 0, 0], "fov_y": 45},
+      "materials": {"c0": {"type": "diffuse", "color": [0.8, 0.8, 0.8]},
+                    "c1": {"type": "metal", "color": [0.9, 0.6, 0.3], "roughness": 0.2},
+                    "c2": {"type": "dielectric"}},
+      "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}"));
+  }
+  auto context = test::make_context();
+  for (Scene& scene : scenes) {
+    VariantRenderer renderer(*context);
+    CAPTURE(scene.source_file);
+    CAPTURE(scene.objects.size());
+    scene.render.width = 48;
+    scene.render.height = 32;
+    scene.render.samples = 32;
+    Scene plain = scene;
+    plain.render.culling = false;
+    plain.render.relaxation = 1;
+    const ImageRGBA32F reference = renderer.render(plain);
+    plain.render.seed += 1;
+    const double noise = rmse(reference, renderer.render(plain));
+    REQUIRE(noise > 0);
+    Scene culled = scene;
+    culled.render.relaxation = 1;
+    Scene relaxed = scene;
+    relaxed.render.culling = false;
+    plain.render.seed -= 1;
+    const ImageRGBA32F plain_albedo = renderer.render(plain, kAlbedoView);
+    for (const Scene* variant : {&scene, &culled, &relaxed}) {
+      CAPTURE(variant->render.culling);
+      CAPTURE(variant->render.relaxation);
+      const double albedo_difference = rmse(plain_albedo, renderer.render(*variant, kAlbedoView));
+      CAPTURE(albedo_difference);
+      CHECK(albedo_difference < 0.02);
+      const double difference = rmse(reference, renderer.render(*variant));
+      CAPTURE(difference);
+      CAPTURE(noise);
+      CHECK(difference < 1.1 * noise);
+    }
+  }
+  test::check_validation_clean(*context);
+}
+
+}  // namespace
+}  // namespace procsdf
