@@ -429,5 +429,32 @@ TEST_CASE("stability: an IOR below 1 and a scale of 0 are load errors that say w
   CHECK(b.error_text().find("'z'") != std::string::npos);
 }
 
+
+TEST_CASE("stability: a plane normal of 1e-30 renders finite and a chain of scales past float is a clear error") {
+  auto context = test::make_context();
+  const Scene tiny = test::load_text(R"({"procsdf": 1,
+    "camera": {"position": [0, 1, 4], "target": [0, 0, 0]},
+    "render": {"width": 24, "height": 16, "samples": 2},
+    "materials": {"c": {"type": "diffuse"}},
+    "nodes": {"g": {"type": "plane", "normal": [0, 1e-30, 0]},
+              "o": {"type": "object", "input": "g", "material": "c"}},
+    "objects": ["o"]})");
+  const ImageRGBA32F image = test::render_scene(*context, tiny, nullptr, 1);
+  CHECK(all_finite(image));
+  // The normals view shows the plane's normal, up: green 1.
+  CHECK(image.pixels[std::size_t(4 * (15 * 24 + 12) + 1)] == doctest::Approx(1.0).epsilon(0.01));
+  std::string nodes = R"("s0": {"type": "sphere"})";
+  for (int i = 1; i <= 7; ++i)
+    nodes += ", \"s" + std::to_string(i) + "\": {\"type\": \"scale\", \"input\": \"s" + std::to_string(i - 1) +
+             "\", \"factor\": 1e-6}";
+  const Scene shrunk = test::load_text(R"({"procsdf": 1, "materials": {"c": {"type": "diffuse"}},
+    "nodes": {)" + nodes + R"(, "o": {"type": "object", "input": "s7", "material": "c"}}, "objects": ["o"]})");
+  const auto compiled = compile_scene(shrunk);
+  REQUIRE_FALSE(compiled.ok());
+  CHECK(compiled.error_text().find("'s7'") != std::string::npos);
+  CHECK(compiled.error_text().find("compose to a scale of 1e-42") != std::string::npos);
+  test::check_validation_clean(*context);
+}
+
 }  // namespace
 }  // namespace procsdf

@@ -247,6 +247,15 @@ class Generator {
       const Node& n = scene_.nodes[std::size_t(*it)];
       motion = motion.then(types_.find_node_type(n.type)->cpu_transform(n.params));
     }
+    // Float holds the composed matrix only within a range of scales (each scale node alone may be
+    // 1e-6 to 1e6, but seven in a row overflow it).
+    if (!(motion.scale >= kMinChainScale && motion.scale <= kMaxChainScale)) {
+      const Node& n = scene_.nodes[std::size_t(top)];
+      char text[160];
+      std::snprintf(text, sizeof text, "the transforms from here down compose to a scale of %g; expected between %g and %g",
+                    motion.scale, kMinChainScale, kMaxChainScale);
+      errors_.push_back(make_error(text, scene_.source_file, n.line, n.name));
+    }
     // At the top of the graph the chain reads the frame-relative point: world = p0 + origin.
     const bool from_frame = point == kWorldPoint;
     auto fields = chain_fields_.find({top, from_frame});
@@ -295,6 +304,7 @@ class Generator {
   // the top of the graph that are not transform chains (which read p0 directly, see
   // eval_transform_chain). An unused p1 costs nothing: the compiler drops it.
   static constexpr int kWorldPoint = 1;
+  static constexpr double kMinChainScale = 1e-12, kMaxChainScale = 1e12;
 
   // Objects without bounds (planes, custom nodes without a bounding annotation) are evaluated
   // at every point. With culling on (render kernels only: the probe kernel is the CPU's exact
