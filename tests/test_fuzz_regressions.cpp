@@ -43,9 +43,12 @@ std::string read_text(const fs::path& path) {
 // The kept inputs, as "<target>/<file>", in a stable order.
 std::vector<std::string> kept_inputs() {
   std::vector<std::string> out;
-  for (const char* target : {"scene", "procsdf", "custom"})
+  // A target with no kept input has no folder (git keeps no empty folders).
+  for (const char* target : {"scene", "procsdf", "custom"}) {
+    if (!fs::is_directory(kRegressions / target)) continue;
     for (const auto& entry : fs::directory_iterator(kRegressions / target))
       if (entry.is_regular_file()) out.push_back(std::string(target) + "/" + entry.path().filename().string());
+  }
   std::sort(out.begin(), out.end());
   return out;
 }
