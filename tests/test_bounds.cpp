@@ -120,13 +120,6 @@ TEST_CASE("bounds: the hierarchy holds each object once and each child inside it
   }
 }
 
-double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
-  double sum = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    if (i % 4 != 3) sum += (double(a.pixels[i]) - b.pixels[i]) * (double(a.pixels[i]) - b.pixels[i]);
-  return std::sqrt(sum / double(a.pixels.size() * 3 / 4));
-}
-
 // Renders scene variants, one renderer per distinct structure: the variants that differ only in
 // parameters (seed, relaxation) share a pipeline, so lavapipe compiles each structure once.
 class VariantRenderer {
@@ -206,7 +199,7 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
     plain.render.relaxation = 1;
     const ImageRGBA32F reference = renderer.render(plain);
     plain.render.seed += 1;
-    const double noise = rmse(reference, renderer.render(plain));
+    const double noise = test::rmse(reference, renderer.render(plain));
     REQUIRE(noise > 0);
     Scene culled = scene;
     culled.render.relaxation = 1;
@@ -217,10 +210,10 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
     for (const Scene* variant : {&scene, &culled, &relaxed}) {
       CAPTURE(variant->render.culling);
       CAPTURE(variant->render.relaxation);
-      const double albedo_difference = rmse(plain_albedo, renderer.render(*variant, kAlbedoView));
+      const double albedo_difference = test::rmse(plain_albedo, renderer.render(*variant, kAlbedoView));
       CAPTURE(albedo_difference);
       CHECK(albedo_difference < 0.02);
-      const double difference = rmse(reference, renderer.render(*variant));
+      const double difference = test::rmse(reference, renderer.render(*variant));
       CAPTURE(difference);
       CAPTURE(noise);
       CHECK(difference < 1.1 * noise);

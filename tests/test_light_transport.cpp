@@ -52,18 +52,6 @@ double mean_channel(const ImageRGBA32F& image, int c = 0) {
   return sum / double(image.pixels.size() / 4);
 }
 
-double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    if (i % 4 == 3) continue;
-    const double d = double(a.pixels[i]) - double(b.pixels[i]);
-    sum += d * d;
-    ++n;
-  }
-  return std::sqrt(sum / double(n));
-}
-
 // The Lights sample at a small size, with the given samples and seed.
 Scene small_lights(int width, int height, int samples, std::uint32_t seed) {
   Scene scene = test::load_sample("lights.json");
@@ -136,7 +124,7 @@ TEST_CASE("light transport: next-event estimation with MIS cuts the error of the
   const ImageRGBA32F with_nee = render(*context, scene);
   scene.render.next_event_estimation = false;
   const ImageRGBA32F without = render(*context, scene);
-  const double e_nee = rmse(with_nee, reference), e_plain = rmse(without, reference);
+  const double e_nee = test::rmse(with_nee, reference), e_plain = test::rmse(without, reference);
   INFO("RMSE at 16 samples: with NEE+MIS " << e_nee << ", material sampling only " << e_plain);
   CHECK(e_plain >= 4 * e_nee);
   // Both estimate the same image: their means agree with the reference's.
@@ -154,7 +142,7 @@ TEST_CASE("light transport: error against a converged reference falls like 1/sqr
   for (int n : {8, 16, 32, 64, 128}) {
     scene.render.samples = n;
     xs.push_back(std::log(double(n)));
-    ys.push_back(std::log(rmse(render(*context, scene), reference)));
+    ys.push_back(std::log(test::rmse(render(*context, scene), reference)));
   }
   double mx = 0, my = 0;
   for (std::size_t i = 0; i < xs.size(); ++i) {

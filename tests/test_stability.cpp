@@ -69,19 +69,6 @@ Scene placed_scene(glm::dvec3 offset, double factor, std::uint32_t seed = 1) {
   return test::load_text(text);
 }
 
-double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
-  REQUIRE(a.pixels.size() == b.pixels.size());
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    if (i % 4 == 3) continue;
-    const double d = double(a.pixels[i]) - double(b.pixels[i]);
-    sum += d * d;
-    ++n;
-  }
-  return std::sqrt(sum / double(n));
-}
-
 bool all_finite(const ImageRGBA32F& image) {
   for (float v : image.pixels)
     if (!std::isfinite(v)) return false;
@@ -94,7 +81,7 @@ TEST_CASE("stability: a scene moved with its camera by 1e3 1e4 and 1e5 renders a
   auto context = test::make_context();
   const ImageRGBA32F home = test::render_scene(*context, placed_scene({0, 0, 0}, 1));
   // The noise scale: the same scene with another seed. A move must differ far less than that.
-  const double noise = rmse(home, test::render_scene(*context, placed_scene({0, 0, 0}, 1, 2)));
+  const double noise = test::rmse(home, test::render_scene(*context, placed_scene({0, 0, 0}, 1, 2)));
   REQUIRE(noise > 0.0);
   for (double distance : {1e3, 1e4, 1e5}) {
     CAPTURE(distance);
@@ -102,7 +89,7 @@ TEST_CASE("stability: a scene moved with its camera by 1e3 1e4 and 1e5 renders a
     vk::RenderStats stats;
     const ImageRGBA32F far = test::render_scene(*context, placed_scene(offset, 1), &stats);
     CHECK(all_finite(far));
-    const double difference = rmse(home, far);
+    const double difference = test::rmse(home, far);
     CAPTURE(difference);
     CAPTURE(noise);
     CHECK(difference < 0.25 * noise);
@@ -114,14 +101,14 @@ TEST_CASE("stability: a scene moved with its camera by 1e3 1e4 and 1e5 renders a
 TEST_CASE("stability: the scene scaled by 1e-3 and 1e3 with its camera renders the same image") {
   auto context = test::make_context();
   const ImageRGBA32F home = test::render_scene(*context, placed_scene({0, 0, 0}, 1));
-  const double noise = rmse(home, test::render_scene(*context, placed_scene({0, 0, 0}, 1, 2)));
+  const double noise = test::rmse(home, test::render_scene(*context, placed_scene({0, 0, 0}, 1, 2)));
   REQUIRE(noise > 0.0);
   for (double factor : {1e-3, 1e3}) {
     CAPTURE(factor);
     vk::RenderStats stats;
     const ImageRGBA32F scaled = test::render_scene(*context, placed_scene({0, 0, 0}, factor), &stats);
     CHECK(all_finite(scaled));
-    const double difference = rmse(home, scaled);
+    const double difference = test::rmse(home, scaled);
     CAPTURE(difference);
     CAPTURE(noise);
     CHECK(difference < 0.25 * noise);

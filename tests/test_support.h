@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -71,6 +72,20 @@ inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
   if (stats) *stats = (*renderer)->stats();
   CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
   return std::move(image).value();
+}
+
+// Root-mean-square difference over the colour channels (alpha left out).
+inline double rmse(const ImageRGBA32F& a, const ImageRGBA32F& b) {
+  REQUIRE(a.pixels.size() == b.pixels.size());
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(a.pixels[i]) - double(b.pixels[i]);
+    sum += d * d;
+    ++n;
+  }
+  return std::sqrt(sum / double(n));
 }
 
 }  // namespace procsdf::test

@@ -123,11 +123,7 @@ class BoundsAnalysis {
       return best;
     }
     if (n == "subtraction" || n == "smooth_subtraction") return input(node, 0);
-    if (n == "round") {
-      const std::optional<BoundingSphere> in = input(node, 0);
-      return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
-    }
-    if (n == "onion") {
+    if (n == "round" || n == "onion") {  // both move the surface out by their one parameter
       const std::optional<BoundingSphere> in = input(node, 0);
       return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
     }

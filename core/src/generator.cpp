@@ -341,25 +341,23 @@ class Generator {
         errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
         continue;
       }
-      if (!bounds[i]) {
-        const std::string d = eval(index, kWorldPoint);
-        statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
-                                   "; hit.object = " + std::to_string(i) + "; }",
-                               index});
-        continue;
+      const bool guarded = bounds[i].has_value();
+      if (guarded) {
+        // A guarded block of its own: nothing computed inside is shared with what follows.
+        const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
+        add_sphere_value(guard_offset + 16 * std::uint32_t(guards), *bounds[i]);
+        ++guards;
+        statements_.push_back({"if (length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance) {", -1});
+        memo_.clear();
       }
-      // A guarded block of its own: nothing computed inside is shared with what follows.
-      const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
-      add_sphere_value(guard_offset + 16 * std::uint32_t(guards), *bounds[i]);
-      ++guards;
-      statements_.push_back({"if (length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance) {", -1});
-      memo_.clear();
       const std::string d = eval(index, kWorldPoint);
-      memo_.clear();
       statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
                                  "; hit.object = " + std::to_string(i) + "; }",
                              index});
-      statements_.push_back({"}", -1});
+      if (guarded) {
+        memo_.clear();
+        statements_.push_back({"}", -1});
+      }
     }
     if (!bounded.empty() && bounded.size() == scene_.objects.size()) {
       BoundingSphere all = *bounds[std::size_t(bounded[0])];
