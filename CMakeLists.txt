@@ -24,6 +24,17 @@ include(EmbedGlsl)
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Every target under AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitizers.sh builds
+# build-san/ so, and the fuzzers share that build). A UBSan report aborts, so a test fails on it.
+# UBSan's vptr check needs typeinfo, which glslang (built without RTTI) lacks, so it is on only in
+# core, which never sees a glslang class.
+option(PROCSDF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(PROCSDF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(vk_backend)
 add_subdirectory(api)
@@ -36,7 +47,7 @@ if(PROCSDF_BUILD_TESTS)
 endif()
 
 # libFuzzer targets for the scene loader, the .procsdf importer and the custom GLSL parser (clang
-# only; scripts/fuzz.sh builds and runs them in build-fuzz/).
+# and PROCSDF_SANITIZE only; scripts/fuzz.sh builds and runs them in build-san/).
 option(PROCSDF_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 if(PROCSDF_FUZZ)
   add_subdirectory(tests/fuzz)

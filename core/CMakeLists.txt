@@ -10,6 +10,9 @@ target_include_directories(procsdf_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
 target_link_libraries(procsdf_core PUBLIC glm::glm
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:procsdf_stb>)
 set_target_properties(procsdf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(PROCSDF_SANITIZE)
+  target_compile_options(procsdf_core PRIVATE -fsanitize=vptr)  # see PROCSDF_SANITIZE at the top
+endif()
 
 file(GLOB_RECURSE PROCSDF_GLSL_TEMPLATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/glsl_templates/*.glsl)
 procsdf_embed_glsl(TARGET procsdf_core DIR ${PROJECT_SOURCE_DIR}/glsl_templates

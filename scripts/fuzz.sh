@@ -2,23 +2,19 @@
 # Fuzzes the parsers of untrusted input with libFuzzer (tests/fuzz/): the JSON scene loader, the
 # .procsdf importer and the custom GLSL parser, each for SECONDS (default 60) from its seed corpus.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     TARGET: scene, procsdf, custom (default: all three)
-# Builds procsdf_core and the targets with clang, ASan, UBSan and libFuzzer into build-fuzz/ (or
-# $PROCSDF_FUZZ_BUILD_DIR). Each target works on a copy of tests/fuzz/corpus/<target>/ kept in the
-# build folder, so the repository is not modified and a later local run goes on from what the last
-# one found. Exits non-zero when any target finds a crash, a sanitizer report, a leak, a timeout
-# (-timeout=5 s per input) or an input that takes over 2 GiB, and prints the reproducer's path.
+# Builds procsdf_core and the targets with clang, ASan, UBSan and libFuzzer in build-san/ (see
+# scripts/configure-sanitized.sh). Each target works on a copy of tests/fuzz/corpus/<target>/ kept in
+# the build folder, so the repository is not modified and a later local run goes on from what the
+# last one found. Exits non-zero when any target finds a crash, a sanitizer report, a leak, a
+# timeout (-timeout=5 s per input) or an input that takes over 2 GiB, and prints the reproducer's path.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${PROCSDF_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 seconds="${1:-60}"
 shift || true
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(scene procsdf custom)
 
-bash "$root/scripts/setup.sh"  # clang and libclang-rt-14-dev (libFuzzer, the sanitizer runtimes)
-
-cmake -S "$root" -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPROCSDF_FUZZ=ON -DPROCSDF_BUILD_TESTS=OFF >/dev/null
+build="$(bash "$root/scripts/configure-sanitized.sh")"
 binary_of() {
   case "$1" in
     scene) echo fuzz_scene_loader ;;
@@ -32,7 +28,7 @@ for t in "${targets[@]}"; do binaries+=("$(binary_of "$t")"); done
 # Only core and the targets: nothing that links Vulkan or glslang is built here.
 cmake --build "$build" -j"$(nproc)" --target "${binaries[@]}"
 
-# A UBSan report aborts (the targets are built with -fno-sanitize-recover) with its stack.
+# A UBSan report aborts (everything is built with -fno-sanitize-recover) with its stack.
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 failed=()
 for t in "${targets[@]}"; do

@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer, in build-asan/ (or
-# $PROCSDF_ASAN_BUILD_DIR). Not yet part of CI: a Debug build with sanitizers takes about 9
-# minutes on 2 cores, the tests about 3.
-# - vptr checking is off: glslang is built without RTTI, so its classes have no typeinfo to check.
-# - Leak detection is off: Mesa's driver keeps allocations to process exit.
-# - The bench, Xvfb and install tests are left out: they only drive the same code through the
-#   command line, slower.
+# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer, in build-san/ (see
+# scripts/configure-sanitized.sh). CI runs it after scripts/test.sh. On 2 cores the build takes
+# about 4 minutes and the tests about 5.
+# - A sanitizer report fails its test: UBSan aborts (-fno-sanitize-recover), ASan always does.
+# - Leak detection is on; LeakSanitizer reports only memory nothing points to at exit.
+# - Mesa's shader cache is on, in build-san/mesa-cache: under ASan the driver's LLVM compiles
+#   take three times as long, and many tests compile the same shader. It changes nothing our
+#   code does. (scripts/test.sh keeps it off, so its compiles are repeatable.)
+# - The bench, Xvfb and install tests are left out: they drive the same code through the command
+#   line as other tests do, only slower.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${PROCSDF_ASAN_BUILD_DIR:-$root/build-asan}"
-bash "$root/scripts/setup.sh"
-flags="-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -O1"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="$flags" \
-      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+build="$(bash "$root/scripts/configure-sanitized.sh")"
 cmake --build "$build" -j"$(nproc)"
-export ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-export MESA_SHADER_CACHE_DISABLE=true
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export MESA_SHADER_CACHE_DIR="$build/mesa-cache"
+unset MESA_SHADER_CACHE_DISABLE
 cd "$build"
 ctest --output-on-failure -j"$(nproc)" --timeout 900 -E "bench|Xvfb|installed"

@@ -163,7 +163,8 @@ TEST_CASE("fuzz regressions: every kept input has an expectation and every expec
     CAPTURE(k);
     CHECK_MESSAGE(expectations().count(k) == 1, "a kept input without an expectation in test_fuzz_regressions.cpp");
   }
-  for (const auto& [k, check] : expectations()) {
+  for (const auto& entry : expectations()) {
+    const std::string& k = entry.first;
     CAPTURE(k);
     CHECK_MESSAGE(std::find(kept.begin(), kept.end(), k) != kept.end(), "an expectation whose file is gone");
   }

@@ -369,8 +369,10 @@ TEST_CASE("stability: every parameter at the ends of its range gives a finite im
       for (const char* m : {"clay", "steel", "glass", "lamp"})
         for (const ParamSpec& p : builtins.find_material_type(base.materials[std::size_t(base.material_index(m))].type)->params)
           params.push_back({m, p});
-    for (const auto& [target, spec] : params)
-      for (double value : {spec.min, spec.max}) {
+    for (const auto& [target_name, param] : params)
+      for (double value : {param.min, param.max}) {
+        const std::string& target = target_name;  // CAPTURE takes no structured binding in clang 14
+        const ParamSpec& spec = param;
         CAPTURE(target);
         CAPTURE(spec.name);
         CAPTURE(value);
