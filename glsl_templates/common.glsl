@@ -35,6 +35,13 @@ struct TraceSettings {
     vec4 debug_steps_color;      // w > 0: a ray out of steps returns rgb
 };
 
+// Adaptive sampling: a pixel stops once the standard error of its mean is under `threshold`
+// relative to the mean; tested from min_samples on. threshold 0 is off.
+struct AdaptiveSettings {
+    float threshold;
+    float min_samples;
+};
+
 struct SceneHit {
     float distance;  // signed distance of the closest object
     int object;      // its index in the scene's objects list
@@ -68,6 +75,7 @@ struct SphereLight {
 Camera scene_camera();
 World scene_world();
 TraceSettings scene_settings();
+AdaptiveSettings scene_adaptive();
 SceneHit scene_map(vec3 p);
 // The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
 void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);

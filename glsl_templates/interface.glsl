@@ -13,7 +13,9 @@ layout(std430, set = 0, binding = 2) buffer Stats {
 } stats;
 
 layout(std430, set = 0, binding = 3) buffer Probe {
-    vec4 probe_points[];  // xyz: point in; w: distance out
+    // Probe kernels: xyz point in, w distance out. Render kernels: one vec4 per accumulation
+    // pixel, x the sum of its samples' squared luminance (adaptive sampling).
+    vec4 probe_points[];
 };
 
 layout(push_constant) uniform Push {
@@ -33,5 +35,6 @@ const uint COUNTER_BOUNCES_EXHAUSTED = 2u;
 const uint COUNTER_RAYS = 3u;
 const uint COUNTER_STEPS = 4u;
 const uint COUNTER_EVALUATIONS = 5u;
+const uint COUNTER_ADAPTIVE_SKIPPED = 6u;
 
 #endif  // PROCSDF_INTERFACE_GLSL

@@ -8,6 +8,36 @@
 // not depend on how samples were split into passes (passes are timed): a crop or tile rendered
 // on another machine gives exactly the pixels of the full render. The accumulation image may hold
 // only a crop of the image, whose top-left pixel is push.accumulation_origin.
+//
+// Adaptive sampling (docs/RENDERING.md): binding 3 holds one vec4 per accumulation pixel, whose
+// x is the sum of the squared luminance of its samples. A pixel stops taking samples once the
+// standard error of its mean luminance is under the threshold relative to that mean, tested at
+// min_samples and each doubling of it. The test reads only the pixel's own samples so far, so
+// which samples a pixel takes does not depend on how passes were split either.
+
+// The luminance of linear Rec. 709 RGB.
+float luminance(vec3 c) {
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// Whether a pixel with these sums (rgb, count) and squared-luminance sum has converged.
+bool pixel_converged(vec4 sum, float sum_sq, AdaptiveSettings a) {
+    float n = sum.a;
+    if (a.threshold <= 0.0 || n < a.min_samples) {
+        return false;
+    }
+    // Tested at min_samples * 2^k only: testing after every sample would stop a pixel at its
+    // first lucky streak.
+    float doublings = log2(n / a.min_samples);
+    if (abs(doublings - round(doublings)) > 1e-4) {
+        return false;
+    }
+    float mean = luminance(sum.rgb) / n;
+    float variance = max(0.0, (sum_sq / n - mean * mean) * n / (n - 1.0));
+    // Relative to the mean, with the same 0.1 floor as the bench's relative MSE: dark pixels
+    // need not reach a relative error that no one can see.
+    return variance / n <= a.threshold * a.threshold * (mean * mean + 0.01);
+}
 
 void main() {
     ivec2 local = ivec2(gl_GlobalInvocationID.xy);
@@ -23,9 +53,17 @@ void main() {
     TraceSettings settings = scene_settings();
     PathStats path_stats = PathStats(0u, 0u, 0u, 0u, 0u);
     uint dropped = 0u;
+    AdaptiveSettings adaptive = scene_adaptive();
     ivec2 stored = pixel - push.accumulation_origin;
+    uint moment_index = uint(stored.y * imageSize(accumulation).x + stored.x);
     vec4 accumulated = imageLoad(accumulation, stored);
+    float sum_sq = probe_points[moment_index].x;
+    uint skipped = 0u;
     for (uint i = 0u; i < push.sample_count; ++i) {
+        if (push.view == 0u && pixel_converged(accumulated, sum_sq, adaptive)) {
+            skipped = push.sample_count - i;
+            break;
+        }
         vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, push.view, cam, world,
                                    settings, path_stats);
         if (any(isnan(value)) || any(isinf(value))) {
@@ -33,10 +71,16 @@ void main() {
             continue;
         }
         accumulated += vec4(value, 1.0);
+        float l = luminance(value);
+        sum_sq += l * l;
     }
     imageStore(accumulation, stored, accumulated);
+    probe_points[moment_index].x = sum_sq;
     if (dropped != 0u) {
         atomicAdd(stats.counters[COUNTER_NAN_DROPPED], dropped);
+    }
+    if (skipped != 0u) {
+        atomicAdd(stats.counters[COUNTER_ADAPTIVE_SKIPPED], skipped);
     }
     if (path_stats.steps_exhausted != 0u) {
         atomicAdd(stats.counters[COUNTER_STEPS_EXHAUSTED], path_stats.steps_exhausted);

@@ -33,6 +33,10 @@ struct BenchSettings {
   std::uint32_t reference_samples;
   std::uint32_t max_samples;
   double threshold_relmse;  // the error whose time-to-reach the summary reports
+  // Adaptive sampling where a scene sets none: each pixel asks for half the relative error the
+  // image is measured at (a threshold of 0.5 sqrt(threshold_relmse)), tested from 8 samples on.
+  double adaptive_threshold() const { return 0.5 * std::sqrt(threshold_relmse); }
+  static constexpr int kAdaptiveMinSamples = 8;
   bool disk_cache = true;   // false (--no-cache): every shader through glslang, for cold compile times
 };
 
@@ -43,11 +47,13 @@ struct Point {
 };
 
 // The switches of issue 6 that the bench turns on and off, each a render setting: culling
-// (bounds, the hierarchy, rays clipped to the scene's sphere) and over-relaxed steps.
+// (bounds, the hierarchy, rays clipped to the scene's sphere), over-relaxed steps, and adaptive
+// sampling.
 struct Switches {
   std::string name;
   bool culling;
   bool relaxation;
+  bool adaptive;
 };
 
 struct SceneResult {
@@ -132,6 +138,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   reference_scene.render.seed = scene.render.seed + 7919;
   reference_scene.render.culling = false;
   reference_scene.render.relaxation = 1;
+  reference_scene.render.adaptive_threshold = 0;
   Result<CompiledScene> reference_kernel = compile_scene(reference_scene);
   if (!reference_kernel) return reference_kernel.errors();
   std::ifstream text(file, std::ios::binary);
@@ -158,6 +165,12 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     Scene variant = scene;
     if (!config.culling) variant.render.culling = false;
     if (!config.relaxation) variant.render.relaxation = 1;
+    if (!config.adaptive) {
+      variant.render.adaptive_threshold = 0;
+    } else if (variant.render.adaptive_threshold == 0) {
+      variant.render.adaptive_threshold = b.adaptive_threshold();
+      variant.render.adaptive_min_samples = BenchSettings::kAdaptiveMinSamples;
+    }
     SceneResult result;
     result.name = name;
     result.switches = config.name;
@@ -192,7 +205,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       if (target == b.max_samples) {
         const double rays = s.counters[si::kCounterRays];
         result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
-        const double pixel_samples = double(b.width) * b.height * done;
+        // Samples taken: converged pixels skip theirs (adaptive sampling).
+        const double pixel_samples =
+            std::max(1.0, double(b.width) * b.height * done - double(s.counters[si::kCounterAdaptiveSkipped]));
         result.evaluations_per_sample = s.counters[si::kCounterEvaluations] / pixel_samples;
         result.msamples_per_second = pixel_samples / 1e6 / std::max(p.seconds, 1e-9);
       }
@@ -321,7 +336,7 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.02} : BenchSettings{256, 160, 2048, 256, 0.005};
+  BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.002} : BenchSettings{256, 160, 2048, 256, 0.0005};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
@@ -344,10 +359,11 @@ int bench_command(int argc, char** argv) {
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
   // Every switch on and every switch off in each run; a full run also turns each off alone, for
   // each switch's own gain.
-  std::vector<Switches> configs = {{"on", true, true}, {"off", false, false}};
+  std::vector<Switches> configs = {{"on", true, true, true}, {"off", false, false, false}};
   if (!quick) {
-    configs.push_back({"no_culling", false, true});
-    configs.push_back({"no_relaxation", true, false});
+    configs.push_back({"no_culling", false, true, true});
+    configs.push_back({"no_relaxation", true, false, true});
+    configs.push_back({"no_adaptive", true, true, false});
   }
   std::vector<SceneResult> results;
   int failures = 0;

@@ -245,7 +245,7 @@ int render_command(int argc, char** argv) {
                  "timings: generator %.1f ms, glslang %.1f ms (SPIR-V from %s), pipeline %.1f ms, "
                  "first dispatch %.1f ms, device %.1f ms (%u samples, %llu dispatches of at most %llu "
                  "pixel-samples, longest %.1f ms), %u rays, %.1f steps per ray, %u out of steps, %u cut "
-                 "by max_bounces\n",
+                 "by max_bounces, %u pixel-samples skipped as converged\n",
                  generator_ms, stats.glslang_ms, vk::spirv_origin_name(stats.spirv_origin), stats.pipeline_ms,
                  stats.first_dispatch_ms, stats.gpu_ms, stats.samples_done,
                  static_cast<unsigned long long>(stats.dispatches),
@@ -256,7 +256,8 @@ int render_command(int argc, char** argv) {
                            stats.counters[shader_interface::kCounterRays]
                      : 0.0,
                  stats.counters[shader_interface::kCounterStepsExhausted],
-                 stats.counters[shader_interface::kCounterBouncesExhausted]);
+                 stats.counters[shader_interface::kCounterBouncesExhausted],
+                 stats.counters[shader_interface::kCounterAdaptiveSkipped]);
   }
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);

@@ -121,6 +121,8 @@ class Generator {
     // scene scaled with its camera renders the same.
     field("min_hit_distance", 1e-5 * distance);
     field("relaxation", r.relaxation);
+    field("adaptive_threshold", r.adaptive_threshold);
+    field("adaptive_min_samples", double(r.adaptive_min_samples));
     field("russian_roulette", FieldType::Int, glm::dvec4(r.russian_roulette ? 1 : 0, 0, 0, 0));
     field("next_event_estimation", FieldType::Int, glm::dvec4(r.next_event_estimation ? 1 : 0, 0, 0, 0));
     auto debug_color = [&](const char* name, const std::optional<glm::dvec3>& c) {
@@ -611,6 +613,9 @@ class Generator {
     w.line("}");
     w.line("World scene_world() {");
     w.line("    return World(P.sky_top, P.sky_bottom);");
+    w.line("}");
+    w.line("AdaptiveSettings scene_adaptive() {");
+    w.line("    return AdaptiveSettings(P.adaptive_threshold, P.adaptive_min_samples);");
     w.line("}");
     w.line("TraceSettings scene_settings() {");
     w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance,");

@@ -326,7 +326,7 @@ class SceneReader {
     if (!expect_object(r, "/render", "", "\"render\"")) return;
     check_keys(r, "/render", "", "\"render\"",
                {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
-                "relaxation", "culling", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
+                "relaxation", "culling", "adaptive_threshold", "adaptive_min_samples", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
                 "debug_bounces_color", "debug_distance_color", "debug_steps_color"});
     RenderSettings& s = scene_.render;
     long long i = 0;
@@ -338,6 +338,14 @@ class SceneReader {
     if (r.contains("seed") && read_int(r["seed"], "/render/seed", "seed", 0, 0xffffffffll, i)) s.seed = std::uint32_t(i);
     if (r.contains("max_distance")) read_number(r["max_distance"], "/render/max_distance", "", "max_distance", 1e-6, 1e12, s.max_distance);
     if (r.contains("relaxation")) read_number(r["relaxation"], "/render/relaxation", "", "relaxation (1 is plain sphere tracing)", 1, 1.95, s.relaxation);
+    if (r.contains("adaptive_threshold"))
+      read_number(r["adaptive_threshold"], "/render/adaptive_threshold", "",
+                  "adaptive_threshold (0 is off; the standard error a pixel stops at, relative to its mean)", 0, 1,
+                  s.adaptive_threshold);
+    if (r.contains("adaptive_min_samples") &&
+        read_int(r["adaptive_min_samples"], "/render/adaptive_min_samples", "adaptive_min_samples", 2,
+                 limits::kMaxSamples, i))
+      s.adaptive_min_samples = int(i);
     if (r.contains("exposure")) read_number(r["exposure"], "/render/exposure", "", "exposure (stops)", -64, 64, s.exposure);
     if (r.contains("tonemap")) {
       const Json& t = r["tonemap"];
@@ -736,6 +744,8 @@ std::string save_scene_to_string(const Scene& scene) {
                         {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
                         {"seed", r.seed},           {"relaxation", r.relaxation},
                         {"culling", r.culling},
+                        {"adaptive_threshold", r.adaptive_threshold},
+                        {"adaptive_min_samples", r.adaptive_min_samples},
                         {"exposure", r.exposure},
                         {"tonemap", r.tonemap},     {"russian_roulette", r.russian_roulette},
                         {"next_event_estimation", r.next_event_estimation}};

@@ -6,6 +6,9 @@ Camera scene_camera() {
 World scene_world() {
     return World(vec3(1.0), vec3(0.0));
 }
+AdaptiveSettings scene_adaptive() {
+    return AdaptiveSettings(0.05, 16.0);
+}
 TraceSettings scene_settings() {
     return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }

@@ -364,6 +364,7 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
     vkGetPhysicalDeviceQueueFamilyProperties(in->physical_device, &count, families.data());
     in->timestamp_valid_bits = families[in->queue_family].timestampValidBits;
     in->limits.max_image_dimension_2d = props.limits.maxImageDimension2D;
+    in->limits.max_storage_buffer_range = props.limits.maxStorageBufferRange;
     const VkPhysicalDeviceMemoryProperties& memory = in->memory_properties;
     std::optional<std::uint32_t> device_heap, host_heap;
     for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h) {

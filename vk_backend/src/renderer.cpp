@@ -119,11 +119,32 @@ Status check_size(int width, int height) {
   return Ok{};
 }
 
-// The accumulation image (rgba32f) of w x h pixels, and the copy read_accumulation reads it back
-// through, fit the device: checked before any allocation, not after a long render.
+constexpr VkDeviceSize kMomentBytes = 4 * sizeof(float);  // per pixel: a vec4, x used
+
+// The accumulation image (rgba32f) of w x h pixels, the copy read_accumulation reads it back
+// through, and the moments buffer of adaptive sampling fit the device: checked before any
+// allocation, not after a long render.
 Status check_accumulation_fits(VulkanContext::Internals& vk, int w, int h) {
-  return check_image_fits(w, h, 4 * sizeof(float), vk.limits, vk.info.name, "accumulation image",
-                          /*read_back=*/true);
+  if (Status s = check_image_fits(w, h, 4 * sizeof(float), vk.limits, vk.info.name, "accumulation image",
+                                  /*read_back=*/true);
+      !s) {
+    return s;
+  }
+  const std::uint64_t moments = std::uint64_t(w) * std::uint64_t(h) * kMomentBytes;
+  if (vk.limits.max_storage_buffer_range > 0 && moments > vk.limits.max_storage_buffer_range) {
+    return make_error("a " + std::to_string(w) + "x" + std::to_string(h) + " image's per-pixel moments need " +
+                      std::to_string(moments) + " bytes, more than the " +
+                      std::to_string(vk.limits.max_storage_buffer_range) + " one storage buffer may hold on " +
+                      vk.info.name + " (maxStorageBufferRange); render the image in parts (crops or tiles, "
+                      "each within the limit) and merge them");
+  }
+  return Ok{};
+}
+
+// The moments buffer of an accumulation image of w x h pixels.
+Result<Buffer> create_moments(VulkanContext::Internals& vk, std::int32_t w, std::int32_t h) {
+  return vk.create_buffer(VkDeviceSize(w) * VkDeviceSize(h) * kMomentBytes,
+                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device);
 }
 
 }  // namespace
@@ -149,6 +170,7 @@ bool Renderer::Internals::record_pending_clear(VkCommandBuffer cmd) {
   const VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   vkCmdClearColorImage(cmd, image.image.get(), VK_IMAGE_LAYOUT_GENERAL, &zero, 1, &range);
   vkCmdFillBuffer(cmd, stats.buffer.get(), 0, VK_WHOLE_SIZE, 0);
+  vkCmdFillBuffer(cmd, moments.buffer.get(), 0, VK_WHOLE_SIZE, 0);
   full_memory_barrier(cmd);
   return true;
 }
@@ -160,8 +182,8 @@ void Renderer::Internals::bind_resources() {
   b.params_size = params.size;
   b.stats = stats.buffer.get();
   b.stats_size = stats.size;
-  b.probe = probe_dummy.buffer.get();
-  b.probe_size = probe_dummy.size;
+  b.probe = moments.buffer.get();
+  b.probe_size = moments.size;
   write_kernel_bindings(vk.vk_device(), layout.set, b);
 }
 
@@ -215,9 +237,9 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
       vk.create_buffer(kStatsBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
   if (!readback) return readback.errors();
   in->stats_readback = std::move(readback.value());
-  Result<Buffer> probe = vk.create_buffer(16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
-  if (!probe) return probe.errors();
-  in->probe_dummy = std::move(probe.value());
+  Result<Buffer> moments = create_moments(vk, options.crop.width(), options.crop.height());
+  if (!moments) return moments.errors();
+  in->moments = std::move(moments.value());
 
   std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
   if (Status s = renderer->set_program(render_kernel); !s) return s.errors();
@@ -419,7 +441,10 @@ Status Renderer::resize(int width, int height) {
       static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height),
       VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!image) return image.errors();
+  Result<Buffer> moments = create_moments(in.vk, width, height);
+  if (!moments) return moments.errors();
   in.image = std::move(image.value());
+  in.moments = std::move(moments.value());
   in.full_width = width;
   in.full_height = height;
   in.options.crop = whole;

@@ -32,7 +32,7 @@ struct Renderer::Internals {
   Buffer params;                  // the current program's parameter block
   Buffer stats;                   // kCounterCount uints, written by shaders with atomics
   Buffer stats_readback;          // host copy of `stats`, refreshed at the end of every pass
-  Buffer probe_dummy;             // binding 3 must be valid even though render kernels ignore it
+  Buffer moments;                 // binding 3: a vec4 per image pixel, x = sum of squared luminance
   // One timestamp before a submission's dispatches and one after each; empty where the queue has
   // no timestamps. Grown (recreated) when a submission has more dispatches than it holds.
   UniqueQueryPool timestamps;
@@ -89,7 +89,8 @@ struct Renderer::Internals {
   // Back to the starting values for a new program (whose cost may be anything).
   void reset_adaptive_sizes();
 
-  // Records the pending clear of the image and the counters, if any. Returns whether it did.
+  // Records the pending clear of the image, the moments and the counters, if any. Returns
+  // whether it did.
   bool record_pending_clear(VkCommandBuffer cmd);
   void bind_resources();
   std::uint32_t tile_count() const;

@@ -47,6 +47,12 @@ struct RenderSettings {
   // Culling: bounds for every object from the graph, a bounding-volume hierarchy over them, and
   // rays marched only inside the scene's bounds (docs/RENDERING.md). Off: every object everywhere.
   bool culling = true;
+  // Adaptive sampling: a pixel stops taking samples once the standard error of its mean
+  // luminance is under this fraction of the mean (with a floor of 0.1 under the mean), tested at
+  // adaptive_min_samples and each doubling of it. 0 is off: every pixel takes every sample.
+  // Biased where a pixel's first samples all miss a rare bright path (docs/RENDERING.md).
+  double adaptive_threshold = 0;
+  int adaptive_min_samples = 16;
   std::uint32_t seed = 1;
   double exposure = 0;
   std::string tonemap = "clamp";  // "clamp" or "filmic"

@@ -13,7 +13,9 @@ constexpr std::uint32_t kWorkgroupSize = 8;  // local_size_x = local_size_y = 8 
 constexpr std::uint32_t kBindingAccumulation = 0;  // rgba32f storage image: rgb = sum, a = count
 constexpr std::uint32_t kBindingParams = 1;        // std430 SceneParams block (ParamLayout)
 constexpr std::uint32_t kBindingStats = 2;         // uint counters (see Counter)
-constexpr std::uint32_t kBindingProbe = 3;         // vec4 points in (xyz), distances out (w)
+// Probe kernels: vec4 points in (xyz), distances out (w). Render kernels: one vec4 per pixel of
+// the accumulation image (row by row), x the sum of its samples' squared luminance.
+constexpr std::uint32_t kBindingProbe = 3;
 
 enum Counter : std::uint32_t {
   kCounterNanDropped = 0,       // samples whose value was NaN or infinite, not accumulated
@@ -22,6 +24,7 @@ enum Counter : std::uint32_t {
   kCounterRays = 3,             // rays traced (primary and bounce)
   kCounterSteps = 4,            // sphere-tracing steps taken in all
   kCounterEvaluations = 5,      // evaluations of the whole distance field (steps, normals, checks)
+  kCounterAdaptiveSkipped = 6,  // pixel-samples not taken: the pixel had converged
   kCounterCount = 8
 };
 

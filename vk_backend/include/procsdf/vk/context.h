@@ -34,6 +34,7 @@ struct DeviceLimits {
   std::uint64_t host_visible_bytes = 0;      // the largest heap with host-visible memory (readback)
   bool one_heap = false;  // those two are the same heap (lavapipe, integrated GPUs): both draw on it
   std::uint64_t max_allocation_bytes = 0;    // maxMemoryAllocationSize (Vulkan 1.1); 0: not known
+  std::uint64_t max_storage_buffer_range = 0;  // maxStorageBufferRange; 0: not known
 };
 
 // Ok when a width x height image of bytes_per_pixel fits `limits`, together with a host-visible
