@@ -77,6 +77,8 @@ World scene_world();
 TraceSettings scene_settings();
 AdaptiveSettings scene_adaptive();
 SceneHit scene_map(vec3 p);
+// The field of one object alone (with culling off, of the whole scene), for its normal.
+float scene_surface_distance(int object, vec3 p);
 // The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
 void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);
 // position: the surface point (custom materials may pattern by it); normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;

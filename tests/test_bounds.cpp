@@ -162,7 +162,9 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
   std::vector<Scene> scenes;
   for (const auto& entry : std::filesystem::directory_iterator(test::source_path("samples/bench"))) {
     if (entry.path().extension() != ".json" || entry.path().stem().string() == "full_thousand") continue;
-    auto s = load_scene_file(entry.path().string());
+    LoadOptions options;
+    options.allow_custom_outside = true;  // the Mandelbulb's node is in samples/custom/
+    auto s = load_scene_file(entry.path().string(), options);
     INFO(s.error_text());
     REQUIRE(s.ok());
     scenes.push_back(std::move(s).value());

@@ -17,6 +17,15 @@ int count(const std::string& text, const std::string& needle) {
   return n;
 }
 
+// The body of a generated function, from its signature to the closing brace at column 0.
+std::string function_body(const std::string& src, const std::string& signature) {
+  const std::size_t start = src.find(signature);
+  REQUIRE(start != std::string::npos);
+  const std::size_t end = src.find("\n}\n", start);
+  REQUIRE(end != std::string::npos);
+  return src.substr(start, end - start);
+}
+
 const char* kShared = R"({
   "materials": { "m": { "type": "diffuse" }, "n": { "type": "metal" } },
   "nodes": {
@@ -39,7 +48,7 @@ TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
-  const std::string& src = compiled->source;
+  const std::string src = function_body(compiled->source, "SceneHit scene_map(vec3 p0) {");
   // "core" feeds "both" and "cut" at the transformed point, and "both" again at the world point
   // (object b): two points, so two evaluations of the sphere and of the union — not three.
   CHECK(count(src, "sdf_sphere(p") == 2);
@@ -47,12 +56,40 @@ TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once
   CHECK(count(src, "= op_subtraction(") == 1);
 }
 
+// Normals are the gradient of the hit object's own field: with culling, scene_surface_distance
+// has one case per object holding that object's code and no other's; without, it is scene_map.
+TEST_CASE("generator: the normal evaluates the hit object alone when culling is on") {
+  Scene scene = test::load_text(kShared);
+  const auto culled = compile_scene(scene);
+  REQUIRE(culled.ok());
+  const std::string surface = function_body(culled->source, "float scene_surface_distance(int object, vec3 p0) {");
+  const std::size_t case_a = surface.find("case 0: {");
+  const std::size_t case_b = surface.find("case 1: {");
+  REQUIRE(case_a != std::string::npos);
+  REQUIRE(case_b != std::string::npos);
+  const std::string a = surface.substr(case_a, case_b - case_a);
+  const std::string b = surface.substr(case_b);
+  CHECK(count(a, "= op_subtraction(") == 1);  // object a: the cut, transformed
+  CHECK(count(a, "= apply_similarity(") == 1);
+  CHECK(count(b, "= op_subtraction(") == 0);  // object b: the union alone
+  CHECK(count(b, "= apply_similarity(") == 0);
+  CHECK(count(b, "= op_union(") == 1);
+  CHECK(count(surface, "scene_map(") == 1);  // the fallback for an object index out of range
+
+  scene.render.culling = false;
+  const auto plain = compile_scene(scene);
+  REQUIRE(plain.ok());
+  const std::string whole = function_body(plain->source, "float scene_surface_distance(int object, vec3 p0) {");
+  CHECK(count(whole, "case ") == 0);
+  CHECK(count(whole, "return scene_map(p0).distance;") == 1);
+}
+
 TEST_CASE("generator: a chain of transforms becomes one similarity") {
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
   // translate, rotate_y and scale above "cut": one composed call, one matrix in the block.
-  CHECK(count(compiled->source, "= apply_similarity(") == 1);
+  CHECK(count(function_body(compiled->source, "SceneHit scene_map(vec3 p0) {"), "= apply_similarity(") == 1);
   CHECK(compiled->layout.find("t0_row0") != nullptr);
   CHECK(compiled->layout.find("t1_row0") == nullptr);
   // The composed matrix maps a world point to the chain's local space: check against the CPU.

@@ -319,13 +319,15 @@ int bench_command(int argc, char** argv) {
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
   const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache: cold compile times
-  const LoadOptions load_options = take_load_flags(args);
+  LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
     std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
                          "                     [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
   const fs::path dir = suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR));
+  // The built-in suite is ours: its Mandelbulb takes the custom node from samples/custom/.
+  if (!suite) load_options.allow_custom_outside = true;
   std::vector<fs::path> files;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec))

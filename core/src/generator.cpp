@@ -361,6 +361,22 @@ class Generator {
         statements_.push_back({"}", -1});
       }
     }
+    // The normal at a hit needs the hit object's field alone: one case per object (only the
+    // unbounded ones with the hierarchy, whose objects already have theirs).
+    if (options_.kind == KernelKind::Render && scene_.render.culling) {
+      std::vector<Statement> top = std::move(statements_);
+      for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+        if (use_bvh && bounds[i]) continue;
+        const int index = index_of(scene_.objects[i]);
+        if (index < 0) continue;
+        statements_.clear();
+        memo_.clear();
+        const std::string d = eval(index, kWorldPoint);
+        surface_cases_.push_back({int(i), std::move(statements_), d});
+      }
+      statements_ = std::move(top);
+      memo_.clear();
+    }
     if (!bounded.empty() && bounded.size() == scene_.objects.size()) {
       BoundingSphere all = *bounds[std::size_t(bounded[0])];
       for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
@@ -631,6 +647,7 @@ class Generator {
     if (!object_groups_.empty()) w.line("    bvh_closest(p0, hit);");
     w.line("    return hit;");
     w.line("}");
+    write_surface_distance(w);
     // Where a ray can meet anything: with every object bounded, inside the root's sphere.
     w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
     if (scene_sphere_) {
@@ -673,6 +690,30 @@ class Generator {
       w.node_line(indent + s.text + "  // " + n.type + " '" + comment_text(n.name) + "'", scene_.source_file,
                   n.line, n.name);
     }
+  }
+
+  // The field of the hit object alone, which its normal is the gradient of. Without culling it
+  // is the whole scene's field, as the plain renderer's normals are.
+  void write_surface_distance(CodeWriter& w) {
+    w.line("float scene_surface_distance(int object, vec3 p0) {");
+    if (!surface_cases_.empty()) {
+      w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
+      w.line("    switch (object) {");
+      for (const SurfaceCase& c : surface_cases_) {
+        w.line("    case " + std::to_string(c.object) + ": {");
+        write_statements(w, c.statements, "        ");
+        w.line("        return " + c.distance + ";");
+        w.line("    }");
+      }
+      w.line("    }");
+    }
+    if (!object_groups_.empty()) {
+      w.line("    if (object >= 0) {");
+      w.line("        return scene_object_distance(object, p0);");
+      w.line("    }");
+    }
+    w.line("    return scene_map(p0).distance;");
+    w.line("}");
   }
 
   void write_bounded_objects(CodeWriter& w, std::set<std::string>& written) {
@@ -865,6 +906,13 @@ class Generator {
   std::vector<ObjectGroup> object_groups_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   bool scene_sphere_ = false;  // every object is bounded: rays march only inside P.scene_sphere
+  // With culling: the code of one object's field, for scene_surface_distance.
+  struct SurfaceCase {
+    int object;
+    std::vector<Statement> statements;
+    std::string distance;
+  };
+  std::vector<SurfaceCase> surface_cases_;
   std::map<int, std::vector<std::string>> node_params_;
   std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
   int next_value_ = 0;

@@ -15,6 +15,9 @@ TraceSettings scene_settings() {
 SceneHit scene_map(vec3 p) {
     return SceneHit(length(p) - 1.0, 0);
 }
+float scene_surface_distance(int object, vec3 p) {
+    return length(p) - 1.0;
+}
 ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u) {
     return ScatterResult(vec3(0.0), normal, vec3(0.5), 1.0, true, false);
 }
