@@ -74,7 +74,7 @@ TEST_CASE("generator: the normal evaluates the hit object alone when culling is 
   CHECK(count(b, "= op_subtraction(") == 0);  // object b: the union alone
   CHECK(count(b, "= apply_similarity(") == 0);
   CHECK(count(b, "= op_union(") == 1);
-  CHECK(count(surface, "scene_map(") == 1);  // the fallback for an object index out of range
+  CHECK(count(surface, "scene_map(") == 0);  // no second copy of the whole scene
 
   scene.render.culling = false;
   const auto plain = compile_scene(scene);

@@ -338,7 +338,7 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 256, 32, 0.002} : BenchSettings{256, 160, 2048, 256, 0.0005};
+  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002} : BenchSettings{256, 160, 2048, 256, 0.0005};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);

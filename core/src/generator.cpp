@@ -708,11 +708,14 @@ class Generator {
       w.line("    }");
     }
     if (!object_groups_.empty()) {
-      w.line("    if (object >= 0) {");
-      w.line("        return scene_object_distance(object, p0);");
-      w.line("    }");
+      w.line("    return scene_object_distance(object, p0);");
+    } else if (!surface_cases_.empty()) {
+      // No object (never at a hit): a zero gradient, so the normal's fallback. Not scene_map,
+      // which lavapipe would inline here as one more copy of the scene to compile.
+      w.line("    return 0.0;");
+    } else {
+      w.line("    return scene_map(p0).distance;");
     }
-    w.line("    return scene_map(p0).distance;");
     w.line("}");
   }
 
