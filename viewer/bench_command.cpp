@@ -34,9 +34,9 @@ struct BenchSettings {
   std::uint32_t max_samples;
   double threshold_relmse;  // the error whose time-to-reach the summary reports
   // Adaptive sampling where a scene sets none: each pixel asks for half the relative error the
-  // image is measured at (a threshold of 0.5 sqrt(threshold_relmse)), tested from 8 samples on.
+  // image is measured at (a threshold of 0.5 sqrt(threshold_relmse)), tested from the scene's
+  // adaptive_min_samples (16 by default) on.
   double adaptive_threshold() const { return 0.5 * std::sqrt(threshold_relmse); }
-  static constexpr int kAdaptiveMinSamples = 8;
   bool disk_cache = true;   // false (--no-cache): every shader through glslang, for cold compile times
 };
 
@@ -69,20 +69,45 @@ struct SceneResult {
 
 double squared(double x) { return x * x; }
 
+// The converged reference, as the mean of two independent halves (own seeds), and the variance
+// of that mean, estimated per pixel and channel as (a - b)^2 / 4: var(a - b) is twice a half's
+// variance, and the mean's is half a half's.
+struct Reference {
+  ImageRGBA32F image;
+  std::vector<float> variance;  // per pixel and channel (alpha unused)
+};
+
+Reference combine_halves(const ImageRGBA32F& a, const ImageRGBA32F& b) {
+  Reference r;
+  r.image = a;
+  r.variance.assign(a.pixels.size(), 0.0f);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    r.image.pixels[i] = 0.5f * (a.pixels[i] + b.pixels[i]);
+    const float d = a.pixels[i] - b.pixels[i];
+    r.variance[i] = 0.25f * d * d;
+  }
+  return r;
+}
+
 // RMSE over the colour channels, and relative MSE: (x - ref)^2 / (ref^2 + 0.01), averaged (the
-// 0.01 keeps dark pixels from dominating, as is usual for this measure).
-void errors(const ImageRGBA32F& image, const ImageRGBA32F& reference, double& rmse, double& relmse) {
+// 0.01 keeps dark pixels from dominating, as is usual for this measure). Both are errors against
+// the converged image: the reference's own variance is subtracted from each squared difference,
+// as E[(x - ref)^2] = E[(x - truth)^2] + var(ref) for independent x and ref. Without it, a
+// reference of 4x the measured render's samples adds a quarter to the error at its last point.
+void errors(const ImageRGBA32F& image, const Reference& reference, double& rmse, double& relmse) {
   double se = 0, rel = 0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < image.pixels.size(); ++i) {
     if (i % 4 == 3) continue;
-    const double d = double(image.pixels[i]) - double(reference.pixels[i]);
-    se += d * d;
-    rel += d * d / (squared(reference.pixels[i]) + 0.01);
+    const double d = double(image.pixels[i]) - double(reference.image.pixels[i]);
+    const double e = d * d - double(reference.variance[i]);
+    se += e;
+    rel += e / (squared(reference.image.pixels[i]) + 0.01);
     ++n;
   }
-  rmse = std::sqrt(se / double(n));
-  relmse = rel / double(n);
+  // Summed over the image the estimate is far from 0 until the error nears the reference's own.
+  rmse = std::sqrt(std::max(0.0, se / double(n)));
+  relmse = std::max(0.0, rel / double(n));
 }
 
 // The reference as a raw float file next to the suite's cache: width, height, then RGBA floats.
@@ -133,9 +158,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   renderer_options.disk_cache = b.disk_cache;
   const std::string name = file.stem().string();
 
-  // The reference: its own seed, so its noise is independent of the measured render's.
+  // The reference: two halves with their own seeds, so their noise is independent of each
+  // other's and of the measured render's.
   Scene reference_scene = scene;
-  reference_scene.render.seed = scene.render.seed + 7919;
   reference_scene.render.culling = false;
   reference_scene.render.relaxation = 1;
   reference_scene.render.adaptive_threshold = 0;
@@ -146,19 +171,27 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   file_text << text.rdbuf();
   const std::string key = std::to_string(fnv1a_64(file_text.str() + "|" + std::to_string(b.width) + "x" +
                                                   std::to_string(b.height) + "|" +
-                                                  std::to_string(b.reference_samples) + "|" +
+                                                  std::to_string(b.reference_samples) + "|halves|" +
                                                   std::to_string(reference_kernel->source_hash)));
-  const fs::path cached = cache_dir / (name + "-" + key + ".ref");
-  ImageRGBA32F reference;
-  if (!read_cached(cached, reference) || reference.width != b.width || reference.height != b.height) {
-    auto renderer = vk::Renderer::create(context, *reference_kernel, b.width, b.height, renderer_options);
+  ImageRGBA32F halves[2];
+  for (int h = 0; h < 2; ++h) {
+    const fs::path cached = cache_dir / (name + "-" + key + (h == 0 ? "-a" : "-b") + ".ref");
+    if (read_cached(cached, halves[h]) && halves[h].width == b.width && halves[h].height == b.height) continue;
+    Scene half = reference_scene;
+    half.render.seed = scene.render.seed + (h == 0 ? 7919u : 104729u);
+    Result<ParamBlock> params = pack_parameters(half, *reference_kernel);
+    if (!params) return params.errors();
+    CompiledScene kernel = *reference_kernel;
+    kernel.params = std::move(params).value();
+    auto renderer = vk::Renderer::create(context, kernel, b.width, b.height, renderer_options);
     if (!renderer) return renderer.errors();
-    if (Status s = (*renderer)->render(b.reference_samples); !s) return s.errors();
+    if (Status s = (*renderer)->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
     auto image = (*renderer)->read_image();
     if (!image) return image.errors();
-    reference = std::move(image).value();
-    write_cached(cached, reference);
+    halves[h] = std::move(image).value();
+    write_cached(cached, halves[h]);
   }
+  const Reference reference = combine_halves(halves[0], halves[1]);
 
   std::vector<SceneResult> results;
   for (const Switches& config : configs) {
@@ -169,7 +202,6 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       variant.render.adaptive_threshold = 0;
     } else if (variant.render.adaptive_threshold == 0) {
       variant.render.adaptive_threshold = b.adaptive_threshold();
-      variant.render.adaptive_min_samples = BenchSettings::kAdaptiveMinSamples;
     }
     SceneResult result;
     result.name = name;
