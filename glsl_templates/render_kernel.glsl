@@ -39,8 +39,14 @@ bool pixel_converged(vec4 sum, float sum_sq, AdaptiveSettings a) {
     return variance / n <= a.threshold * a.threshold * (mean * mean + 0.01);
 }
 
+// The debug views' code (normals, depth, steps, albedo) is compiled only into the pipeline made
+// with this specialization constant on, which the renderer creates when a debug view first
+// renders. The beauty pipeline has none of it: push.view is ignored there.
+layout(constant_id = 0) const bool DEBUG_VIEWS = false;
+
 void main() {
     ivec2 local = ivec2(gl_GlobalInvocationID.xy);
+    uint view = DEBUG_VIEWS ? push.view : 0u;
     if (push.sample_count == 0u || any(greaterThanEqual(local, push.tile_size))) {
         return;
     }
@@ -60,11 +66,11 @@ void main() {
     float sum_sq = probe_points[moment_index].x;
     uint skipped = 0u;
     for (uint i = 0u; i < push.sample_count; ++i) {
-        if (push.view == 0u && pixel_converged(accumulated, sum_sq, adaptive)) {
+        if (view == 0u && pixel_converged(accumulated, sum_sq, adaptive)) {
             skipped = push.sample_count - i;
             break;
         }
-        vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, push.view, cam, world,
+        vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, view, cam, world,
                                    settings, path_stats);
         if (any(isnan(value)) || any(isinf(value))) {
             dropped += 1u;

@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "procsdf/compiled_scene.h"
+#include "procsdf/generator.h"
+#include "procsdf/scene_io.h"
 #include "procsdf/glsl_templates.h"
 #include "procsdf/shader_interface.h"
 #include "procsdf/vk/context.h"
@@ -512,4 +514,45 @@ TEST_CASE("vk: with validation enabled - a full round gives no validation errors
   REQUIRE(distances.ok());
   CHECK((*distances)[1] == doctest::Approx(0.5f));  // |(2,0,0) - (0.5,0,0)| - 1
   // ~TestContext checks that the layer reported no error.
+}
+
+// The debug views' code is compiled only into a second pipeline, specialised with DEBUG_VIEWS on
+// and made when a debug view first renders; the beauty pipeline is specialised without it.
+TEST_CASE("vk: debug views get their own pipeline on first use - beauty renders never make it") {
+  auto context = make_context();
+  const Scene scene = load_scene_from_string(R"({"procsdf": 1,
+    "render": {"width": 16, "height": 12, "samples": 1},
+    "materials": {"c": {"type": "diffuse", "color": [0.2, 0.4, 0.6]}},
+    "nodes": {"s": {"type": "sphere"}, "o": {"type": "object", "input": "s", "material": "c"}},
+    "objects": ["o"]})", "views.json").value();
+  Result<CompiledScene> compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  // The kernel declares the constant the renderer specialises (SpecId 0): OpDecorate id SpecId 0.
+  Result<CompileResult> spirv = compile_glsl(*compiled);
+  REQUIRE(spirv.ok());
+  bool spec_id_0 = false;
+  for (std::size_t i = 0; i + 3 < spirv->spirv.size(); ++i)
+    spec_id_0 |= spirv->spirv[i] == ((4u << 16) | 71u) && spirv->spirv[i + 2] == 1u && spirv->spirv[i + 3] == 0u;
+  CHECK(spec_id_0);
+
+  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, *compiled, 16, 12, memory_cache_only());
+  REQUIRE(made.ok());
+  Renderer& renderer = **made;
+  REQUIRE(renderer.render(2).ok());
+  const ImageRGBA32F beauty = renderer.read_image().value();
+  CHECK(renderer.pipelines_created() == 1);
+  renderer.set_view(4);  // albedo: the sphere's colour where the camera ray hits it
+  REQUIRE(renderer.render(1).ok());
+  CHECK(renderer.pipelines_created() == 2);
+  const ImageRGBA32F albedo = renderer.read_image().value();
+  const std::size_t centre = (std::size_t(6) * 16 + 8) * 4;
+  CHECK(albedo.pixels[centre + 0] == doctest::Approx(0.2).epsilon(1e-4));
+  CHECK(albedo.pixels[centre + 2] == doctest::Approx(0.6).epsilon(1e-4));
+  renderer.set_view(1);  // normals: the same debug pipeline
+  REQUIRE(renderer.render(1).ok());
+  CHECK(renderer.pipelines_created() == 2);
+  renderer.set_view(0);  // back to beauty: the first pipeline, the same bits as before
+  REQUIRE(renderer.render(2).ok());
+  CHECK(renderer.pipelines_created() == 2);
+  CHECK(renderer.read_image().value().pixels == beauty.pixels);
 }

@@ -102,7 +102,8 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
 }
 
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
-                                               const std::vector<std::uint32_t>& spirv) {
+                                               const std::vector<std::uint32_t>& spirv,
+                                               const VkSpecializationInfo* specialization) {
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   module_info.codeSize = spirv.size() * sizeof(std::uint32_t);
   module_info.pCode = spirv.data();
@@ -117,6 +118,7 @@ Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   info.stage.module = module;
   info.stage.pName = "main";
+  info.stage.pSpecializationInfo = specialization;
   info.layout = layout;
   VkPipeline pipeline = VK_NULL_HANDLE;
   result = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);

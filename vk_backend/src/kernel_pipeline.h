@@ -50,8 +50,10 @@ struct KernelBindings {
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& bindings);
 
-// A compute pipeline for SPIR-V that check_reflection has accepted.
+// A compute pipeline for SPIR-V that check_reflection has accepted, with `specialization` (may
+// be null) for its specialization constants.
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
-                                               const std::vector<std::uint32_t>& spirv);
+                                               const std::vector<std::uint32_t>& spirv,
+                                               const VkSpecializationInfo* specialization = nullptr);
 
 }  // namespace procsdf::vk

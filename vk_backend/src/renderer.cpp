@@ -158,6 +158,26 @@ const char* spirv_origin_name(SpirvOrigin origin) {
   return "?";
 }
 
+Result<VkPipeline> Renderer::Internals::view_pipeline() {
+  if (view == 0) return program.pipeline.get();
+  if (!program.debug_pipeline) {
+    // Specialization constant 0 is DEBUG_VIEWS (render_kernel.glsl), a bool: 32 bits.
+    const VkBool32 on = VK_TRUE;
+    const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+    VkSpecializationInfo info{};
+    info.mapEntryCount = 1;
+    info.pMapEntries = &entry;
+    info.dataSize = sizeof on;
+    info.pData = &on;
+    Result<UniquePipeline> debug =
+        create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), program.spirv, &info);
+    if (!debug) return debug.errors();
+    program.debug_pipeline = std::move(debug.value());
+    ++pipelines_created;
+  }
+  return program.debug_pipeline.get();
+}
+
 void Renderer::Internals::reset_adaptive_sizes() {
   dispatch_cap = std::max(options.max_dispatch_samples, kMinDispatchSamples);
   submission_budget = std::uint64_t(options.tile_size) * std::uint64_t(options.tile_size);
@@ -333,6 +353,7 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   if (!pipeline) return pipeline.errors();
   next.pipeline_ms = ms_since(pipeline_start);
   next.pipeline = std::move(pipeline.value());
+  next.spirv = *spirv;
   ++in.pipelines_created;
 
   // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation (up to
@@ -496,6 +517,8 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
     timestamp_capacity = info.queryCount;
   }
 
+  Result<VkPipeline> pipeline = view_pipeline();
+  if (!pipeline) return pipeline.errors();
   bool cleared = false;
   const auto start = std::chrono::steady_clock::now();
   Status submitted = vk.submit_and_wait([&](VkCommandBuffer cmd) {
@@ -507,7 +530,7 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
       vkCmdResetQueryPool(cmd, timestamps.get(), 0, stamp_count);
       vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps.get(), 0);
     }
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program.pipeline.get());
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, *pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1, &layout.set,
                             0, nullptr);
     // Dispatches of one wave touch disjoint pixels and the counters only by atomics, so they need

@@ -39,7 +39,10 @@ struct Renderer::Internals {
   std::uint32_t timestamp_capacity = 0;
 
   struct Program {
-    UniquePipeline pipeline;
+    UniquePipeline pipeline;        // the beauty view's: no debug code (DEBUG_VIEWS false)
+    // The debug views' (DEBUG_VIEWS true), made from `spirv` when a debug view first renders.
+    UniquePipeline debug_pipeline;
+    std::vector<std::uint32_t> spirv;
     std::uint64_t key = 0;  // source hash
     std::string source;     // compared too, so a hash collision (or an unset hash) is harmless
     ParamLayout layout;
@@ -89,6 +92,8 @@ struct Renderer::Internals {
   // Back to the starting values for a new program (whose cost may be anything).
   void reset_adaptive_sizes();
 
+  // The pipeline for the current view: the debug one, created on first use, for any view but 0.
+  Result<VkPipeline> view_pipeline();
   // Records the pending clear of the image, the moments and the counters, if any. Returns
   // whether it did.
   bool record_pending_clear(VkCommandBuffer cmd);
