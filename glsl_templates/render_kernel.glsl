@@ -20,23 +20,28 @@ float luminance(vec3 c) {
     return dot(c, vec3(0.2126, 0.7152, 0.0722));
 }
 
-// Whether a pixel with these sums (rgb, count) and squared-luminance sum has converged.
-bool pixel_converged(vec4 sum, float sum_sq, AdaptiveSettings a) {
+// Whether a pixel with these sums (rgb, count) and moments (x: squared-luminance sum, y: 1 when
+// the test passed at the last checkpoint) has converged: the test passes at two checkpoints in
+// a row. Updates moments.y at a checkpoint.
+bool pixel_converged(vec4 sum, inout vec2 moments, AdaptiveSettings a) {
     float n = sum.a;
     if (a.threshold <= 0.0 || n < a.min_samples) {
         return false;
     }
     // Tested at min_samples * 2^k only: testing after every sample would stop a pixel at its
-    // first lucky streak.
+    // first lucky streak, and so would one passing test.
     float doublings = log2(n / a.min_samples);
     if (abs(doublings - round(doublings)) > 1e-4) {
         return false;
     }
     float mean = luminance(sum.rgb) / n;
-    float variance = max(0.0, (sum_sq / n - mean * mean) * n / (n - 1.0));
+    float variance = max(0.0, (moments.x / n - mean * mean) * n / (n - 1.0));
     // Relative to the mean, with the same 0.1 floor as the bench's relative MSE: dark pixels
     // need not reach a relative error that no one can see.
-    return variance / n <= a.threshold * a.threshold * (mean * mean + 0.01);
+    bool passed = variance / n <= a.threshold * a.threshold * (mean * mean + 0.01);
+    bool converged = passed && moments.y > 0.5;
+    moments.y = passed ? 1.0 : 0.0;
+    return converged;
 }
 
 // The debug views' code (normals, depth, steps, albedo) is compiled only into the pipeline made
@@ -63,10 +68,10 @@ void main() {
     ivec2 stored = pixel - push.accumulation_origin;
     uint moment_index = uint(stored.y * imageSize(accumulation).x + stored.x);
     vec4 accumulated = imageLoad(accumulation, stored);
-    float sum_sq = probe_points[moment_index].x;
+    vec2 moments = probe_points[moment_index].xy;
     uint skipped = 0u;
     for (uint i = 0u; i < push.sample_count; ++i) {
-        if (view == 0u && pixel_converged(accumulated, sum_sq, adaptive)) {
+        if (view == 0u && pixel_converged(accumulated, moments, adaptive)) {
             skipped = push.sample_count - i;
             break;
         }
@@ -78,10 +83,10 @@ void main() {
         }
         accumulated += vec4(value, 1.0);
         float l = luminance(value);
-        sum_sq += l * l;
+        moments.x += l * l;
     }
     imageStore(accumulation, stored, accumulated);
-    probe_points[moment_index].x = sum_sq;
+    probe_points[moment_index].xy = moments;
     if (dropped != 0u) {
         atomicAdd(stats.counters[COUNTER_NAN_DROPPED], dropped);
     }

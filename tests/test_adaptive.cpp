@@ -56,29 +56,30 @@ Rendered render_raw(vk::VulkanContext& context, const Scene& scene, std::uint32_
   return {std::move(raw).value(), (*renderer)->stats()};
 }
 
-TEST_CASE("adaptive sampling: sky pixels stop at min_samples - noisy ones go on - and the skipped count adds up") {
+// A pixel stops when its test passes at two checkpoints in a row: at 2 min_samples at the earliest.
+TEST_CASE("adaptive sampling: sky pixels stop at twice min_samples - noisy ones go on - and the skipped count adds up") {
   auto context = test::make_context();
   const Scene scene = sphere_under_sky(48, 32, 0.03, 8);
   const std::uint32_t samples = 128;
   const Rendered r = render_raw(*context, scene, samples);
-  std::size_t at_min = 0, at_full = 0;
+  std::size_t at_first = 0, at_full = 0;
   double taken = 0;
   for (std::size_t i = 0; i < r.accumulation.pixels.size(); i += 4) {
     const float n = r.accumulation.pixels[i + 3];
-    CHECK(n >= 8);
+    CHECK(n >= 16);
     CHECK(n <= float(samples));
-    // Tested at 8, 16, 32, ...: a pixel stops at one of those or takes every sample.
+    // Tested at 8, 16, 32, ...: a pixel stops at one of those (16 on) or takes every sample.
     const float doublings = std::log2(n / 8.0f);
     CHECK((n == float(samples) || doublings == std::round(doublings)));
-    at_min += n == 8;
+    at_first += n == 16;
     at_full += n == float(samples);
     taken += n;
   }
   const std::size_t pixels = r.accumulation.pixels.size() / 4;
-  MESSAGE(at_min << " pixels stopped at 8 samples, " << at_full << " took all " << samples << ", of " << pixels);
+  MESSAGE(at_first << " pixels stopped at 16 samples, " << at_full << " took all " << samples << ", of " << pixels);
   // The top rows are sky: they stop first.
-  for (int x = 0; x < 48; ++x) CHECK(r.accumulation.pixels[std::size_t(x) * 4 + 3] == 8.0f);
-  CHECK(at_min >= pixels / 8);
+  for (int x = 0; x < 48; ++x) CHECK(r.accumulation.pixels[std::size_t(x) * 4 + 3] == 16.0f);
+  CHECK(at_first >= pixels / 8);
   CHECK(at_full >= 1);  // some lit pixels never get there at this threshold
   CHECK(double(r.stats.counters[si::kCounterAdaptiveSkipped]) == double(pixels) * samples - taken);
   CHECK(r.stats.counters[si::kCounterNanDropped] == 0);
