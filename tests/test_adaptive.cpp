@@ -42,18 +42,13 @@ struct Rendered {
 
 Rendered render_raw(vk::VulkanContext& context, const Scene& scene, std::uint32_t samples,
                     std::uint32_t samples_per_pass = 0) {
-  auto compiled = compile_scene(scene);
-  INFO(compiled.error_text());
-  REQUIRE(compiled.ok());
-  auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
-  INFO(renderer.error_text());
-  REQUIRE(renderer.ok());
+  auto renderer = test::make_renderer(context, scene);
   vk::RenderCallbacks callbacks;
   callbacks.samples_per_pass = samples_per_pass;
-  REQUIRE((*renderer)->render(samples, callbacks).ok());
-  auto raw = (*renderer)->read_accumulation();
+  REQUIRE(renderer->render(samples, callbacks).ok());
+  auto raw = renderer->read_accumulation();
   REQUIRE(raw.ok());
-  return {std::move(raw).value(), (*renderer)->stats()};
+  return {std::move(raw).value(), renderer->stats()};
 }
 
 // A pixel stops when its test passes at two checkpoints in a row: at 2 min_samples at the earliest.

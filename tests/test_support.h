@@ -55,22 +55,28 @@ inline void check_validation_clean(const vk::VulkanContext& context) {
   CHECK(context.validation_error_count() == 0);
 }
 
-// Renders `scene` at its own size and sample count with debug view `view` (0 = beauty), checking
-// that no sample was NaN; optionally returns the renderer's statistics.
-inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
-                                 vk::RenderStats* stats = nullptr, std::uint32_t view = 0) {
+// A renderer of `scene`'s kernel at the scene's own size.
+inline std::unique_ptr<vk::Renderer> make_renderer(vk::VulkanContext& context, const Scene& scene) {
   auto compiled = compile_scene(scene);
   INFO(compiled.error_text());
   REQUIRE(compiled.ok());
   auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);
   INFO(renderer.error_text());
   REQUIRE(renderer.ok());
-  (*renderer)->set_view(view);
-  REQUIRE((*renderer)->render(std::uint32_t(scene.render.samples)).ok());
-  auto image = (*renderer)->read_image();
+  return std::move(renderer).value();
+}
+
+// Renders `scene` at its own size and sample count with debug view `view` (0 = beauty), checking
+// that no sample was NaN; optionally returns the renderer's statistics.
+inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
+                                 vk::RenderStats* stats = nullptr, std::uint32_t view = 0) {
+  auto renderer = make_renderer(context, scene);
+  renderer->set_view(view);
+  REQUIRE(renderer->render(std::uint32_t(scene.render.samples)).ok());
+  auto image = renderer->read_image();
   REQUIRE(image.ok());
-  if (stats) *stats = (*renderer)->stats();
-  CHECK((*renderer)->stats().counters[shader_interface::kCounterNanDropped] == 0);
+  if (stats) *stats = renderer->stats();
+  CHECK(renderer->stats().counters[shader_interface::kCounterNanDropped] == 0);
   return std::move(image).value();
 }
 

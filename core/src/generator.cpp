@@ -692,6 +692,15 @@ class Generator {
     }
   }
 
+  // One case of a switch over objects or groups: the case's statements, then its distance.
+  void write_distance_case(CodeWriter& w, std::size_t label, const std::vector<Statement>& statements,
+                           const std::string& distance) {
+    w.line("    case " + std::to_string(label) + ": {");
+    write_statements(w, statements, "        ");
+    w.line("        return " + distance + ";");
+    w.line("    }");
+  }
+
   // The field of the hit object alone, which its normal is the gradient of. Without culling it
   // is the whole scene's field, as the plain renderer's normals are.
   void write_surface_distance(CodeWriter& w) {
@@ -700,10 +709,7 @@ class Generator {
       w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
       w.line("    switch (object) {");
       for (const SurfaceCase& c : surface_cases_) {
-        w.line("    case " + std::to_string(c.object) + ": {");
-        write_statements(w, c.statements, "        ");
-        w.line("        return " + c.distance + ";");
-        w.line("    }");
+        write_distance_case(w, c.object, c.statements, c.distance);
       }
       w.line("    }");
     }
@@ -733,12 +739,9 @@ class Generator {
     w.line("    switch (int(id.x)) {");
     for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
       const ObjectGroup& g = object_groups_[gi];
-      w.line("    case " + std::to_string(gi) + ": {");
       std::vector<Statement> code = g.statements;
       for (Statement& st : code) st.text = instance_code(st.text, gi, g.stride, g.types);
-      write_statements(w, code, "        ");
-      w.line("        return " + g.distance + ";");
-      w.line("    }");
+      write_distance_case(w, gi, code, g.distance);
     }
     w.line("    }");
     w.line("    return INFINITY;");
