@@ -353,7 +353,7 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   if (!pipeline) return pipeline.errors();
   next.pipeline_ms = ms_since(pipeline_start);
   next.pipeline = std::move(pipeline.value());
-  next.spirv = *spirv;
+  next.spirv = std::move(*spirv);  // for the debug views' pipeline, made later
   ++in.pipelines_created;
 
   // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation (up to
