@@ -151,9 +151,9 @@ class VariantRenderer {
   std::map<std::uint64_t, std::unique_ptr<vk::Renderer>> renderers_;
 };
 
-// Every scene of the bench suite (but the 1,000-object one, whose plain form takes minutes to
-// compile on lavapipe; its culled form is in the bench), and a 100-object grid that takes the
-// hierarchy path: culled and relaxed against plain. What a camera ray hits (the albedo view, at
+// Every scene of the bench suite (the 1,000-object one at fewer samples: its plain form loops
+// over every object), and a 100-object grid that takes the hierarchy path: culled and relaxed
+// against plain. What a camera ray hits (the albedo view, at
 // the same sample positions) must agree but for the odd silhouette sample; the image must differ
 // from plain by no more than plain differs from itself under another seed. A path that starts a
 // march elsewhere (a relaxed step, a ray clipped to the scene's sphere) lands a hair away and
@@ -161,7 +161,7 @@ class VariantRenderer {
 TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise on every bench scene") {
   std::vector<Scene> scenes;
   for (const auto& entry : std::filesystem::directory_iterator(test::source_path("samples/bench"))) {
-    if (entry.path().extension() != ".json" || entry.path().stem().string() == "full_thousand") continue;
+    if (entry.path().extension() != ".json") continue;
     LoadOptions options;
     options.allow_custom_outside = true;  // the Mandelbulb's node is in samples/custom/
     auto s = load_scene_file(entry.path().string(), options);
@@ -195,7 +195,7 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
     CAPTURE(scene.objects.size());
     scene.render.width = 48;
     scene.render.height = 32;
-    scene.render.samples = 32;
+    scene.render.samples = scene.objects.size() > 100 ? 8 : 32;
     Scene plain = scene;
     plain.render.culling = false;
     plain.render.relaxation = 1;

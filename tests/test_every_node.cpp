@@ -154,3 +154,35 @@ TEST_CASE("the every-node sample matches the CPU evaluator on the device") {
   check_against_cpu(*context, scene, 7);
   test::check_validation_clean(*context);
 }
+
+// Past 63 objects without culling, scene_map is a loop over every object, each a case of its
+// structure's instanced code: the loop's minimum (with the first object winning a tie) must be
+// the CPU's, over objects of several structures, a plane among them.
+TEST_CASE("many objects in a plain loop match the CPU evaluator on the device") {
+  std::string nodes = R"("ball": {"type": "sphere", "radius": 0.3}, "cube": {"type": "box", "size": [0.4, 0.3, 0.5]},
+                         "ground": {"type": "plane", "offset": -2.5},
+                         "floor": {"type": "object", "input": "ground", "material": "m"})";
+  std::string objects = R"("floor")";
+  for (int i = 0; i < 90; ++i) {
+    const std::string n = "t" + std::to_string(i);
+    const char* shape = i % 3 == 0 ? "cube" : "ball";
+    nodes += ",\"" + n + "\": {\"type\": \"translate\", \"input\": \"" + shape + "\", \"offset\": [" +
+             std::to_string((i % 9) * 0.6 - 2.4) + ", " + std::to_string((i / 9) * 0.5 - 2.2) + ", " +
+             std::to_string(((i * 7) % 5) * 0.5 - 1.0) + "]}";
+    if (i % 4 == 1) {
+      nodes += ",\"" + n + "_r\": {\"type\": \"rotate_y\", \"input\": \"" + n + "\", \"degrees\": " + std::to_string(i * 11) + "}";
+      nodes += ",\"" + n + "_o\": {\"type\": \"object\", \"input\": \"" + n + "_r\", \"material\": \"m\"}";
+    } else {
+      nodes += ",\"" + n + "_o\": {\"type\": \"object\", \"input\": \"" + n + "\", \"material\": \"m\"}";
+    }
+    objects += ",\"" + n + "_o\"";
+  }
+  const Scene scene = test::load_text(R"({"procsdf": 1, "materials": {"m": {"type": "diffuse"}},
+    "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}");
+  auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
+  REQUIRE(probe.ok());
+  REQUIRE(probe->source.find("for (int object = 0; object < 91; ++object)") != std::string::npos);
+  auto context = test::make_context();
+  check_against_cpu(*context, scene, 11);
+  test::check_validation_clean(*context);
+}

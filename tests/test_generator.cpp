@@ -84,6 +84,42 @@ TEST_CASE("generator: the normal evaluates the hit object alone when culling is 
   CHECK(count(whole, "return scene_map(p0).distance;") == 1);
 }
 
+// Without culling, many objects are a plain loop: one case per structure, so the source does not
+// grow with the object count (inlined, a thousand objects did not compile in 20 minutes).
+TEST_CASE("generator: without culling many objects of one structure are one loop and one case") {
+  auto grid = [](int n) {
+    std::string nodes = R"("ball": {"type": "sphere", "radius": 0.2})";
+    std::string objects;
+    for (int i = 0; i < n; ++i) {
+      const std::string name = "b" + std::to_string(i);
+      nodes += ",\"" + name + "\": {\"type\": \"translate\", \"input\": \"ball\", \"offset\": [" +
+               std::to_string(i % 10) + ", 0, " + std::to_string(i / 10) + "]}";
+      nodes += ",\"" + name + "_o\": {\"type\": \"object\", \"input\": \"" + name + "\", \"material\": \"m\"}";
+      objects += std::string(i ? "," : "") + "\"" + name + "_o\"";
+    }
+    Scene scene = test::load_text(R"({"materials": {"m": {"type": "diffuse"}}, "nodes": {)" + nodes +
+                                  R"(}, "objects": [)" + objects + "]}");
+    scene.render.culling = false;
+    return scene;
+  };
+  const auto small = compile_scene(grid(100));
+  const auto large = compile_scene(grid(1000));
+  REQUIRE(small.ok());
+  REQUIRE(large.ok());
+  const std::string map = function_body(large->source, "SceneHit scene_map(vec3 p0) {");
+  CHECK(count(map, "for (int object = 0; object < 1000; ++object)") == 1);
+  CHECK(count(map, "sdf_sphere(") == 0);
+  const std::string cases = function_body(large->source, "float scene_object_distance(int object, vec3 p0) {");
+  CHECK(count(cases, "case ") == 1);
+  CHECK(count(cases, "sdf_sphere(") == 1);
+  CHECK(large->source.find("bvh_closest") == std::string::npos);
+  // The normal is still the whole scene's gradient, as the plain renderer's is.
+  CHECK(count(function_body(large->source, "float scene_surface_distance(int object, vec3 p0) {"),
+              "return scene_map(p0).distance;") == 1);
+  // Ten times the objects: the same code but for the loop's bound and the block's size.
+  CHECK(large->source.size() < small->source.size() + 200);
+}
+
 TEST_CASE("generator: a chain of transforms becomes one similarity") {
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);

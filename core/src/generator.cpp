@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -316,20 +317,36 @@ class Generator {
   // GPU's) stay in step. From there on a bounding-volume hierarchy (bvh.glsl): each object is
   // one case of scene_object_distance, and a point visits only the subtrees that can be nearer,
   // so the cost grows with the objects near the point rather than with all of them.
+  //
+  // Without culling, as many objects are a plain loop over every object in order (the same
+  // minimum the inline code gives), each object a case of scene_object_distance. Inlined, a
+  // thousand objects are a thousand copies of their code, which lavapipe did not finish
+  // compiling in 20 minutes; instanced, the loop compiles like one object.
   static constexpr std::size_t kBvhMinObjects = 64;
 
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
+    const bool culled = options_.kind == KernelKind::Render && scene_.render.culling;
     std::vector<std::optional<BoundingSphere>> bounds;
-    if (options_.kind == KernelKind::Render && scene_.render.culling) bounds = object_bounds(scene_);
+    if (culled) bounds = object_bounds(scene_);
     bounds.resize(scene_.objects.size());
+    for (const std::string& name : scene_.objects)
+      if (index_of(name) < 0) errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, name));
+    if (!errors_.empty()) return;
     std::vector<int> bounded;
     for (std::size_t i = 0; i < bounds.size(); ++i)
       if (bounds[i]) bounded.push_back(int(i));
     const bool use_bvh = bounded.size() >= kBvhMinObjects;
+    object_loop_ = !culled && scene_.objects.size() >= kBvhMinObjects;
+    // The objects that are cases of scene_object_distance: the hierarchy's, or the loop's.
+    std::vector<int> instanced = use_bvh ? bounded : std::vector<int>();
+    if (object_loop_) {
+      instanced.resize(scene_.objects.size());
+      std::iota(instanced.begin(), instanced.end(), 0);
+    }
     // Unbounded objects first: a plane under the scene gives a tight distance to cull against.
     std::vector<std::size_t> order;
-    for (std::size_t i = 0; i < scene_.objects.size(); ++i)
+    for (std::size_t i = 0; i < scene_.objects.size() && !object_loop_; ++i)
       if (!bounds[i]) order.push_back(i);
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
       if (bounds[i] && !use_bvh) order.push_back(i);
@@ -339,10 +356,6 @@ class Generator {
     int guards = 0;
     for (std::size_t i : order) {
       const int index = index_of(scene_.objects[i]);
-      if (index < 0) {
-        errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, scene_.objects[i]));
-        continue;
-      }
       const bool guarded = bounds[i].has_value();
       if (guarded) {
         // A guarded block of its own: nothing computed inside is shared with what follows.
@@ -363,12 +376,11 @@ class Generator {
     }
     // The normal at a hit needs the hit object's field alone: one case per object (only the
     // unbounded ones with the hierarchy, whose objects already have theirs).
-    if (options_.kind == KernelKind::Render && scene_.render.culling) {
+    if (culled) {
       std::vector<Statement> top = std::move(statements_);
       for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
         if (use_bvh && bounds[i]) continue;
         const int index = index_of(scene_.objects[i]);
-        if (index < 0) continue;
         statements_.clear();
         memo_.clear();
         const std::string d = eval(index, kWorldPoint);
@@ -384,7 +396,7 @@ class Generator {
       use_template("ray_sphere.glsl");
       add_sphere_value(layout_.add("scene_sphere", FieldType::Vec4), all);
     }
-    if (!use_bvh) return;
+    if (instanced.empty()) return;
     // Objects of equal structure (a thousand translated copies of one shape, say) share one case
     // of scene_object_distance: each object's values are one row of its group's array, and the
     // code reads them by the object's row. Code size then grows with the structures, not with
@@ -392,7 +404,7 @@ class Generator {
     std::vector<Statement> top = std::move(statements_);
     std::vector<InstanceValue> values;
     std::vector<std::pair<int, int>> group_and_row(scene_.objects.size(), {-1, -1});
-    for (int i : bounded) {
+    for (int i : instanced) {
       statements_.clear();
       memo_.clear();
       node_params_.clear();
@@ -438,7 +450,7 @@ class Generator {
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
       values_.push_back({ids + 16 * std::uint32_t(i), FieldType::Vec4,
                          glm::dvec4(group_and_row[i].first, group_and_row[i].second, 0, 0)});
-    add_bvh_fields(bounds, bounded);
+    if (use_bvh) add_bvh_fields(bounds, bounded);
   }
 
   // An instanced group's code with its value placeholders (@j@) read from row `row` of its array.
@@ -640,11 +652,18 @@ class Generator {
     w.line("                         P.debug_distance_color, P.debug_steps_color);");
     w.line("}");
 
-    if (!object_groups_.empty()) write_bounded_objects(w, written);
+    if (!object_groups_.empty()) write_instanced_objects(w, written);
     w.line("SceneHit scene_map(vec3 p0) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
     write_statements(w, statements_, "    ");
-    if (!object_groups_.empty()) w.line("    bvh_closest(p0, hit);");
+    if (object_loop_) {
+      w.line("    for (int object = 0; object < " + std::to_string(scene_.objects.size()) + "; ++object) {");
+      w.line("        float d = scene_object_distance(object, p0);");
+      w.line("        if (d < hit.distance) { hit.distance = d; hit.object = object; }");
+      w.line("    }");
+    } else if (!object_groups_.empty()) {
+      w.line("    bvh_closest(p0, hit);");
+    }
     w.line("    return hit;");
     w.line("}");
     write_surface_distance(w);
@@ -713,7 +732,7 @@ class Generator {
       }
       w.line("    }");
     }
-    if (!object_groups_.empty()) {
+    if (!object_groups_.empty() && !object_loop_) {
       w.line("    return scene_object_distance(object, p0);");
     } else if (!surface_cases_.empty()) {
       // No object (never at a hit): a zero gradient, so the normal's fallback. Not scene_map,
@@ -725,13 +744,16 @@ class Generator {
     w.line("}");
   }
 
-  void write_bounded_objects(CodeWriter& w, std::set<std::string>& written) {
-    w.line("vec4 scene_bvh_sphere(int node) {");
-    w.line("    return P.bvh_sphere[node];");
-    w.line("}");
-    w.line("int scene_bvh_link(int node) {");
-    w.line("    return int(P.bvh_link[node].x);");
-    w.line("}");
+  // scene_object_distance, with the hierarchy's traversal unless the objects are a plain loop.
+  void write_instanced_objects(CodeWriter& w, std::set<std::string>& written) {
+    if (!object_loop_) {
+      w.line("vec4 scene_bvh_sphere(int node) {");
+      w.line("    return P.bvh_sphere[node];");
+      w.line("}");
+      w.line("int scene_bvh_link(int node) {");
+      w.line("    return int(P.bvh_link[node].x);");
+      w.line("}");
+    }
     w.line("float scene_object_distance(int object, vec3 p0) {");
     w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
     w.line("    vec4 id = P.object_group[object];");
@@ -746,7 +768,7 @@ class Generator {
     w.line("    }");
     w.line("    return INFINITY;");
     w.line("}");
-    write_template(w, "bvh.glsl", written);
+    if (!object_loop_) write_template(w, "bvh.glsl", written);
   }
 
   // One switch per material entry point, over the objects (each object has one material).
@@ -912,6 +934,7 @@ class Generator {
   std::vector<ObjectGroup> object_groups_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   bool scene_sphere_ = false;  // every object is bounded: rays march only inside P.scene_sphere
+  bool object_loop_ = false;   // no culling and many objects: scene_map loops over all of them
   // With culling: the code of one object's field, for scene_surface_distance.
   struct SurfaceCase {
     int object;
