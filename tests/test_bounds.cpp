@@ -82,7 +82,7 @@ TEST_CASE("bounds: every built-in node's sphere holds its surface and bounds its
   CHECK(checked_types > 15);
 }
 
-TEST_CASE("bounds: the hierarchy holds each object once and each child inside its parent") {
+TEST_CASE("bounds: the hierarchy holds each object once and each node every item below it") {
   std::mt19937 rng(3);
   for (int n : {1, 2, 3, 17, 100, 1000}) {
     CAPTURE(n);
@@ -91,32 +91,45 @@ TEST_CASE("bounds: the hierarchy holds each object once and each child inside it
     for (int i = 0; i < n; ++i) items.push_back({{u(rng), u(rng), u(rng)}, r(rng)});
     const std::vector<BvhNode> nodes = build_bvh(items);
     REQUIRE(nodes.size() == std::size_t(2 * n - 1));
+    CHECK(nodes[0].skip == int(nodes.size()));
     std::multiset<int> seen;
     int depth_limit = 1;
     while ((1 << (depth_limit - 1)) < n) ++depth_limit;
-    // Walk it: children inside parents, depth within ceil(log2 n) + 1 levels.
-    std::vector<std::pair<int, int>> stack{{0, 1}};
+    // Walk it with a stack, holding the path from the root: every item inside every node above
+    // it, depth within ceil(log2 n) + 1 levels, and each node's skip the end of its subtree (the
+    // stack-free traversal of bvh.glsl goes there when it prunes the node).
+    struct Visit {
+      int node, depth;
+      std::vector<int> path;
+    };
+    std::vector<Visit> stack{{0, 1, {}}};
     int deepest = 0;
+    std::vector<int> subtree_end(nodes.size(), -1);
     while (!stack.empty()) {
-      const auto [i, depth] = stack.back();
+      Visit v = std::move(stack.back());
       stack.pop_back();
-      deepest = std::max(deepest, depth);
-      const BvhNode& node = nodes[std::size_t(i)];
+      deepest = std::max(deepest, v.depth);
+      const BvhNode& node = nodes[std::size_t(v.node)];
+      v.path.push_back(v.node);
       if (node.item >= 0) {
         seen.insert(node.item);
         const BoundingSphere& s = items[std::size_t(node.item)];
-        CHECK(glm::length(node.sphere.center - s.center) + s.radius <= node.sphere.radius + 1e-9);
+        for (int a : v.path) {
+          const BoundingSphere& outer = nodes[std::size_t(a)].sphere;
+          CHECK(glm::length(outer.center - s.center) + s.radius <= outer.radius * (1 + 1e-9) + 1e-9);
+          subtree_end[std::size_t(a)] = std::max(subtree_end[std::size_t(a)], v.node + 1);
+        }
         continue;
       }
-      for (int child : {i + 1, node.second}) {
-        const BvhNode& c = nodes[std::size_t(child)];
-        CHECK(glm::length(c.sphere.center - node.sphere.center) + c.sphere.radius <= node.sphere.radius * (1 + 1e-5));
-        stack.push_back({child, depth + 1});
-      }
+      for (int child : {v.node + 1, node.second}) stack.push_back({child, v.depth + 1, v.path});
     }
     CHECK(seen.size() == std::size_t(n));
     CHECK(std::set<int>(seen.begin(), seen.end()).size() == std::size_t(n));
     CHECK(deepest <= depth_limit);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      CAPTURE(i);
+      CHECK(nodes[i].skip == subtree_end[i]);
+    }
   }
 }
 

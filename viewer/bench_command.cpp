@@ -37,6 +37,10 @@ struct BenchSettings {
   // image is measured at (a threshold of 0.5 sqrt(threshold_relmse)), tested from the scene's
   // adaptive_min_samples (16 by default) on.
   double adaptive_threshold() const { return 0.5 * std::sqrt(threshold_relmse); }
+  // A render stops doubling its samples once its error is under the threshold, or once its
+  // device time passes this budget (its time to the threshold is then "not reached", and a gain
+  // against it a lower bound).
+  double budget_seconds;
   bool disk_cache = true;   // false (--no-cache): every shader through glslang, for cold compile times
 };
 
@@ -61,6 +65,7 @@ struct SceneResult {
   std::string switches;
   std::vector<Point> points;
   double time_to_threshold = -1;  // seconds; -1 when not reached
+  double seconds_spent = 0;       // device time of the last point
   double msamples_per_second = 0;
   double steps_per_ray = 0, steps_p99 = 0;
   double evaluations_per_sample = 0;
@@ -143,8 +148,11 @@ double time_to_reach(const std::vector<Point>& points, double threshold) {
   return -1;
 }
 
-// One scene under each set of switches, against one reference rendered with every switch off
-// (the plain renderer), so the error also shows that a switch changes nothing but the time.
+// One scene under each set of switches, against one reference, so the error also shows that a
+// switch changes nothing but the time. The reference is rendered with culling as the scene sets
+// it (on by default), plain steps and no adaptive sampling: culling changes no pixel beyond noise
+// (tests/test_bounds.cpp checks it on every suite scene), and the plain loop over a thousand
+// objects would take hours to converge.
 Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
                                              const std::vector<Switches>& configs, const fs::path& cache_dir,
                                              std::FILE* csv, const std::string& settings_text,
@@ -161,7 +169,6 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   // The reference: two halves with their own seeds, so their noise is independent of each
   // other's and of the measured render's.
   Scene reference_scene = scene;
-  reference_scene.render.culling = false;
   reference_scene.render.relaxation = 1;
   reference_scene.render.adaptive_threshold = 0;
   Result<CompiledScene> reference_kernel = compile_scene(reference_scene);
@@ -219,9 +226,10 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       result.first_dispatch_ms = s.first_dispatch_ms;
     }
     // Samples double from 1: each render() adds to the accumulation, so the device time of all
-    // passes so far is the time this many samples cost.
+    // passes so far is the time this many samples cost. The statistics are the last point's.
     std::uint32_t done = 0;
-    for (std::uint32_t target = 1; target <= b.max_samples; target *= 2) {
+    bool more = true;
+    for (std::uint32_t target = 1; target <= b.max_samples && more; target *= 2) {
       vk::RenderCallbacks callbacks;
       callbacks.samples_per_pass = target - done;
       if (Status s = renderer.render(target - done, callbacks); !s) return s.errors();
@@ -234,7 +242,8 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       result.points.push_back(p);
       std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
                    p.rmse, p.relmse, context.device().name.c_str(), row_settings.c_str());
-      if (target == b.max_samples) {
+      more = p.relmse > b.threshold_relmse && p.seconds < b.budget_seconds;
+      if (!more || target * 2 > b.max_samples) {
         const double rays = s.counters[si::kCounterRays];
         result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
         // Samples taken: converged pixels skip theirs (adaptive sampling).
@@ -246,6 +255,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     }
     std::fflush(csv);
     result.time_to_threshold = time_to_reach(result.points, b.threshold_relmse);
+    result.seconds_spent = result.points.back().seconds;
 
     // The 99th percentile of steps per camera ray, from one sample of the steps view (which
     // writes steps / max_steps in red).
@@ -308,8 +318,10 @@ const SceneResult* find_result(const std::vector<SceneResult>& results, const st
 }
 
 // Time to the threshold with a switch off over with everything on, per scene and as the
-// geometric mean over the scenes where both reached it; and the 1,000-object scene's cost per
-// sample against the 10-object one's.
+// geometric mean over the scenes where "on" reached it. Where the other did not (it ran out of
+// samples or of its time budget), the time it spent gives a lower bound, marked ">", and the mean
+// is then a lower bound too. And the 1,000-object scene's cost per sample against the 10-object
+// one's.
 void print_gains(const std::vector<SceneResult>& results, const std::vector<Switches>& configs) {
   std::vector<std::string> scenes;
   for (const SceneResult& r : results)
@@ -318,18 +330,21 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
     if (c.name == "on") continue;
     double log_sum = 0;
     int n = 0;
+    bool bound = false;
     std::printf("gain of %s (time to threshold, %s / on):", c.name == "off" ? "all switches" : c.name.c_str() + 3,
                 c.name.c_str());
     for (const std::string& scene : scenes) {
       const SceneResult* on = find_result(results, scene, "on");
       const SceneResult* other = find_result(results, scene, c.name);
-      if (!on || !other || on->time_to_threshold <= 0 || other->time_to_threshold <= 0) continue;
-      const double ratio = other->time_to_threshold / on->time_to_threshold;
-      std::printf(" %s %.2fx", scene.c_str(), ratio);
+      if (!on || !other || on->time_to_threshold <= 0) continue;
+      const bool reached = other->time_to_threshold > 0;
+      const double ratio = (reached ? other->time_to_threshold : other->seconds_spent) / on->time_to_threshold;
+      std::printf(" %s %s%.2fx", scene.c_str(), reached ? "" : ">", ratio);
+      bound = bound || !reached;
       log_sum += std::log(ratio);
       ++n;
     }
-    if (n > 0) std::printf("; geometric mean %.2fx", std::exp(log_sum / n));
+    if (n > 0) std::printf("; geometric mean %s%.2fx", bound ? ">" : "", std::exp(log_sum / n));
     std::printf("\n");
   }
   for (const char* switches : {"on", "off"}) {
@@ -370,7 +385,7 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002} : BenchSettings{256, 160, 2048, 256, 0.0005};
+  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002, 20} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
@@ -425,11 +440,13 @@ int bench_command(int argc, char** argv) {
   for (const SceneResult& r : results) {
     char t[32];
     if (r.time_to_threshold >= 0) std::snprintf(t, sizeof t, "%.3f", r.time_to_threshold);
-    else std::snprintf(t, sizeof t, "not reached");
+    else std::snprintf(t, sizeof t, ">%.3f", r.seconds_spent);  // not reached in this time
     std::printf("%-22s %-14s %12s %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(),
                 r.switches.c_str(), t, r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample,
                 r.glslang_ms, r.pipeline_ms, r.first_dispatch_ms);
   }
+  std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or past %g s)\n",
+              b.max_samples, b.budget_seconds);
   print_gains(results, configs);
   const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
   std::vector<SceneResult> on;

@@ -143,6 +143,7 @@ int build(const std::vector<BoundingSphere>& items, std::vector<int>& order, int
   if (end - begin == 1) {
     out[std::size_t(index)].sphere = items[std::size_t(order[std::size_t(begin)])];
     out[std::size_t(index)].item = order[std::size_t(begin)];
+    out[std::size_t(index)].skip = index + 1;
     return index;
   }
   dvec3 lo(INFINITY), hi(-INFINITY);
@@ -156,10 +157,24 @@ int build(const std::vector<BoundingSphere>& items, std::vector<int>& order, int
   std::nth_element(order.begin() + begin, order.begin() + middle, order.begin() + end, [&](int a, int b) {
     return items[std::size_t(a)].center[axis] < items[std::size_t(b)].center[axis];
   });
-  const int first = build(items, order, begin, middle, out);
+  build(items, order, begin, middle, out);
   const int second = build(items, order, middle, end, out);
-  out[std::size_t(index)].sphere = enclose(out[std::size_t(first)].sphere, out[std::size_t(second)].sphere);
+  dvec3 box_lo(INFINITY), box_hi(-INFINITY);
+  for (int i = begin; i < end; ++i) {
+    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])];
+    box_lo = glm::min(box_lo, s.center - s.radius);
+    box_hi = glm::max(box_hi, s.center + s.radius);
+  }
+  const dvec3 center = 0.5 * (box_lo + box_hi);
+  double radius = 0;
+  for (int i = begin; i < end; ++i) {
+    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])];
+    radius = std::max(radius, glm::length(s.center - center) + s.radius);
+  }
+  // Slightly larger than exact, so float rounding on the device never cuts a surface.
+  out[std::size_t(index)].sphere = BoundingSphere{center, radius * (1 + 1e-6)};
   out[std::size_t(index)].second = second;
+  out[std::size_t(index)].skip = int(out.size());
   return index;
 }
 

@@ -486,8 +486,8 @@ class Generator {
   }
 
   // The hierarchy's nodes as two vec4 arrays: the sphere (frame-relative centre, radius) and the
-  // link (x: the second child, or -1 - object for a leaf). Its shape is fixed by the object count,
-  // so a parameter edit rebuilds it here without changing the source.
+  // links (x: the second child, or -1 - object for a leaf; y: the node after its subtree). Its
+  // shape is fixed by the object count, so a parameter edit rebuilds it without a new source.
   void add_bvh_fields(const std::vector<std::optional<BoundingSphere>>& bounds, const std::vector<int>& bounded) {
     std::vector<BoundingSphere> spheres;
     for (int i : bounded) spheres.push_back(frame_sphere(*bounds[std::size_t(i)]));
@@ -499,7 +499,7 @@ class Generator {
       values_.push_back({sphere_offset + 16 * std::uint32_t(n), FieldType::Vec4,
                          glm::dvec4(node.sphere.center, node.sphere.radius)});
       const double link = node.item >= 0 ? -1.0 - bounded[std::size_t(node.item)] : double(node.second);
-      values_.push_back({link_offset + 16 * std::uint32_t(n), FieldType::Vec4, glm::dvec4(link, 0, 0, 0)});
+      values_.push_back({link_offset + 16 * std::uint32_t(n), FieldType::Vec4, glm::dvec4(link, node.skip, 0, 0)});
     }
   }
 
@@ -750,8 +750,8 @@ class Generator {
       w.line("vec4 scene_bvh_sphere(int node) {");
       w.line("    return P.bvh_sphere[node];");
       w.line("}");
-      w.line("int scene_bvh_link(int node) {");
-      w.line("    return int(P.bvh_link[node].x);");
+      w.line("ivec2 scene_bvh_link(int node) {");
+      w.line("    return ivec2(P.bvh_link[node].xy);");
       w.line("}");
     }
     w.line("float scene_object_distance(int object, vec3 p0) {");

@@ -43,8 +43,8 @@ void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out floa
 vec4 scene_bvh_sphere(int node) {
     return vec4(0.0, 0.0, 0.0, 1.0);
 }
-int scene_bvh_link(int node) {
-    return -1;
+ivec2 scene_bvh_link(int node) {
+    return ivec2(-1, 1);
 }
 float scene_object_distance(int object, vec3 p0) {
     return length(p0) - 1.0;

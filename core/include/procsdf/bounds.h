@@ -31,15 +31,18 @@ std::optional<BoundingSphere> node_bounds(const Scene& scene, int node_index);
 std::vector<std::optional<BoundingSphere>> object_bounds(const Scene& scene);
 
 // A bounding-volume hierarchy over spheres, flattened in depth-first order: node i's first
-// child is i + 1 and its second is `second`; a leaf holds one item.
+// child is i + 1 and its second is `second`; a leaf holds one item. `skip` is the node after
+// i's subtree (the node count for the last), so a traversal needs no stack.
 struct BvhNode {
-  BoundingSphere sphere;
+  BoundingSphere sphere;  // holds every item of the subtree
   int second = -1;  // internal nodes
   int item = -1;    // leaves: the index into the spheres given to build_bvh
+  int skip = -1;
 };
 
 // Top-down, splitting at the median of the centres along the widest axis: balanced, so its
-// depth is ceil(log2(n)) and a traversal stack of 32 is enough for any scene.
+// depth is ceil(log2(n)). A node's sphere is centred on its items' box and holds each item's
+// sphere (tighter than a sphere around its children's spheres).
 std::vector<BvhNode> build_bvh(const std::vector<BoundingSphere>& items);
 
 }  // namespace procsdf
