@@ -28,6 +28,7 @@ struct TraceSettings {
     uint seed;
     float min_hit_distance;  // the hit threshold near the camera, relative to the scene's scale
     float relaxation;        // over-relaxation of sphere-tracing steps; 1 is plain sphere tracing
+    float footprint_scale;   // 1: the hit threshold grows with the pixel's footprint; 0: fixed
     bool russian_roulette;   // terminate paths at random after a few bounces (unbiased)
     bool next_event_estimation;  // sample lights directly, combined with MIS
     vec4 debug_bounces_color;    // w > 0: a path cut by max_bounces returns rgb

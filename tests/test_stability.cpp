@@ -270,6 +270,43 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
   test::check_validation_clean(*context);
 }
 
+// The hit threshold that grows with the pixel's footprint is what keeps the grazing plane above
+// within its step budget: fixed at the near threshold (render.footprint_threshold false, a
+// parameter), the march towards the horizon shrinks by the same factor per step for longer, so
+// it takes more steps per ray and runs out of them more often.
+TEST_CASE("stability: without the footprint threshold grazing rays take more steps and run out of them") {
+  Scene scene = test::load_text(R"({"procsdf": 1,
+    "camera": {"position": [0, 0.05, 0], "target": [0, 0.02, -10], "fov_y": 40},
+    "render": {"width": 128, "height": 96, "samples": 4, "max_steps": 256, "max_distance": 1000},
+    "materials": {"white": {"type": "diffuse", "color": [1, 1, 1]}},
+    "nodes": {"ground": {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+              "floor": {"type": "object", "input": "ground", "material": "white"}},
+    "objects": ["floor"]})");
+  const auto grown = compile_scene(scene);
+  scene.render.footprint_threshold = false;
+  const auto fixed = compile_scene(scene);
+  REQUIRE(grown.ok());
+  REQUIRE(fixed.ok());
+  CHECK(grown->source_hash == fixed->source_hash);  // a parameter, not a new shader
+  auto context = test::make_context();
+  vk::RenderStats fixed_stats, grown_stats;
+  test::render_scene(*context, scene, &fixed_stats, kAlbedoView);
+  scene.render.footprint_threshold = true;
+  test::render_scene(*context, scene, &grown_stats, kAlbedoView);
+  const auto steps_per_ray = [](const vk::RenderStats& s) {
+    return double(counter(s, shader_interface::kCounterSteps)) / double(counter(s, shader_interface::kCounterRays));
+  };
+  CAPTURE(steps_per_ray(grown_stats));
+  CAPTURE(steps_per_ray(fixed_stats));
+  CAPTURE(counter(grown_stats, shader_interface::kCounterStepsExhausted));
+  CAPTURE(counter(fixed_stats, shader_interface::kCounterStepsExhausted));
+  // Measured: 52 against 47 steps per ray, and 2,039 against 1,322 rays out of steps.
+  CHECK(steps_per_ray(fixed_stats) > steps_per_ray(grown_stats));
+  CHECK(counter(fixed_stats, shader_interface::kCounterStepsExhausted) >
+        counter(grown_stats, shader_interface::kCounterStepsExhausted));
+  test::check_validation_clean(*context);
+}
+
 TEST_CASE("stability: smooth operations with a large blend radius leave no overshoot holes") {
   // A polynomial smooth union and a smooth subtraction with k as large as the shapes: the field
   // is a bound, not a distance. The CPU traces the same field in double with tiny steps.

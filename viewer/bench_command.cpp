@@ -37,9 +37,9 @@ struct BenchSettings {
   // image is measured at (a threshold of 0.5 sqrt(threshold_relmse)), tested from the scene's
   // adaptive_min_samples (16 by default) on.
   double adaptive_threshold() const { return 0.5 * std::sqrt(threshold_relmse); }
-  // A render stops doubling its samples once its error is under the threshold, or once its
-  // device time passes this budget (its time to the threshold is then "not reached", and a gain
-  // against it a lower bound).
+  // A render stops doubling its samples once its error is under the threshold, or once the next
+  // doubling would take its device time past this budget (its time to the threshold is then "not
+  // reached", and a gain against it a lower bound).
   double budget_seconds;
   bool disk_cache = true;   // false (--no-cache): every shader through glslang, for cold compile times
 };
@@ -51,12 +51,13 @@ struct Point {
 };
 
 // The switches of issue 6 that the bench turns on and off, each a render setting: culling
-// (bounds, the hierarchy, rays clipped to the scene's sphere), over-relaxed steps, and adaptive
-// sampling.
+// (bounds, the hierarchy, rays clipped to the scene's sphere), over-relaxed steps, the hit
+// threshold that grows with the pixel's footprint, and adaptive sampling.
 struct Switches {
   std::string name;
   bool culling;
   bool relaxation;
+  bool footprint;
   bool adaptive;
 };
 
@@ -205,6 +206,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     Scene variant = scene;
     if (!config.culling) variant.render.culling = false;
     if (!config.relaxation) variant.render.relaxation = 1;
+    if (!config.footprint) variant.render.footprint_threshold = false;
     if (!config.adaptive) {
       variant.render.adaptive_threshold = 0;
     } else if (variant.render.adaptive_threshold == 0) {
@@ -242,7 +244,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       result.points.push_back(p);
       std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
                    p.rmse, p.relmse, context.device().name.c_str(), row_settings.c_str());
-      more = p.relmse > b.threshold_relmse && p.seconds < b.budget_seconds;
+      more = p.relmse > b.threshold_relmse && 2 * p.seconds <= b.budget_seconds;
       if (!more || target * 2 > b.max_samples) {
         const double rays = s.counters[si::kCounterRays];
         result.steps_per_ray = rays > 0 ? s.counters[si::kCounterSteps] / rays : 0;
@@ -348,10 +350,10 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
     std::printf("\n");
   }
   for (const char* switches : {"on", "off"}) {
-    const SceneResult* many = find_result(results, "full_thousand", switches);
-    const SceneResult* few = find_result(results, "full_ten", switches);
+    const SceneResult* many = find_result(results, "grid_thousand", switches);
+    const SceneResult* few = find_result(results, "grid_ten", switches);
     if (many && few && many->msamples_per_second > 0)
-      std::printf("cost per sample, full_thousand / full_ten, switches %s: %.2fx\n", switches,
+      std::printf("cost per sample, grid_thousand / grid_ten, switches %s: %.2fx\n", switches,
                   few->msamples_per_second / many->msamples_per_second);
   }
 }
@@ -385,7 +387,7 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002, 20} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
+  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002, 25} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
@@ -408,11 +410,12 @@ int bench_command(int argc, char** argv) {
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
   // Every switch on and every switch off in each run; a full run also turns each off alone, for
   // each switch's own gain.
-  std::vector<Switches> configs = {{"on", true, true, true}, {"off", false, false, false}};
+  std::vector<Switches> configs = {{"on", true, true, true, true}, {"off", false, false, false, false}};
   if (!quick) {
-    configs.push_back({"no_culling", false, true, true});
-    configs.push_back({"no_relaxation", true, false, true});
-    configs.push_back({"no_adaptive", true, true, false});
+    configs.push_back({"no_culling", false, true, true, true});
+    configs.push_back({"no_relaxation", true, false, true, true});
+    configs.push_back({"no_footprint", true, true, false, true});
+    configs.push_back({"no_adaptive", true, true, true, false});
   }
   std::vector<SceneResult> results;
   int failures = 0;
@@ -445,7 +448,7 @@ int bench_command(int argc, char** argv) {
                 r.switches.c_str(), t, r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample,
                 r.glslang_ms, r.pipeline_ms, r.first_dispatch_ms);
   }
-  std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or past %g s)\n",
+  std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or before passing %g s)\n",
               b.max_samples, b.budget_seconds);
   print_gains(results, configs);
   const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());

@@ -122,6 +122,7 @@ class Generator {
     // scene scaled with its camera renders the same.
     field("min_hit_distance", 1e-5 * distance);
     field("relaxation", r.relaxation);
+    field("footprint_scale", r.footprint_threshold ? 1.0 : 0.0);
     field("adaptive_threshold", r.adaptive_threshold);
     field("adaptive_min_samples", double(r.adaptive_min_samples));
     field("russian_roulette", FieldType::Int, glm::dvec4(r.russian_roulette ? 1 : 0, 0, 0, 0));
@@ -647,7 +648,7 @@ class Generator {
     w.line("}");
     w.line("TraceSettings scene_settings() {");
     w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance,");
-    w.line("                         P.relaxation,");
+    w.line("                         P.relaxation, P.footprint_scale,");
     w.line("                         P.russian_roulette != 0, P.next_event_estimation != 0, P.debug_bounces_color,");
     w.line("                         P.debug_distance_color, P.debug_steps_color);");
     w.line("}");

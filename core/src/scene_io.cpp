@@ -326,7 +326,7 @@ class SceneReader {
     if (!expect_object(r, "/render", "", "\"render\"")) return;
     check_keys(r, "/render", "", "\"render\"",
                {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
-                "relaxation", "culling", "adaptive_threshold", "adaptive_min_samples", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
+                "relaxation", "culling", "footprint_threshold", "adaptive_threshold", "adaptive_min_samples", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
                 "debug_bounces_color", "debug_distance_color", "debug_steps_color"});
     RenderSettings& s = scene_.render;
     long long i = 0;
@@ -355,6 +355,8 @@ class SceneReader {
         s.tonemap = t.get<std::string>();
     }
     if (r.contains("culling")) read_bool(r["culling"], "/render/culling", "culling", s.culling);
+    if (r.contains("footprint_threshold"))
+      read_bool(r["footprint_threshold"], "/render/footprint_threshold", "footprint_threshold", s.footprint_threshold);
     if (r.contains("russian_roulette")) read_bool(r["russian_roulette"], "/render/russian_roulette", "russian_roulette", s.russian_roulette);
     if (r.contains("next_event_estimation")) read_bool(r["next_event_estimation"], "/render/next_event_estimation", "next_event_estimation", s.next_event_estimation);
     // A debug colour is off when absent (or null); given, it replaces the radiance of such paths.
@@ -744,6 +746,7 @@ std::string save_scene_to_string(const Scene& scene) {
                         {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
                         {"seed", r.seed},           {"relaxation", r.relaxation},
                         {"culling", r.culling},
+                        {"footprint_threshold", r.footprint_threshold},
                         {"adaptive_threshold", r.adaptive_threshold},
                         {"adaptive_min_samples", r.adaptive_min_samples},
                         {"exposure", r.exposure},

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Writes full_thousand.json and full_ten.json: one image drawn by 1,000 objects and by 10.
+"""Writes grid_thousand.json and grid_ten.json: one image drawn by 1,000 objects and by 10.
 
-full_thousand is a 10x10x10 grid of separate spheres. full_ten stacks ten SphereGrid objects
+grid_thousand is a 10x10x10 grid of separate spheres. grid_ten stacks ten SphereGrid objects
 (samples/custom/sphere_grid.glsl, 100 spheres at the cost of one each) at the same heights with
 the same materials, so the two scenes are the same field and render the same image: the bench's
 cost per sample of one against the other is the cost of the object count alone."""
@@ -68,5 +68,5 @@ def ten():
     return s
 
 
-write("full_thousand.json", thousand())
-write("full_ten.json", ten())
+write("grid_thousand.json", thousand())
+write("grid_ten.json", ten())

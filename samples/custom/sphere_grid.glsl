@@ -2,7 +2,7 @@
 // name SphereGrid
 // float_params spacing radius
 /// Ten by ten spheres in the xz plane, centred at the origin: the union of 100 spheres at the
-/// cost of one. The bench's ten-object grid (samples/bench/full_ten.json) stacks ten of these to
+/// cost of one. The bench's ten-object grid (samples/bench/grid_ten.json) stacks ten of these to
 /// draw exactly what its thousand separate spheres draw.
 // default spacing 0.5
 // default radius 0.18

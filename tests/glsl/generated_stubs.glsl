@@ -10,7 +10,7 @@ AdaptiveSettings scene_adaptive() {
     return AdaptiveSettings(0.05, 16.0);
 }
 TraceSettings scene_settings() {
-    return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
+    return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, 1.0, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
 SceneHit scene_map(vec3 p) {
     return SceneHit(length(p) - 1.0, 0);

@@ -47,6 +47,9 @@ struct RenderSettings {
   // Culling: bounds for every object from the graph, a bounding-volume hierarchy over them, and
   // rays marched only inside the scene's bounds (docs/RENDERING.md). Off: every object everywhere.
   bool culling = true;
+  // The hit threshold grows with distance as a tenth of the pixel's footprint (docs/RENDERING.md).
+  // Off: it is the near threshold (1e-5 of the camera's distance to its target) everywhere.
+  bool footprint_threshold = true;
   // Adaptive sampling: a pixel stops taking samples once the standard error of its mean
   // luminance is under this fraction of the mean (with a floor of 0.1 under the mean), tested at
   // adaptive_min_samples and each doubling of it. 0 is off: every pixel takes every sample.
