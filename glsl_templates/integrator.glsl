@@ -201,7 +201,7 @@ vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, 
         origin += lens.x * cam.right + lens.y * cam.up;
         direction = normalize(focus - origin);
     }
-    float footprint = s.footprint_scale * HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
+    float footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
     return trace_path(origin, direction, ps, footprint, world, s, view, stats);
 }
 

@@ -40,7 +40,9 @@ struct TraceResult {
 // a horizon) stays a miss. steps_exhausted is set either way so the statistics report it.
 //
 // `footprint` is the hit threshold per unit distance: HIT_FRACTION_OF_PIXEL of the pixel's cone.
-// The threshold widens silhouettes by about that fraction of a pixel.
+// The threshold widens silhouettes by about that fraction of a pixel. s.footprint_scale 0 keeps
+// the threshold at s.min_hit_distance at every distance (the classic fixed threshold, for the
+// bench); the out-of-steps rule still measures closeness against the pixel's cone.
 const float HIT_FRACTION_OF_PIXEL = 0.1;
 const float EXHAUSTED_HIT_PIXELS = 2.0;
 
@@ -52,6 +54,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.object = -1;
     r.steps = 0;
     r.evaluations = 0;
+    float hit_footprint = footprint * s.footprint_scale;
     // March only where the scene's bounds say a hit is possible.
     float t_enter, t_exit;
     scene_ray_interval(origin, direction, t_enter, t_exit);
@@ -59,7 +62,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     if (t_enter > max_distance) {
         r.steps_exhausted = false;
         r.t = max_distance;
-        r.epsilon = max(s.min_hit_distance, max_distance * footprint);
+        r.epsilon = max(s.min_hit_distance, max_distance * hit_footprint);
         return r;
     }
     float t = t_enter;
@@ -72,7 +75,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     float candidate_t = 0.0;
     float candidate_d = 0.0;
     int candidate_object = -1;
-    // The point closest to a surface relative to its threshold, for a ray out of steps.
+    // The point closest to a surface relative to the pixel's cone, for a ray out of steps.
     float closest_ratio = INFINITY, closest_t = 0.0, closest_d = 0.0;
     int closest_object = -1;
     for (int i = 0; i < s.max_steps; ++i) {
@@ -101,7 +104,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
                 break;
             }
         }
-        float eps = max(s.min_hit_distance, t * footprint);
+        float eps = max(s.min_hit_distance, t * hit_footprint);
         if (d < eps) {
             if (d <= 0.0) {
                 r.hit = true;
@@ -115,8 +118,9 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             t += 0.5 * eps;
             continue;
         }
-        if (d < closest_ratio * eps) {
-            closest_ratio = d / eps;
+        float cone = max(s.min_hit_distance, t * footprint);
+        if (d < closest_ratio * cone) {
+            closest_ratio = d / cone;
             closest_t = t;
             closest_d = d;
             closest_object = h.object;
@@ -138,14 +142,14 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     if (r.hit || t > max_distance) {
         r.steps_exhausted = false;
     }
-    r.epsilon = max(s.min_hit_distance, t * footprint);
+    r.epsilon = max(s.min_hit_distance, t * hit_footprint);
     if (r.steps_exhausted && approaching &&
         closest_ratio <= EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL) {
         r.hit = true;
         r.object = closest_object;
         t = closest_t;
         // Offsets from this point must clear the distance still left to the surface.
-        r.epsilon = max(max(s.min_hit_distance, t * footprint), closest_d);
+        r.epsilon = max(max(s.min_hit_distance, t * hit_footprint), closest_d);
     }
     r.t = t;
     return r;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -348,6 +349,20 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
     }
     if (n > 0) std::printf("; geometric mean %s%.2fx", bound ? ">" : "", std::exp(log_sum / n));
     std::printf("\n");
+    std::printf("  cost per sample, %s / on:", c.name.c_str());
+    double cost_log_sum = 0;
+    int costs = 0;
+    for (const std::string& scene : scenes) {
+      const SceneResult* on = find_result(results, scene, "on");
+      const SceneResult* other = find_result(results, scene, c.name);
+      if (!on || !other || other->msamples_per_second <= 0) continue;
+      const double ratio = on->msamples_per_second / other->msamples_per_second;
+      std::printf(" %s %.2fx", scene.c_str(), ratio);
+      cost_log_sum += std::log(ratio);
+      ++costs;
+    }
+    if (costs > 0) std::printf("; geometric mean %.2fx", std::exp(cost_log_sum / costs));
+    std::printf("\n");
   }
   for (const char* switches : {"on", "off"}) {
     const SceneResult* many = find_result(results, "grid_thousand", switches);
@@ -367,7 +382,7 @@ int bench_command(int argc, char** argv) {
   const auto csv_path = args.take("--csv");
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
-  const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache: cold compile times
+  const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache, no Mesa cache: cold compiles
   LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
     std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
@@ -387,11 +402,14 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 256, 64, 0.002, 25} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
+  BenchSettings b = quick ? BenchSettings{96, 64, 128, 64, 0.002, 12} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
 
+  // Cold compile times: lavapipe's own shader cache (on by default, keyed by the shader) would
+  // otherwise serve a kernel compiled in an earlier run, or for the reference, in milliseconds.
+  if (no_cache) setenv("MESA_SHADER_CACHE_DISABLE", "true", 0);
   vk::ContextOptions options;
   options.device = device.value_or("");
   auto context = vk::VulkanContext::create(options);
@@ -409,12 +427,17 @@ int bench_command(int argc, char** argv) {
   std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
   // Every switch on and every switch off in each run; a full run also turns each off alone, for
-  // each switch's own gain.
-  std::vector<Switches> configs = {{"on", true, true, true, true}, {"off", false, false, false, false}};
+  // each switch's own gain. "off" keeps the footprint threshold: without it a render converges
+  // to a slightly different image (silhouettes up to a tenth of a pixel narrower, a fractal's
+  // finer detail), so its time to an error against this reference would measure that difference
+  // rather than speed. Its own run, no_footprint, is in every run; its gain is its cost per
+  // sample (and steps per ray), printed beside the time.
+  std::vector<Switches> configs = {{"on", true, true, true, true},
+                                   {"off", false, false, true, false},
+                                   {"no_footprint", true, true, false, true}};
   if (!quick) {
     configs.push_back({"no_culling", false, true, true, true});
     configs.push_back({"no_relaxation", true, false, true, true});
-    configs.push_back({"no_footprint", true, true, false, true});
     configs.push_back({"no_adaptive", true, true, true, false});
   }
   std::vector<SceneResult> results;
