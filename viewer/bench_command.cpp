@@ -379,13 +379,14 @@ int bench_command(int argc, char** argv) {
   Args args(argc, argv, 2);
   const auto suite = args.take("--suite");
   const bool quick = args.flag("--quick");
+  const bool each_switch = args.flag("--each-switch");  // in a quick run too: each switch off alone
   const auto csv_path = args.take("--csv");
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
   const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache, no Mesa cache: cold compiles
   LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
-    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
+    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick [--each-switch]] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
                          "                     [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
@@ -435,7 +436,7 @@ int bench_command(int argc, char** argv) {
   std::vector<Switches> configs = {{"on", true, true, true, true},
                                    {"off", false, false, true, false},
                                    {"no_footprint", true, true, false, true}};
-  if (!quick) {
+  if (!quick || each_switch) {
     configs.push_back({"no_culling", false, true, true, true});
     configs.push_back({"no_relaxation", true, false, true, true});
     configs.push_back({"no_adaptive", true, true, true, false});

@@ -44,7 +44,7 @@ void usage(std::FILE* out) {
       "  convert IN -o OUT.json    a ProcSDF project (.procsdf) or scene as our JSON, custom GLSL beside it\n"
       "  check FILE.glsl           sample a custom primitive on the device: NaN, Lipschitz, exactness, bounds\n"
       "      --region R --points N --param NAME=V  (see procsdf check --help)\n"
-      "  bench [--suite DIR] [--quick] [--csv OUT.csv] [--plot OUT.svg] [--no-cache]\n"
+      "  bench [--suite DIR] [--quick [--each-switch]] [--csv OUT.csv] [--plot OUT.svg] [--no-cache]\n"
       "                            time against error over a suite of scenes (samples/bench)\n"
       "\n"
       "render, view, convert, bench and check also take (docs/ROBUSTNESS.md, \"Untrusted scenes\"):\n",
