@@ -320,6 +320,29 @@ const SceneResult* find_result(const std::vector<SceneResult>& results, const st
   return nullptr;
 }
 
+// One line of ratios, a scene's `other` over its `on` by `ratio` (which gives false where it has
+// none, and sets `bound` where the ratio is a lower bound), and their geometric mean.
+template <typename Ratio>
+void print_ratios(const std::vector<SceneResult>& results, const std::vector<std::string>& scenes,
+                  const std::string& config, Ratio ratio) {
+  double log_sum = 0;
+  int n = 0;
+  bool any_bound = false;
+  for (const std::string& scene : scenes) {
+    const SceneResult* on = find_result(results, scene, "on");
+    const SceneResult* other = find_result(results, scene, config);
+    double r = 0;
+    bool bound = false;
+    if (!on || !other || !ratio(*on, *other, r, bound)) continue;
+    std::printf(" %s %s%.2fx", scene.c_str(), bound ? ">" : "", r);
+    any_bound = any_bound || bound;
+    log_sum += std::log(r);
+    ++n;
+  }
+  if (n > 0) std::printf("; geometric mean %s%.2fx", any_bound ? ">" : "", std::exp(log_sum / n));
+  std::printf("\n");
+}
+
 // Time to the threshold with a switch off over with everything on, per scene and as the
 // geometric mean over the scenes where "on" reached it. Where the other did not (it ran out of
 // samples or of its time budget), the time it spent gives a lower bound, marked ">", and the mean
@@ -331,38 +354,20 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
     if (std::find(scenes.begin(), scenes.end(), r.name) == scenes.end()) scenes.push_back(r.name);
   for (const Switches& c : configs) {
     if (c.name == "on") continue;
-    double log_sum = 0;
-    int n = 0;
-    bool bound = false;
     std::printf("gain of %s (time to threshold, %s / on):", c.name == "off" ? "all switches" : c.name.c_str() + 3,
                 c.name.c_str());
-    for (const std::string& scene : scenes) {
-      const SceneResult* on = find_result(results, scene, "on");
-      const SceneResult* other = find_result(results, scene, c.name);
-      if (!on || !other || on->time_to_threshold <= 0) continue;
-      const bool reached = other->time_to_threshold > 0;
-      const double ratio = (reached ? other->time_to_threshold : other->seconds_spent) / on->time_to_threshold;
-      std::printf(" %s %s%.2fx", scene.c_str(), reached ? "" : ">", ratio);
-      bound = bound || !reached;
-      log_sum += std::log(ratio);
-      ++n;
-    }
-    if (n > 0) std::printf("; geometric mean %s%.2fx", bound ? ">" : "", std::exp(log_sum / n));
-    std::printf("\n");
+    print_ratios(results, scenes, c.name, [](const SceneResult& on, const SceneResult& other, double& r, bool& bound) {
+      if (on.time_to_threshold <= 0) return false;
+      bound = other.time_to_threshold <= 0;
+      r = (bound ? other.seconds_spent : other.time_to_threshold) / on.time_to_threshold;
+      return true;
+    });
     std::printf("  cost per sample, %s / on:", c.name.c_str());
-    double cost_log_sum = 0;
-    int costs = 0;
-    for (const std::string& scene : scenes) {
-      const SceneResult* on = find_result(results, scene, "on");
-      const SceneResult* other = find_result(results, scene, c.name);
-      if (!on || !other || other->msamples_per_second <= 0) continue;
-      const double ratio = on->msamples_per_second / other->msamples_per_second;
-      std::printf(" %s %.2fx", scene.c_str(), ratio);
-      cost_log_sum += std::log(ratio);
-      ++costs;
-    }
-    if (costs > 0) std::printf("; geometric mean %.2fx", std::exp(cost_log_sum / costs));
-    std::printf("\n");
+    print_ratios(results, scenes, c.name, [](const SceneResult& on, const SceneResult& other, double& r, bool&) {
+      if (other.msamples_per_second <= 0) return false;
+      r = on.msamples_per_second / other.msamples_per_second;
+      return true;
+    });
   }
   for (const char* switches : {"on", "off"}) {
     const SceneResult* many = find_result(results, "grid_thousand", switches);
