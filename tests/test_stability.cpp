@@ -217,16 +217,18 @@ TEST_CASE("stability: a box frame of thickness 1e-3 seen from afar has no holes 
   test::check_validation_clean(*context);
 }
 
-TEST_CASE("stability: grazing rays along a plane neither run out of steps across the image nor leave gaps") {
-  // The camera a hair above an endless plane, looking at the horizon: below it every ray hits,
-  // at a distance h / |dy| that grows without bound towards the horizon.
-  const Scene scene = test::load_text(R"({"procsdf": 1,
+// The camera a hair above an endless plane, looking at the horizon: below it every ray hits, at
+// a distance h / |dy| that grows without bound towards the horizon.
+const char* const kGrazingPlane = R"({"procsdf": 1,
     "camera": {"position": [0, 0.05, 0], "target": [0, 0.02, -10], "fov_y": 40},
     "render": {"width": 128, "height": 96, "samples": 16, "max_steps": 256, "max_distance": 1000},
     "materials": {"white": {"type": "diffuse", "color": [1, 1, 1]}},
     "nodes": {"ground": {"type": "plane", "normal": [0, 1, 0], "offset": 0},
               "floor": {"type": "object", "input": "ground", "material": "white"}},
-    "objects": ["floor"]})");
+    "objects": ["floor"]})";
+
+TEST_CASE("stability: grazing rays along a plane neither run out of steps across the image nor leave gaps") {
+  const Scene scene = test::load_text(kGrazingPlane);
   auto context = test::make_context();
   vk::RenderStats stats;
   const std::vector<double> rendered = gpu_coverage(test::render_scene(*context, scene, &stats, kAlbedoView));
@@ -275,13 +277,8 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
 // parameter), the march towards the horizon shrinks by the same factor per step for longer, so
 // it takes more steps per ray and runs out of them more often.
 TEST_CASE("stability: without the footprint threshold grazing rays take more steps and run out of them") {
-  Scene scene = test::load_text(R"({"procsdf": 1,
-    "camera": {"position": [0, 0.05, 0], "target": [0, 0.02, -10], "fov_y": 40},
-    "render": {"width": 128, "height": 96, "samples": 4, "max_steps": 256, "max_distance": 1000},
-    "materials": {"white": {"type": "diffuse", "color": [1, 1, 1]}},
-    "nodes": {"ground": {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-              "floor": {"type": "object", "input": "ground", "material": "white"}},
-    "objects": ["floor"]})");
+  Scene scene = test::load_text(kGrazingPlane);
+  scene.render.samples = 4;
   const auto grown = compile_scene(scene);
   scene.render.footprint_threshold = false;
   const auto fixed = compile_scene(scene);
