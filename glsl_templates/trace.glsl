@@ -157,10 +157,12 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
 
 // The gradient of the hit object's field (scene_surface_distance: the object alone with culling,
 // else the whole scene) from four evaluations on a tetrahedron of radius h. A zero gradient (the
-// centre of a sphere, a crease) gives `fallback` instead of a NaN.
+// centre of a sphere, a crease) gives `fallback` instead of a NaN. The loop is kept a loop:
+// unrolled, it is four copies of the field for LLVM to compile, which doubled lavapipe's first
+// dispatch for the culled kernels (lights 1.33 s against 0.67 s with [[dont_unroll]]).
 vec3 scene_normal(int object, vec3 p, float h, vec3 fallback) {
     vec3 n = vec3(0.0);
-    for (int k = 0; k < 4; ++k) {
+    [[dont_unroll]] for (int k = 0; k < 4; ++k) {
         // The corners (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1) of a tetrahedron.
         vec3 e = vec3(((k + 1) & 2) != 0 ? -1.0 : 1.0, (k & 2) != 0 ? 1.0 : -1.0, (k & 1) != 0 ? 1.0 : -1.0);
         n += e * scene_surface_distance(object, p + e * h);
