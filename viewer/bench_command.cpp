@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -183,6 +184,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
                                                   std::to_string(b.reference_samples) + "|halves|" +
                                                   std::to_string(reference_kernel->source_hash)));
   ImageRGBA32F halves[2];
+  std::unique_ptr<vk::Renderer> reference_renderer;  // one kernel for both halves: only the seed differs
   for (int h = 0; h < 2; ++h) {
     const fs::path cached = cache_dir / (name + "-" + key + (h == 0 ? "-a" : "-b") + ".ref");
     if (read_cached(cached, halves[h]) && halves[h].width == b.width && halves[h].height == b.height) continue;
@@ -190,12 +192,15 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     half.render.seed = scene.render.seed + (h == 0 ? 7919u : 104729u);
     Result<ParamBlock> params = pack_parameters(half, *reference_kernel);
     if (!params) return params.errors();
-    CompiledScene kernel = *reference_kernel;
-    kernel.params = std::move(params).value();
-    auto renderer = vk::Renderer::create(context, kernel, b.width, b.height, renderer_options);
-    if (!renderer) return renderer.errors();
-    if (Status s = (*renderer)->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
-    auto image = (*renderer)->read_image();
+    if (!reference_renderer) {
+      auto created = vk::Renderer::create(context, *reference_kernel, b.width, b.height, renderer_options);
+      if (!created) return created.errors();
+      reference_renderer = std::move(created).value();
+    }
+    if (Status s = reference_renderer->update_params(*params); !s) return s.errors();
+    reference_renderer->reset_accumulation();
+    if (Status s = reference_renderer->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
+    auto image = reference_renderer->read_image();
     if (!image) return image.errors();
     halves[h] = std::move(image).value();
     write_cached(cached, halves[h]);
