@@ -1,7 +1,7 @@
-// procsdf bench: run time against error. For each scene of a suite, a converged reference
-// (cached by scene, size, sample count and the generated shader's hash, which changes with the
-// renderer), then a render whose error against it is measured as samples double. One CSV row per
-// point, a summary per scene (time to an error threshold, Msamples/s, steps per ray, field
+// procsdf bench: run time against error. For each scene of a suite, a converged reference for
+// each hit threshold the measured renders use (cached by scene, size, sample count and the
+// generated shader's hash, which changes with the renderer), then renders whose error against it
+// is measured as samples double. One CSV row per point, a summary per scene (time to an error threshold, Msamples/s, steps per ray, field
 // evaluations per sample, compile times), and an SVG plot of error against time.
 #include <algorithm>
 #include <chrono>
@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,15 +152,62 @@ double time_to_reach(const std::vector<Point>& points, double threshold) {
   return -1;
 }
 
-// One scene under each set of switches, against one reference, so the error also shows that a
-// switch changes nothing but the time. The reference is rendered with culling as the scene sets
-// it (on by default), plain steps and no adaptive sampling: culling changes no pixel beyond noise
-// (tests/test_bounds.cpp checks it on every suite scene), and the plain loop over a thousand
-// objects would take hours to converge.
+// The converged image of one hit threshold: two halves with their own seeds, so their noise is
+// independent of each other's and of the measured render's. Rendered with culling as the scene
+// sets it (on by default), plain steps and no adaptive sampling: culling changes no pixel beyond
+// noise (tests/test_bounds.cpp checks it on every suite scene), and the plain loop over a
+// thousand objects would take hours to converge. Cached by the scene file, the size, the sample
+// count and the kernel's source hash.
+Result<Reference> render_reference(vk::VulkanContext& context, const Scene& scene, bool footprint,
+                                   const std::string& file_text, const std::string& name, const BenchSettings& b,
+                                   const fs::path& cache_dir, const vk::RendererOptions& renderer_options) {
+  Scene reference_scene = scene;
+  reference_scene.render.relaxation = 1;
+  reference_scene.render.adaptive_threshold = 0;
+  reference_scene.render.footprint_threshold = footprint;
+  Result<CompiledScene> kernel = compile_scene(reference_scene);
+  if (!kernel) return kernel.errors();
+  const std::string key = std::to_string(fnv1a_64(file_text + "|" + std::to_string(b.width) + "x" +
+                                                  std::to_string(b.height) + "|" +
+                                                  std::to_string(b.reference_samples) + "|halves|" +
+                                                  (footprint ? "" : "fixed-threshold|") +
+                                                  std::to_string(kernel->source_hash)));
+  ImageRGBA32F halves[2];
+  std::unique_ptr<vk::Renderer> renderer;  // one kernel for both halves: only the seed differs
+  for (int h = 0; h < 2; ++h) {
+    const fs::path cached = cache_dir / (name + "-" + key + (h == 0 ? "-a" : "-b") + ".ref");
+    if (read_cached(cached, halves[h]) && halves[h].width == b.width && halves[h].height == b.height) continue;
+    Scene half = reference_scene;
+    half.render.seed = scene.render.seed + (h == 0 ? 7919u : 104729u);
+    Result<ParamBlock> params = pack_parameters(half, *kernel);
+    if (!params) return params.errors();
+    if (!renderer) {
+      auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
+      if (!created) return created.errors();
+      renderer = std::move(created).value();
+    }
+    if (Status s = renderer->update_params(*params); !s) return s.errors();
+    renderer->reset_accumulation();
+    if (Status s = renderer->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
+    auto image = renderer->read_image();
+    if (!image) return image.errors();
+    halves[h] = std::move(image).value();
+    write_cached(cached, halves[h]);
+  }
+  return combine_halves(halves[0], halves[1]);
+}
+
+// One scene under each set of switches. Each render is measured against the converged image of
+// its own hit threshold: the footprint threshold converges to a slightly different image than
+// the fixed one (silhouettes up to a tenth of a pixel narrower, a fractal's finer detail), and
+// against the other's image a render would measure that difference rather than its speed. The
+// difference itself is reported as the relMSE between the two references. The other switches
+// change no pixel beyond noise, so their renders share a reference, and the error also shows that
+// a switch changes nothing but the time.
 Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
                                              const std::vector<Switches>& configs, const fs::path& cache_dir,
                                              std::FILE* csv, const std::string& settings_text,
-                                             const LoadOptions& load_options) {
+                                             const LoadOptions& load_options, double& footprint_bias) {
   Result<Scene> loaded = load_scene_file(file.string(), load_options);
   if (!loaded) return loaded.errors();
   Scene scene = std::move(loaded).value();
@@ -168,44 +216,24 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   vk::RendererOptions renderer_options;
   renderer_options.disk_cache = b.disk_cache;
   const std::string name = file.stem().string();
-
-  // The reference: two halves with their own seeds, so their noise is independent of each
-  // other's and of the measured render's.
-  Scene reference_scene = scene;
-  reference_scene.render.relaxation = 1;
-  reference_scene.render.adaptive_threshold = 0;
-  Result<CompiledScene> reference_kernel = compile_scene(reference_scene);
-  if (!reference_kernel) return reference_kernel.errors();
   std::ifstream text(file, std::ios::binary);
   std::ostringstream file_text;
   file_text << text.rdbuf();
-  const std::string key = std::to_string(fnv1a_64(file_text.str() + "|" + std::to_string(b.width) + "x" +
-                                                  std::to_string(b.height) + "|" +
-                                                  std::to_string(b.reference_samples) + "|halves|" +
-                                                  std::to_string(reference_kernel->source_hash)));
-  ImageRGBA32F halves[2];
-  std::unique_ptr<vk::Renderer> reference_renderer;  // one kernel for both halves: only the seed differs
-  for (int h = 0; h < 2; ++h) {
-    const fs::path cached = cache_dir / (name + "-" + key + (h == 0 ? "-a" : "-b") + ".ref");
-    if (read_cached(cached, halves[h]) && halves[h].width == b.width && halves[h].height == b.height) continue;
-    Scene half = reference_scene;
-    half.render.seed = scene.render.seed + (h == 0 ? 7919u : 104729u);
-    Result<ParamBlock> params = pack_parameters(half, *reference_kernel);
-    if (!params) return params.errors();
-    if (!reference_renderer) {
-      auto created = vk::Renderer::create(context, *reference_kernel, b.width, b.height, renderer_options);
-      if (!created) return created.errors();
-      reference_renderer = std::move(created).value();
+
+  // references[0]: the fixed threshold's, references[1]: the footprint's; each rendered when a
+  // config first needs it. A scene that turns the footprint off itself has one image for both.
+  std::optional<Reference> references[2];
+  auto reference_for = [&](bool footprint) -> Result<const Reference*> {
+    footprint = footprint && scene.render.footprint_threshold;
+    std::optional<Reference>& r = references[footprint ? 1 : 0];
+    if (!r) {
+      Result<Reference> rendered =
+          render_reference(context, scene, footprint, file_text.str(), name, b, cache_dir, renderer_options);
+      if (!rendered) return rendered.errors();
+      r = std::move(rendered).value();
     }
-    if (Status s = reference_renderer->update_params(*params); !s) return s.errors();
-    reference_renderer->reset_accumulation();
-    if (Status s = reference_renderer->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
-    auto image = reference_renderer->read_image();
-    if (!image) return image.errors();
-    halves[h] = std::move(image).value();
-    write_cached(cached, halves[h]);
-  }
-  const Reference reference = combine_halves(halves[0], halves[1]);
+    return &*r;
+  };
 
   std::vector<SceneResult> results;
   for (const Switches& config : configs) {
@@ -222,6 +250,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     result.name = name;
     result.switches = config.name;
     const std::string row_settings = settings_text + " switches=" + config.name;
+    Result<const Reference*> own_reference = reference_for(config.footprint);
+    if (!own_reference) return own_reference.errors();
+    const Reference& reference = **own_reference;
     Result<CompiledScene> kernel = compile_scene(variant);
     if (!kernel) return kernel.errors();
     auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
@@ -277,6 +308,14 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     std::sort(per_pixel.begin(), per_pixel.end());
     result.steps_p99 = per_pixel[std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())))];
     results.push_back(std::move(result));
+  }
+  footprint_bias = -1;
+  if (references[0] && references[1]) {
+    // Both references are noisy: E[(a - b)^2] = bias^2 + var(a) + var(b).
+    Reference both = *references[1];
+    for (std::size_t i = 0; i < both.variance.size(); ++i) both.variance[i] += references[0]->variance[i];
+    double rmse = 0;
+    errors(references[0]->image, both, rmse, footprint_bias);
   }
   return results;
 }
@@ -437,28 +476,25 @@ int bench_command(int argc, char** argv) {
   }
   std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
-  // Every switch on and every switch off in each run; a full run also turns each off alone, for
-  // each switch's own gain. "off" keeps the footprint threshold: without it a render converges
-  // to a slightly different image (silhouettes up to a tenth of a pixel narrower, a fractal's
-  // finer detail), so its time to an error against this reference would measure that difference
-  // rather than speed. Its own run, no_footprint, is in every run; its gain is its cost per
-  // sample (and steps per ray), printed beside the time.
-  std::vector<Switches> configs = {{"on", true, true, true, true},
-                                   {"off", false, false, true, false},
-                                   {"no_footprint", true, true, false, true}};
+  // Every switch on and every switch off in each run; a full run (or --each-switch) also turns
+  // each off alone, for each switch's own gain.
+  std::vector<Switches> configs = {{"on", true, true, true, true}, {"off", false, false, false, false}};
   if (!quick || each_switch) {
     configs.push_back({"no_culling", false, true, true, true});
     configs.push_back({"no_relaxation", true, false, true, true});
+    configs.push_back({"no_footprint", true, true, false, true});
     configs.push_back({"no_adaptive", true, true, true, false});
   }
   std::vector<SceneResult> results;
+  std::vector<std::pair<std::string, double>> footprint_biases;
   int failures = 0;
   for (const fs::path& f : files) {
     if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
     const auto start = std::chrono::steady_clock::now();
+    double footprint_bias = -1;
     Result<std::vector<SceneResult>> r = bench_scene(**context, f, b, configs,
                                                      cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
-                                                     settings_text, load_options);
+                                                     settings_text, load_options, footprint_bias);
     if (!r) {
       for (const Diagnostic& d : r.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       ++failures;
@@ -467,6 +503,7 @@ int bench_command(int argc, char** argv) {
     std::fprintf(stderr, "bench: %s done in %.1f s\n", f.stem().string().c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     for (SceneResult& one : *r) results.push_back(std::move(one));
+    if (footprint_bias >= 0) footprint_biases.emplace_back(f.stem().string(), footprint_bias);
   }
   std::fclose(csv);
 
@@ -485,6 +522,12 @@ int bench_command(int argc, char** argv) {
   std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or before passing %g s)\n",
               b.max_samples, b.budget_seconds);
   print_gains(results, configs);
+  if (!footprint_biases.empty()) {
+    // What the footprint threshold changes in the converged image, in the measure of the threshold.
+    std::printf("footprint threshold's bias (relMSE of its converged image against the fixed threshold's):");
+    for (const auto& [scene, bias] : footprint_biases) std::printf(" %s %.2g", scene.c_str(), bias);
+    std::printf("\n");
+  }
   const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
   std::vector<SceneResult> on;
   for (const SceneResult& r : results)
