@@ -78,10 +78,19 @@ World scene_world();
 TraceSettings scene_settings();
 AdaptiveSettings scene_adaptive();
 SceneHit scene_map(vec3 p);
+// The field the tracer marches: scene_map's, less the planes met by intersection
+// (scene_plane_crossing) unless `planes`.
+SceneHit scene_field(vec3 p, bool planes);
 // The field of one object alone (with culling off, of the whole scene), for its normal.
 float scene_surface_distance(int object, vec3 p);
 // The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
 void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);
+// With culling, objects that are planes (under built-in transforms) are met by intersection:
+// t_near is where the ray first comes within the hit threshold max(min_distance, footprint * t)
+// of one (INFINITY: never), t_surface where it crosses that plane, object the plane's. Returns
+// whether the ray starts outside every such plane; only then do the others hold.
+bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float min_distance, out float t_near,
+                          out float t_surface, out int object);
 // position: the surface point (custom materials may pattern by it); normal: unit, facing the side the ray came from; wo: unit, towards where the ray came from;
 // inside: the ray travels inside the object (it entered through a transmission); u: four
 // uniform random numbers in [0, 1). A direction below the normal's plane crosses the surface.

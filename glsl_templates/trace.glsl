@@ -55,14 +55,35 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.steps = 0;
     r.evaluations = 0;
     float hit_footprint = footprint * s.footprint_scale;
-    // March only where the scene's bounds say a hit is possible.
+    // March only where the scene's bounds say a hit is possible, and only up to the first plane
+    // the ray crosses (scene_plane_crossing). A ray that starts inside a plane's half-space
+    // marches the planes too, along its whole length; so does one that starts inside an object
+    // (found at the first step), whose way out is the union's and may lie beyond a plane.
+    float ray_end = max_distance;
     float t_enter, t_exit;
     scene_ray_interval(origin, direction, t_enter, t_exit);
-    max_distance = min(max_distance, t_exit);
+    // A plane counts as hit where the ray comes within the threshold of it (t_plane), which
+    // decides its silhouette, and the hit is where the ray crosses it (plane_surface), unless
+    // that is past the ray's end.
+    float t_plane, plane_surface;
+    int plane_object;
+    bool march_planes = !scene_plane_crossing(origin, direction, hit_footprint, s.min_hit_distance, t_plane,
+                                              plane_surface, plane_object);
+    if (march_planes) {
+        t_enter = 0.0;
+        t_exit = INFINITY;
+        t_plane = INFINITY;
+    }
+    max_distance = min(ray_end, min(t_exit, t_plane));
     if (t_enter > max_distance) {
         r.steps_exhausted = false;
         r.t = max_distance;
-        r.epsilon = max(s.min_hit_distance, max_distance * hit_footprint);
+        if (t_plane <= ray_end) {
+            r.hit = true;
+            r.object = plane_object;
+            r.t = min(plane_surface, ray_end);
+        }
+        r.epsilon = max(s.min_hit_distance, r.t * hit_footprint);
         return r;
     }
     float t = t_enter;
@@ -79,11 +100,18 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     float closest_ratio = INFINITY, closest_t = 0.0, closest_d = 0.0;
     int closest_object = -1;
     for (int i = 0; i < s.max_steps; ++i) {
-        SceneHit h = scene_map(origin + t * direction);
+        SceneHit h = scene_field(origin + t * direction, march_planes);
         r.steps = i + 1;
         r.evaluations += 1;
         if (i == 0) {
             r.side = h.distance < 0.0 ? -1.0 : 1.0;
+            if (r.side < 0.0 && !march_planes) {
+                // Inside an object and outside every plane: this distance is the whole
+                // field's, and from here on the planes are marched as well.
+                march_planes = true;
+                t_plane = INFINITY;
+                max_distance = ray_end;
+            }
         }
         float d = r.side * h.distance;
         if (relaxed) {
@@ -141,6 +169,12 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     }
     if (r.hit || t > max_distance) {
         r.steps_exhausted = false;
+    }
+    if (!r.hit && t > max_distance && t_plane <= ray_end) {
+        // Nothing marched is nearer than the plane.
+        r.hit = true;
+        r.object = plane_object;
+        t = min(plane_surface, ray_end);
     }
     r.epsilon = max(s.min_hit_distance, t * hit_footprint);
     if (r.steps_exhausted && approaching &&

@@ -48,7 +48,7 @@ TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
-  const std::string src = function_body(compiled->source, "SceneHit scene_map(vec3 p0) {");
+  const std::string src = function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes) {");
   // "core" feeds "both" and "cut" at the transformed point, and "both" again at the world point
   // (object b): two points, so two evaluations of the sphere and of the union — not three.
   CHECK(count(src, "sdf_sphere(p") == 2);
@@ -106,7 +106,7 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   const auto large = compile_scene(grid(1000));
   REQUIRE(small.ok());
   REQUIRE(large.ok());
-  const std::string map = function_body(large->source, "SceneHit scene_map(vec3 p0) {");
+  const std::string map = function_body(large->source, "SceneHit scene_field(vec3 p0, bool planes) {");
   CHECK(count(map, "for (int object = 0; object < 1000; ++object)") == 1);
   CHECK(count(map, "sdf_sphere(") == 0);
   const std::string cases = function_body(large->source, "float scene_object_distance(int object, vec3 p0) {");
@@ -125,7 +125,7 @@ TEST_CASE("generator: a chain of transforms becomes one similarity") {
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
   // translate, rotate_y and scale above "cut": one composed call, one matrix in the block.
-  CHECK(count(function_body(compiled->source, "SceneHit scene_map(vec3 p0) {"), "= apply_similarity(") == 1);
+  CHECK(count(function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes) {"), "= apply_similarity(") == 1);
   CHECK(compiled->layout.find("t0_row0") != nullptr);
   CHECK(compiled->layout.find("t1_row0") == nullptr);
   // The composed matrix maps a world point to the chain's local space: check against the CPU.
@@ -244,4 +244,49 @@ TEST_CASE("generator: the same scene gives the same source - whatever its node n
     return s;
   };
   CHECK(code(ca->source) == code(cb->source));
+}
+
+// With culling, an object that is a plane under built-in transforms is met by intersection: the
+// march reads it only when asked (`planes`), and scene_plane_crossing holds its one test. A plane
+// inside an operation is marched as any field. Where the plane lies is a value.
+TEST_CASE("generator: a plane object is intersected with culling and marched without") {
+  const char* text = R"({
+    "materials": { "m": { "type": "diffuse" } },
+    "nodes": {
+      "ground": { "type": "plane", "normal": [0, 1, 0], "offset": -1 },
+      "tilted": { "type": "rotate_x", "input": "ground", "degrees": 10 },
+      "moved":  { "type": "translate", "input": "tilted", "offset": [0, 0.5, 0] },
+      "wall":   { "type": "plane", "normal": [1, 0, 0], "offset": 3 },
+      "ball":   { "type": "sphere", "radius": 1 },
+      "walled": { "type": "union", "inputs": ["wall", "ball"] },
+      "floor":  { "type": "object", "input": "moved", "material": "m" },
+      "other":  { "type": "object", "input": "walled", "material": "m" }
+    },
+    "objects": ["floor", "other"]
+  })";
+  Scene scene = test::load_text(text);
+  const auto culled = compile_scene(scene);
+  REQUIRE(culled.ok());
+  const std::string field = function_body(culled->source, "SceneHit scene_field(vec3 p0, bool planes) {");
+  CHECK(count(field, "if (planes) {") == 1);
+  CHECK(count(field, "sdf_plane(") == 2);  // the floor, under `planes`; the wall, in its union
+  const std::string crossing = function_body(culled->source, "out float t_surface, out int object) {");
+  CHECK(count(crossing, "float slope = ") == 1);
+  CHECK(count(crossing, "object = 0;") == 1);
+  // Moving the floor is a value: the same source, another block.
+  scene.nodes[1].params[0].v.x = 40;
+  const auto turned = compile_scene(scene);
+  REQUIRE(turned.ok());
+  CHECK(turned->source_hash == culled->source_hash);
+  CHECK_FALSE(turned->params == culled->params);
+  // Without culling, and in the probe kernel (the CPU's twin), every plane is marched.
+  scene.render.culling = false;
+  const auto plain = compile_scene(scene);
+  REQUIRE(plain.ok());
+  CHECK(count(plain->source, "if (planes) {") == 0);
+  CHECK(count(function_body(plain->source, "out float t_surface, out int object) {"), "float slope = ") == 0);
+  scene.render.culling = true;
+  const auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
+  REQUIRE(probe.ok());
+  CHECK(count(probe->source, "if (planes) {") == 0);
 }

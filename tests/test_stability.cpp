@@ -227,8 +227,13 @@ const char* const kGrazingPlane = R"({"procsdf": 1,
               "floor": {"type": "object", "input": "ground", "material": "white"}},
     "objects": ["floor"]})";
 
+// With culling the plane is met by intersection (scene_plane_crossing); without it, it is marched.
+// Both must cover what the analytic camera says.
 TEST_CASE("stability: grazing rays along a plane neither run out of steps across the image nor leave gaps") {
-  const Scene scene = test::load_text(kGrazingPlane);
+  for (const bool culling : {false, true}) {
+  CAPTURE(culling);
+  Scene scene = test::load_text(kGrazingPlane);
+  scene.render.culling = culling;
   auto context = test::make_context();
   vk::RenderStats stats;
   const std::vector<double> rendered = gpu_coverage(test::render_scene(*context, scene, &stats, kAlbedoView));
@@ -269,6 +274,90 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
                             << (exhausted_rows_away == 0));
   CHECK(exhausted_rows_away == 0);
   CHECK(counter(stats, shader_interface::kCounterStepsExhausted) * 24u <= counter(stats, shader_interface::kCounterRays));
+  if (culling) CHECK(counter(stats, shader_interface::kCounterSteps) == 0);  // nothing to march
+  test::check_validation_clean(*context);
+  }
+}
+
+// A plane under a chain of transforms, with a ball on it: with culling the plane is met by
+// intersection (the tracer marches the ball only up to it), without culling it is marched. Both
+// must put every pixel's depth inside the range the CPU finds by tracing the field in double over
+// the pixel (widened by a fifth of that range: a marched ray stops within the hit threshold), and
+// show the plane's normal. Pixels beside the ball's silhouette are left out.
+TEST_CASE("stability: a transformed plane is met where the CPU finds it, intersected or marched") {
+  Scene scene = test::load_text(R"({"procsdf": 1,
+    "camera": {"position": [0, 3, 6], "target": [0, 0, 0], "fov_y": 50},
+    "render": {"width": 48, "height": 32, "samples": 16, "max_distance": 60},
+    "materials": {"white": {"type": "diffuse", "color": [1, 1, 1]}},
+    "nodes": {"ground": {"type": "plane", "normal": [0, 1, 0.2], "offset": 0.3},
+              "tilted": {"type": "rotate_x", "input": "ground", "degrees": 25},
+              "big": {"type": "scale", "input": "tilted", "factor": 1.5},
+              "moved": {"type": "translate", "input": "big", "offset": [0.5, -1, 0.2]},
+              "floor": {"type": "object", "input": "moved", "material": "white"},
+              "ball": {"type": "sphere", "radius": 0.7},
+              "ball_object": {"type": "object", "input": "ball", "material": "white"}},
+    "objects": ["floor", "ball_object"]})");
+  const CpuField field(scene);
+  const PinholeCamera cam(scene);
+  const double max_distance = scene.render.max_distance;
+    // Per pixel: whether all 8 x 8 CPU samples meet the plane, their depth range, the plane's normal.
+  struct Expected {
+    bool plane = true;
+    double low = 1e30, high = -1e30;
+    glm::dvec3 normal{0};
+  };
+  std::vector<Expected> expected(std::size_t(cam.width * cam.height));
+  for (int j = 0; j < cam.height; ++j)
+    for (int i = 0; i < cam.width; ++i) {
+      Expected& e = expected[std::size_t(j * cam.width + i)];
+      for (int s = 0; s < 64 && e.plane; ++s) {
+        const glm::dvec3 d = cam.direction(i, j, ((s % 8) + 0.5) / 8, ((s / 8) + 0.5) / 8);
+        double t = 0;
+        FieldSample at{1e30, -1};
+        for (int step = 0; step < 100000 && t < max_distance; ++step) {
+          at = field.evaluate(cam.position + t * d);
+          if (at.distance < 1e-10 * (1 + t)) break;
+          t += at.distance;
+        }
+        e.plane = t < max_distance && at.object == 0;
+        const double depth = 1 - t / max_distance;
+        e.low = std::min(e.low, depth);
+        e.high = std::max(e.high, depth);
+        const glm::dvec3 p = cam.position + t * d;
+        const double h = 1e-6;
+        e.normal = glm::normalize(glm::dvec3(field.evaluate(p + glm::dvec3(h, 0, 0)).distance - field.evaluate(p - glm::dvec3(h, 0, 0)).distance,
+                                             field.evaluate(p + glm::dvec3(0, h, 0)).distance - field.evaluate(p - glm::dvec3(0, h, 0)).distance,
+                                             field.evaluate(p + glm::dvec3(0, 0, h)).distance - field.evaluate(p - glm::dvec3(0, 0, h)).distance));
+      }
+    }
+  auto context = test::make_context();
+  for (const bool culling : {true, false}) {
+    CAPTURE(culling);
+    scene.render.culling = culling;
+    const ImageRGBA32F depth = test::render_scene(*context, scene, nullptr, 2);
+    const ImageRGBA32F normals = test::render_scene(*context, scene, nullptr, 1);
+    int checked = 0, outside = 0, wrong_normal = 0;
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      const Expected& e = expected[k];
+      // The ball's silhouette samples (a tenth of a pixel wider on the GPU) stay out.
+      const int i = int(k) % cam.width, j = int(k) / cam.width;
+      bool interior = true;
+      for (int y = std::max(0, j - 1); y <= std::min(cam.height - 1, j + 1); ++y)
+        for (int x = std::max(0, i - 1); x <= std::min(cam.width - 1, i + 1); ++x)
+          interior = interior && expected[std::size_t(y * cam.width + x)].plane;
+      if (!interior) continue;
+      ++checked;
+      const double slack = 0.2 * (e.high - e.low) + 1e-5;
+      const double d = depth.pixels[4 * k];
+      if (d < e.low - slack || d > e.high + slack) ++outside;
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(normals.pixels[4 * k + std::size_t(c)] - (0.5 * e.normal[c] + 0.5)) > 2e-3) ++wrong_normal;
+    }
+    CAPTURE(checked);
+    CHECK(checked > 600);
+    CHECK(outside == 0);
+    CHECK(wrong_normal == 0);
+  }
   test::check_validation_clean(*context);
 }
 
@@ -279,6 +368,7 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
 TEST_CASE("stability: without the footprint threshold grazing rays take more steps and run out of them") {
   Scene scene = test::load_text(kGrazingPlane);
   scene.render.samples = 4;
+  scene.render.culling = false;  // the plane marched, not met by intersection
   const auto grown = compile_scene(scene);
   scene.render.footprint_threshold = false;
   const auto fixed = compile_scene(scene);

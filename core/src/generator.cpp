@@ -334,6 +334,16 @@ class Generator {
     for (const std::string& name : scene_.objects)
       if (index_of(name) < 0) errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, name));
     if (!errors_.empty()) return;
+    // With culling, planes are met by intersection rather than marched (analytic_plane).
+    std::vector<bool> is_plane(scene_.objects.size(), false);
+    if (culled) {
+      for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+        const std::optional<glm::dvec4> plane = analytic_plane(scene_.nodes[std::size_t(index_of(scene_.objects[i]))]);
+        if (!plane) continue;
+        is_plane[i] = true;
+        planes_.push_back({int(i), field("plane" + std::to_string(planes_.size()), FieldType::Vec4, *plane)});
+      }
+    }
     std::vector<int> bounded;
     for (std::size_t i = 0; i < bounds.size(); ++i)
       if (bounds[i]) bounded.push_back(int(i));
@@ -345,10 +355,13 @@ class Generator {
       instanced.resize(scene_.objects.size());
       std::iota(instanced.begin(), instanced.end(), 0);
     }
-    // Unbounded objects first: a plane under the scene gives a tight distance to cull against.
+    // Unbounded objects first: a plane under the scene gives a tight distance to cull against
+    // (when the plane is marched at all: see scene_field).
     std::vector<std::size_t> order;
     for (std::size_t i = 0; i < scene_.objects.size() && !object_loop_; ++i)
-      if (!bounds[i]) order.push_back(i);
+      if (!bounds[i] && is_plane[i]) order.push_back(i);
+    for (std::size_t i = 0; i < scene_.objects.size() && !object_loop_; ++i)
+      if (!bounds[i] && !is_plane[i]) order.push_back(i);
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
       if (bounds[i] && !use_bvh) order.push_back(i);
     std::uint32_t guard_offset = 0;
@@ -358,6 +371,10 @@ class Generator {
     for (std::size_t i : order) {
       const int index = index_of(scene_.objects[i]);
       const bool guarded = bounds[i].has_value();
+      if (is_plane[i]) {
+        statements_.push_back({"if (planes) {", -1});
+        memo_.clear();
+      }
       if (guarded) {
         // A guarded block of its own: nothing computed inside is shared with what follows.
         const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
@@ -370,7 +387,7 @@ class Generator {
       statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
                                  "; hit.object = " + std::to_string(i) + "; }",
                              index});
-      if (guarded) {
+      if (guarded || is_plane[i]) {
         memo_.clear();
         statements_.push_back({"}", -1});
       }
@@ -390,7 +407,7 @@ class Generator {
       statements_ = std::move(top);
       memo_.clear();
     }
-    if (!bounded.empty() && bounded.size() == scene_.objects.size()) {
+    if (!bounded.empty() && bounded.size() + planes_.size() == scene_.objects.size()) {
       BoundingSphere all = *bounds[std::size_t(bounded[0])];
       for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
       scene_sphere_ = true;
@@ -560,20 +577,45 @@ class Generator {
     }
   }
 
+  // The node under an object's chain of built-in transforms (similarities), and the chain's
+  // motion from that node's space to the world; nullptr where the chain is broken.
+  const Node* under_similarities(const Node& object, Similarity& motion) const {
+    std::vector<const Node*> chain;
+    const Node* cursor = object.inputs.empty() ? nullptr : node_named(object.inputs[0]);
+    while (cursor) {
+      const NodeType* type = types_.find_node_type(cursor->type);
+      if (!type || !type->is_similarity() || cursor->inputs.empty()) break;
+      chain.push_back(cursor);
+      cursor = node_named(cursor->inputs[0]);
+    }
+    motion = Similarity();
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+      motion = motion.then(types_.find_node_type((*it)->type)->cpu_transform((*it)->params));
+    return cursor;
+  }
+
+  // An object that is a plane under built-in transforms is a half-space dot(p, n) <= c in the
+  // world: with culling, rays meet it by a ray-plane intersection instead of marching it (see
+  // sphere_trace). Its plane in frame coordinates (n unit, c relative to frame_origin), or none.
+  std::optional<glm::dvec4> analytic_plane(const Node& object) const {
+    Similarity motion;
+    const Node* cursor = under_similarities(object, motion);
+    if (!cursor || cursor->type != "plane") return std::nullopt;
+    const NodeType& type = *types_.find_node_type("plane");
+    const glm::dvec3 local_normal = glm::normalize(cursor->params[std::size_t(type.param_index("normal"))].v);
+    const double offset = cursor->params[std::size_t(type.param_index("offset"))].v.x;
+    const glm::dvec3 n = glm::normalize(motion.rotation * local_normal);
+    const glm::dvec3 on_plane = motion.apply(offset * local_normal);
+    return glm::dvec4(n, glm::dot(on_plane - frame_origin_, n));
+  }
+
   // An emissive object whose shape is a sphere under any chain of built-in transforms (which are
   // similarities) is a sphere light the integrator can sample directly.
   void add_light_if_sphere(int object_index, const Node& object, const Material& material) {
     if (material.type != "emissive") return;
     Similarity motion;
-    std::vector<const Node*> chain;
-    const Node* cursor = node_named(object.inputs[0]);
-    while (cursor && types_.find_node_type(cursor->type)->is_similarity()) {
-      chain.push_back(cursor);
-      cursor = node_named(cursor->inputs[0]);
-    }
+    const Node* cursor = under_similarities(object, motion);
     if (!cursor || cursor->type != "sphere") return;
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-      motion = motion.then(types_.find_node_type((*it)->type)->cpu_transform((*it)->params));
     const std::string prefix = "light" + std::to_string(lights_.size());
     const MaterialType& emissive = *types_.find_material_type("emissive");
     const glm::dvec3 radiance = material.params[std::size_t(emissive.param_index("color"))].v *
@@ -655,7 +697,7 @@ class Generator {
     w.line("}");
 
     if (!object_groups_.empty()) write_instanced_objects(w, written);
-    w.line("SceneHit scene_map(vec3 p0) {");
+    w.line("SceneHit scene_field(vec3 p0, bool planes) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
     write_statements(w, statements_, "    ");
     if (object_loop_) {
@@ -668,11 +710,19 @@ class Generator {
     }
     w.line("    return hit;");
     w.line("}");
+    w.line("SceneHit scene_map(vec3 p0) {");
+    w.line("    return scene_field(p0, true);");
+    w.line("}");
     write_surface_distance(w);
-    // Where a ray can meet anything: with every object bounded, inside the root's sphere.
+    write_plane_crossing(w);
+    // Where a ray can meet anything marched: with every object bounded (or a plane met by
+    // intersection), inside the root's sphere.
     w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
     if (scene_sphere_) {
       w.line("    ray_sphere_interval(origin, direction, P.scene_sphere, t_enter, t_exit);");
+    } else if (!planes_.empty() && planes_.size() == scene_.objects.size()) {
+      w.line("    t_enter = INFINITY;  // nothing to march: every object is a plane met by intersection");
+      w.line("    t_exit = 0.0;");
     } else {
       w.line("    t_enter = 0.0;");
       w.line("    t_exit = INFINITY;");
@@ -720,6 +770,35 @@ class Generator {
     write_statements(w, statements, "        ");
     w.line("        return " + distance + ";");
     w.line("    }");
+  }
+
+  // Where a ray first comes within the hit threshold of an analytic plane (see analytic_plane),
+  // where it crosses that plane, and whether it starts outside every such plane's half-space.
+  // The threshold is the tracer's, max(min_distance, footprint * t), so a plane met this way has
+  // the silhouette a marched one has. Only a ray moving towards the plane meets it, as the
+  // tracer's confirming step has it.
+  void write_plane_crossing(CodeWriter& w) {
+    w.line("bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float min_distance, out float t_near,");
+    w.line("                          out float t_surface, out int object) {");
+    w.line("    t_near = INFINITY;");
+    w.line("    t_surface = INFINITY;");
+    w.line("    object = -1;");
+    w.line("    bool outside = true;");
+    for (const AnalyticPlane& plane : planes_) {
+      w.line("    {");
+      w.line("        float f = dot(origin, " + plane.field + ".xyz) - " + plane.field + ".w;");
+      w.line("        float slope = dot(direction, " + plane.field + ".xyz);");
+      w.line("        outside = outside && f > 0.0;");
+      w.line("        float near = max(0.0, min((f - min_distance) / -slope, f / (footprint - slope)));");
+      w.line("        if (slope < 0.0 && near < t_near) {");
+      w.line("            t_near = near;");
+      w.line("            t_surface = f / -slope;");
+      w.line("            object = " + std::to_string(plane.object) + ";");
+      w.line("        }");
+      w.line("    }");
+    }
+    w.line("    return outside;");
+    w.line("}");
   }
 
   // The field of the hit object alone, which its normal is the gradient of. Without culling it
@@ -936,6 +1015,11 @@ class Generator {
   std::vector<ObjectGroup> object_groups_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   bool scene_sphere_ = false;  // every object is bounded: rays march only inside P.scene_sphere
+  struct AnalyticPlane {
+    int object;
+    std::string field;  // vec4: the unit normal and the offset, in frame coordinates
+  };
+  std::vector<AnalyticPlane> planes_;
   bool object_loop_ = false;   // no culling and many objects: scene_map loops over all of them
   // With culling: the code of one object's field, for scene_surface_distance.
   struct SurfaceCase {

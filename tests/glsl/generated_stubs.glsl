@@ -12,8 +12,18 @@ AdaptiveSettings scene_adaptive() {
 TraceSettings scene_settings() {
     return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, 1.0, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
-SceneHit scene_map(vec3 p) {
+SceneHit scene_field(vec3 p, bool planes) {
     return SceneHit(length(p) - 1.0, 0);
+}
+SceneHit scene_map(vec3 p) {
+    return scene_field(p, true);
+}
+bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float min_distance, out float t_near,
+                          out float t_surface, out int object) {
+    t_near = INFINITY;
+    t_surface = INFINITY;
+    object = -1;
+    return true;
 }
 float scene_surface_distance(int object, vec3 p) {
     return length(p) - 1.0;
