@@ -1,7 +1,8 @@
 cmake_policy(SET CMP0057 NEW)
 # ctest helper (cmake -P): runs `procsdf bench --quick` and checks the CSV's shape (not its
 # times): the header, seven columns a row, numeric samples/seconds/errors, samples doubling from 1
-# for every scene of the quick suite, and the SVG plot written.
+# for every scene of the quick suite, the SVG plot written, and the summary with the grid pair's
+# side-by-side cost.
 execute_process(COMMAND ${PROCSDF} bench --quick --csv ${WORK}/bench.csv --plot ${WORK}/bench.svg
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -39,4 +40,8 @@ endif()
 string(FIND "${out}" "t_thresh_s" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "no summary table:\n${out}")
+endif()
+string(FIND "${out}" "grid_thousand / grid_ten, side by side" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "no side-by-side cost of the grid pair:\n${out}")
 endif()

@@ -1,8 +1,9 @@
 // procsdf bench: run time against error. For each scene of a suite, a converged reference for
 // each hit threshold the measured renders use (cached by scene, size, sample count and the
 // generated shader's hash, which changes with the renderer), then renders whose error against it
-// is measured as samples double. One CSV row per point, a summary per scene (time to an error threshold, Msamples/s, steps per ray, field
-// evaluations per sample, compile times), and an SVG plot of error against time.
+// is measured as samples double. One CSV row per point, a summary per scene (time to an error
+// threshold, Msamples/s, steps per ray, field evaluations per sample, compile times), and an SVG
+// plot of error against time.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -417,9 +418,58 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
     const SceneResult* many = find_result(results, "grid_thousand", switches);
     const SceneResult* few = find_result(results, "grid_ten", switches);
     if (many && few && many->msamples_per_second > 0)
-      std::printf("cost per sample, grid_thousand / grid_ten, switches %s: %.2fx\n", switches,
+      std::printf("cost per sample, grid_thousand / grid_ten, switches %s (in the runs above): %.2fx\n", switches,
                   few->msamples_per_second / many->msamples_per_second);
   }
+}
+
+// The 1,000-object scene's cost per sample against the 10-object one's, measured side by side:
+// the two render in turn, a few samples each, for several rounds, and each keeps its fastest
+// round. Their places in the main run are minutes apart, and the machine's speed drifts by as
+// much as the ratio's margin over that time. Every pixel takes every sample (adaptive sampling
+// off), so a sample is the same work in both.
+struct PairCost {
+  double on = 0, off = 0;  // grid_thousand's seconds per sample over grid_ten's; 0: not measured
+};
+
+Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::path& many_file, const fs::path& few_file,
+                                       const BenchSettings& b, const LoadOptions& load_options) {
+  PairCost cost;
+  for (const bool on : {true, false}) {
+    std::unique_ptr<vk::Renderer> renderers[2];
+    for (int k = 0; k < 2; ++k) {
+      Result<Scene> loaded = load_scene_file((k == 0 ? many_file : few_file).string(), load_options);
+      if (!loaded) return loaded.errors();
+      Scene scene = std::move(loaded).value();
+      scene.render.width = b.width;
+      scene.render.height = b.height;
+      scene.render.adaptive_threshold = 0;
+      if (!on) {
+        scene.render.culling = false;
+        scene.render.relaxation = 1;
+        scene.render.footprint_threshold = false;
+      }
+      Result<CompiledScene> kernel = compile_scene(scene);
+      if (!kernel) return kernel.errors();
+      vk::RendererOptions options;
+      options.disk_cache = b.disk_cache;
+      auto created = vk::Renderer::create(context, *kernel, b.width, b.height, options);
+      if (!created) return created.errors();
+      renderers[k] = std::move(created).value();
+    }
+    // The plain loop over a thousand objects takes about a second a sample at the quick size.
+    const std::uint32_t samples = on ? 4 : 1;
+    const int rounds = on ? 3 : 2;
+    double best[2] = {INFINITY, INFINITY};
+    for (int round = 0; round < rounds; ++round)
+      for (int k = 0; k < 2; ++k) {
+        renderers[k]->reset_accumulation();
+        if (Status s = renderers[k]->render(samples); !s) return s.errors();
+        best[k] = std::min(best[k], renderers[k]->stats().gpu_ms);
+      }
+    (on ? cost.on : cost.off) = best[1] > 0 ? best[0] / best[1] : 0;
+  }
+  return cost;
 }
 
 }  // namespace
@@ -452,7 +502,7 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
-  BenchSettings b = quick ? BenchSettings{96, 64, 128, 64, 0.002, 12} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
+  BenchSettings b = quick ? BenchSettings{96, 64, 128, 64, 0.002, 30} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
                                     std::to_string(b.height) + " reference " + std::to_string(b.reference_samples);
@@ -522,6 +572,20 @@ int bench_command(int argc, char** argv) {
   std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or before passing %g s)\n",
               b.max_samples, b.budget_seconds);
   print_gains(results, configs);
+  {
+    const fs::path many = dir / "grid_thousand.json", few = dir / "grid_ten.json";
+    if (fs::exists(many) && fs::exists(few)) {
+      Result<PairCost> pair = interleaved_pair_cost(**context, many, few, b, load_options);
+      if (!pair) {
+        for (const Diagnostic& d : pair.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+        ++failures;
+      } else {
+        std::printf("cost per sample, grid_thousand / grid_ten, side by side (fastest of alternating rounds, "
+                    "adaptive sampling off): switches on %.2fx, off %.2fx\n",
+                    pair->on, pair->off);
+      }
+    }
+  }
   if (!footprint_biases.empty()) {
     // What the footprint threshold changes in the converged image, in the measure of the threshold.
     std::printf("footprint threshold's bias (relMSE of its converged image against the fixed threshold's):");
