@@ -284,7 +284,7 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
 // must put every pixel's depth inside the range the CPU finds by tracing the field in double over
 // the pixel (widened by a fifth of that range: a marched ray stops within the hit threshold), and
 // show the plane's normal. Pixels beside the ball's silhouette are left out.
-TEST_CASE("stability: a transformed plane is met where the CPU finds it, intersected or marched") {
+TEST_CASE("stability: a transformed plane is met where the CPU finds it whether intersected or marched") {
   Scene scene = test::load_text(R"({"procsdf": 1,
     "camera": {"position": [0, 3, 6], "target": [0, 0, 0], "fov_y": 50},
     "render": {"width": 48, "height": 32, "samples": 16, "max_distance": 60},
