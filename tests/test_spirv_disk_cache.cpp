@@ -108,13 +108,14 @@ TEST_CASE("spirv disk cache: a second renderer loads the shader from disk and sk
   REQUIRE(image.ok());
   CHECK(image->pixels == expected->pixels);
 
-  // Another structure is another file; going back to the first comes from memory.
+  // Another structure is another file; going back to the first takes its pipeline from memory.
   REQUIRE(second->set_program(sample_kernel("two_metal_balls.json")).ok());
   CHECK(second->stats().spirv_origin == vk::SpirvOrigin::Compiled);
   CHECK(files_in(dir / "spirv").size() == 2);
   REQUIRE(second->set_program(kernel).ok());
   CHECK(second->stats().spirv_origin == vk::SpirvOrigin::MemoryCache);
-  CHECK(second->stats().spirv_cache.from_memory == 1);
+  CHECK(second->stats().spirv_cache.pipelines_reused == 1);
+  CHECK(second->stats().spirv_cache.from_disk == 1);
   CHECK(second->take_warnings().empty());
   test::check_validation_clean(*context);
 }

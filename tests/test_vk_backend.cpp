@@ -346,7 +346,9 @@ TEST_CASE("vk: progress - automatic pass size and cancellation") {
   CHECK(renderer.samples_done() == 4);
 }
 
-TEST_CASE("vk: a new structure makes a new pipeline - an earlier one comes from the SPIR-V cache") {
+// Going back to a structure among the last four replaced takes its pipeline again (no SPIR-V, no
+// pipeline, no warm-up); one replaced longer ago comes from the SPIR-V cache with a new pipeline.
+TEST_CASE("vk: a new structure makes a new pipeline - an earlier one reuses its pipeline or its SPIR-V") {
   auto context = make_context();
   const CompiledScene a = constant_colour_kernel(0.5f, 0.5f, 0.5f);
   const CompiledScene b = constant_colour_kernel(0.5f, 0.5f, 0.5f, " * 2.0");
@@ -362,21 +364,38 @@ TEST_CASE("vk: a new structure makes a new pipeline - an earlier one comes from 
   CHECK(image->at(3, 3)[0] == doctest::Approx(1.0f));
 
   REQUIRE(renderer.set_program(a).ok());
-  CHECK(renderer.pipelines_created() == 3);
-  CHECK(renderer.stats().glslang_ms == 0);  // cache hit: no glslang
+  CHECK(renderer.pipelines_created() == 2);  // a's own pipeline again
+  CHECK(renderer.stats().spirv_cache.pipelines_reused == 1);
+  CHECK(renderer.stats().glslang_ms == 0);
+  CHECK(renderer.stats().pipeline_ms == 0);
   CHECK(renderer.samples_done() == 0);
   REQUIRE(renderer.render(1).ok());
   image = renderer.read_image();
   REQUIRE(image.ok());
   CHECK(image->at(3, 3)[0] == doctest::Approx(0.5f));
 
-  // A broken program leaves the current one in place.
+  // Four more structures push b out of the last four replaced: b comes back from the SPIR-V
+  // cache, with a pipeline built again.
+  for (const char* factor : {" * 0.25", " * 0.5", " * 0.75", " * 1.5"})
+    REQUIRE(renderer.set_program(constant_colour_kernel(0.5f, 0.5f, 0.5f, factor)).ok());
+  CHECK(renderer.pipelines_created() == 6);
+  REQUIRE(renderer.set_program(b).ok());
+  CHECK(renderer.pipelines_created() == 7);
+  CHECK(renderer.stats().spirv_cache.pipelines_reused == 1);
+  CHECK(renderer.stats().spirv_cache.from_memory == 1);
+  CHECK(renderer.stats().glslang_ms == 0);
+  REQUIRE(renderer.render(1).ok());
+  image = renderer.read_image();
+  REQUIRE(image.ok());
+  CHECK(image->at(3, 3)[0] == doctest::Approx(1.0f));
+
+  // A broken program leaves the current one (b) in place.
   CompiledScene broken = constant_colour_kernel(0, 0, 0, " * undefined_thing");
   CHECK(!renderer.set_program(broken).ok());
   REQUIRE(renderer.render(1).ok());
   image = renderer.read_image();
   REQUIRE(image.ok());
-  CHECK(image->at(3, 3)[0] == doctest::Approx(0.5f));
+  CHECK(image->at(3, 3)[0] == doctest::Approx(1.0f));
 }
 
 TEST_CASE("vk: a compile error in generated code quotes the offending source line") {

@@ -300,6 +300,21 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   next.layout = scene.layout;
   out.internals_->params = scene.params;
 
+  // A structure this renderer had a moment ago: its pipeline as it was, compiled and warm.
+  {
+    std::lock_guard lock(in.retired_mutex);
+    for (auto it = in.retired.begin(); it != in.retired.end(); ++it) {
+      if (it->key != key || it->source != scene.source) continue;
+      next = std::move(*it);
+      in.retired.erase(it);
+      next.layout = scene.layout;
+      next.glslang_ms = next.pipeline_ms = next.first_dispatch_ms = 0;
+      next.spirv_origin = SpirvOrigin::MemoryCache;
+      ++in.cache_stats.pipelines_reused;
+      return out;
+    }
+  }
+
   // A copy, taken under the lock: another thread may be filling the cache meanwhile.
   std::optional<std::vector<std::uint32_t>> spirv;
   {
@@ -418,6 +433,13 @@ Status Renderer::set_program(PreparedProgram prepared) {
   }
   if (Status s = in.vk.write_buffer(in.params, values.data(), values.size()); !s) {
     return s.errors();
+  }
+  if (in.has_program) {
+    std::lock_guard lock(in.retired_mutex);
+    const std::uint64_t old_key = in.program.key;
+    std::erase_if(in.retired, [&](const Internals::Program& p) { return p.key == old_key; });
+    in.retired.push_back(std::move(in.program));
+    if (in.retired.size() > Internals::kRetiredPrograms) in.retired.erase(in.retired.begin());
   }
   in.program = std::move(next);
   in.has_program = true;
@@ -767,6 +789,7 @@ RenderStats Renderer::stats() const {
   s.spirv_cache.from_disk = in.cache_stats.from_disk;
   s.spirv_cache.disk_writes = in.cache_stats.disk_writes;
   s.spirv_cache.disk_rejected = in.cache_stats.disk_rejected;
+  s.spirv_cache.pipelines_reused = in.cache_stats.pipelines_reused;
   s.dispatches = in.dispatches;
   s.max_dispatch_samples = in.max_dispatch_samples;
   s.max_dispatch_ms = in.max_dispatch_ms;

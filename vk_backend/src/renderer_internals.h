@@ -62,10 +62,17 @@ struct Renderer::Internals {
   std::mutex spirv_cache_mutex;
   std::unordered_map<std::uint64_t, CachedSpirv> spirv_cache;
   std::atomic<std::size_t> pipelines_created = 0;
+  // Programs that set_program replaced, newest last: going back to one of these structures (an
+  // undo in the viewer) takes its pipeline again, built and already compiled by lavapipe, where
+  // otherwise it would be built again (25-100 ms on lavapipe even from the SPIR-V cache and
+  // Mesa's) and compiled at its first dispatch. prepare_program may take one on another thread.
+  static constexpr std::size_t kRetiredPrograms = 4;
+  std::mutex retired_mutex;
+  std::vector<Program> retired;
   std::unique_ptr<SpirvDiskCache> disk_cache;  // null when RendererOptions::disk_cache is off
   struct AtomicCacheStats {
     std::atomic<std::uint32_t> compiled = 0, from_memory = 0, from_disk = 0, disk_writes = 0,
-                               disk_rejected = 0;
+                               disk_rejected = 0, pipelines_reused = 0;
   };
   AtomicCacheStats cache_stats;  // prepare_program may run on another thread
 

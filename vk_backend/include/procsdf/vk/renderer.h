@@ -77,6 +77,9 @@ struct SpirvCacheStats {
   std::uint32_t from_disk = 0;      // the disk cache
   std::uint32_t disk_writes = 0;    // files written to the disk cache
   std::uint32_t disk_rejected = 0;  // disk files that failed their checks (then recompiled)
+  // Programs whose built pipeline was taken again: a structure this renderer had before (one of
+  // the last four it replaced) needs no SPIR-V, no pipeline and no warm-up.
+  std::uint32_t pipelines_reused = 0;
 };
 
 // What one Renderer::render_tiles call did.
@@ -145,8 +148,9 @@ class Renderer {
   // a warm-up dispatch (where lavapipe really compiles, with LLVM). Safe to call from another
   // thread while this renderer is used (it shares only the locked SPIR-V cache and queue, and the
   // pipeline count); the warm-up holds the queue, so a caller's own submissions meanwhile wait
-  // for it. Always builds a new pipeline, even for the current source. The renderer must outlive
-  // the call.
+  // for it. Builds a new pipeline, even for the current source, except for a structure among the
+  // last few this renderer replaced, whose pipeline it takes again (SpirvCacheStats::
+  // pipelines_reused). The renderer must outlive the call.
   Result<PreparedProgram> prepare_program(const CompiledScene& scene);
   // The quick half, on the render thread: makes `prepared` current with its parameters and resets
   // the accumulation. On error the previous program stays current.
