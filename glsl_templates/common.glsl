@@ -79,10 +79,11 @@ TraceSettings scene_settings();
 AdaptiveSettings scene_adaptive();
 SceneHit scene_map(vec3 p);
 // The field the tracer marches: scene_map's, less the planes met by intersection
-// (scene_plane_crossing) unless `planes`.
-SceneHit scene_field(vec3 p, bool planes);
-// The field of one object alone (with culling off, of the whole scene), for its normal.
-float scene_surface_distance(int object, vec3 p);
+// (scene_plane_crossing) unless `planes`; with `only` an object (not -1), that object's alone.
+SceneHit scene_field(vec3 p, bool planes, int only);
+// The object whose field alone a hit's normal is the gradient of (`only`), or -1: the whole
+// scene's (without culling).
+int scene_normal_object(int hit_object);
 // The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
 void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);
 // With culling, objects that are planes (under built-in transforms) are met by intersection:

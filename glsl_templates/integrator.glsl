@@ -69,7 +69,7 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
     for (;;) {
         bool shadow = shadow_pending;
         TraceResult tr = sphere_trace(shadow ? shadow_origin : origin, shadow ? shadow_direction : direction,
-                                      footprint, shadow ? shadow_distance : s.max_distance, s);
+                                      footprint, shadow ? shadow_distance : s.max_distance, s, !shadow);
         stats.rays += 1u;
         stats.steps += uint(tr.steps);
         stats.evaluations += uint(tr.evaluations);
@@ -105,7 +105,7 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
         }
         vec3 p = origin + tr.t * direction;
         // The field's gradient points out of the object; face it towards the ray's side.
-        vec3 n = tr.side * scene_normal(tr.object, p, tr.epsilon, -tr.side * direction);
+        vec3 n = tr.side * normal_from_gradient(tr.gradient, -tr.side * direction);
         stats.evaluations += 4u;
         if (view != VIEW_BEAUTY) {
             return debug_view(view, tr, tr.side * n, s);

@@ -2,9 +2,9 @@
 #define PROCSDF_TRACE_GLSL
 #include "common.glsl"
 // The sphere tracer and the surface normal. lavapipe (like every Vulkan driver through NIR)
-// inlines every call, so each place that calls scene_map is one more copy of the whole scene's
-// code for LLVM to compile: the tracer calls it from one place in its loop, the normal from one
-// place in a loop of four, and the integrator calls the tracer from one place.
+// inlines every call, so each place that calls the field is one more copy of the whole scene's
+// code for LLVM to compile: the tracer calls it from one place in its loop, which also takes the
+// normal's evaluations, and the integrator calls the tracer from one place.
 
 struct TraceResult {
     bool hit;
@@ -14,7 +14,8 @@ struct TraceResult {
     float epsilon;   // the hit threshold at t
     int object;
     int steps;
-    int evaluations;  // of scene_map
+    int evaluations;  // of the field by the march (the normal's four are not counted)
+    vec3 gradient;    // at a hit, with want_normal: the field's gradient (see sphere_trace)
 };
 
 // Marches origin + t * direction through the field, up to max_distance. Which side of the
@@ -46,7 +47,46 @@ struct TraceResult {
 const float HIT_FRACTION_OF_PIXEL = 0.1;
 const float EXHAUSTED_HIT_PIXELS = 2.0;
 
-TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s) {
+// The corners (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1) of a tetrahedron, k = 0..3.
+vec3 tetrahedron_corner(int k) {
+    return vec3(((k + 1) & 2) != 0 ? -1.0 : 1.0, (k & 2) != 0 ? 1.0 : -1.0, (k & 1) != 0 ? 1.0 : -1.0);
+}
+
+// The march's result once it has stopped: whether and where it hit, from how it stopped
+// (`passed_end`: beyond max_distance; else a hit, or out of steps when r.hit is false).
+void finish_march(inout TraceResult r, inout float t, bool passed_end, float max_distance, float ray_end,
+                  float t_plane, float plane_surface, int plane_object, bool approaching, float closest_ratio,
+                  float closest_t, float closest_d, int closest_object, float hit_footprint, TraceSettings s) {
+    if (r.hit || passed_end) {
+        r.steps_exhausted = false;
+    }
+    if (!r.hit && passed_end && t_plane <= ray_end) {
+        // Nothing marched is nearer than the plane.
+        r.hit = true;
+        r.object = plane_object;
+        t = min(plane_surface, ray_end);
+    }
+    r.epsilon = max(s.min_hit_distance, t * hit_footprint);
+    if (r.steps_exhausted && approaching &&
+        closest_ratio <= EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL) {
+        r.hit = true;
+        r.object = closest_object;
+        t = closest_t;
+        // Offsets from this point must clear the distance still left to the surface.
+        r.epsilon = max(max(s.min_hit_distance, t * hit_footprint), closest_d);
+    }
+    r.t = t;
+}
+
+// With `want_normal`, a hit's normal is measured by the same loop once the march has stopped:
+// the gradient of scene_normal_object's field (the hit object's alone with culling, else the
+// whole scene's) from four evaluations on a tetrahedron of radius r.epsilon, in r.gradient.
+// lavapipe inlines every call, so each place that calls the field is one more copy of the
+// scene's code for LLVM to compile; this loop is the only one. A separate normal, a switch over
+// the objects, took 51% of taj17's first dispatch (2.28 s against 1.11 s without it) and 31% of
+// a 20-node scene's.
+TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s,
+                         bool want_normal) {
     TraceResult r;
     r.hit = false;
     r.steps_exhausted = true;
@@ -54,6 +94,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.object = -1;
     r.steps = 0;
     r.evaluations = 0;
+    r.gradient = vec3(0.0);
     float hit_footprint = footprint * s.footprint_scale;
     // March only where the scene's bounds say a hit is possible, and only up to the first plane
     // the ray crosses (scene_plane_crossing). A ray that starts inside a plane's half-space
@@ -75,18 +116,14 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         t_plane = INFINITY;
     }
     max_distance = min(ray_end, min(t_exit, t_plane));
-    if (t_enter > max_distance) {
-        r.steps_exhausted = false;
-        r.t = max_distance;
-        if (t_plane <= ray_end) {
-            r.hit = true;
-            r.object = plane_object;
-            r.t = min(plane_surface, ray_end);
-        }
-        r.epsilon = max(s.min_hit_distance, r.t * hit_footprint);
-        return r;
-    }
     float t = t_enter;
+    // Nothing to march: the ray meets the plane first, or nothing.
+    bool marching = t_enter <= max_distance;
+    bool stopped = !marching;  // the march has stopped and finish_march has not run yet
+    bool passed_end = !marching;
+    if (!marching) {
+        t = max_distance;
+    }
     float omega = max(1.0, s.relaxation);
     bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
     float previous_d = INFINITY;  // the distance at the point the last step started from
@@ -99,8 +136,37 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     // The point closest to a surface relative to the pixel's cone, for a ray out of steps.
     float closest_ratio = INFINITY, closest_t = 0.0, closest_d = 0.0;
     int closest_object = -1;
-    for (int i = 0; i < s.max_steps; ++i) {
-        SceneHit h = scene_field(origin + t * direction, march_planes);
+    // The normal's evaluations, after the march: the corner next, the hit point, whose field.
+    int corner = 0;
+    vec3 at = vec3(0.0);
+    int normal_object = -1;
+    // At most max_steps evaluations of the march, then four of the normal.
+    for (int i = 0; i < s.max_steps + 5; ++i) {
+        if (marching && i >= s.max_steps) {
+            marching = false;  // out of steps
+            stopped = true;
+        }
+        if (stopped) {
+            stopped = false;
+            finish_march(r, t, passed_end, max_distance, ray_end, t_plane, plane_surface, plane_object, approaching,
+                         closest_ratio, closest_t, closest_d, closest_object, hit_footprint, s);
+            if (!r.hit || !want_normal) {
+                break;
+            }
+            at = origin + r.t * direction;
+            normal_object = scene_normal_object(r.object);
+        }
+        vec3 e = tetrahedron_corner(corner);
+        SceneHit h = scene_field(marching ? origin + t * direction : at + e * r.epsilon, march_planes || !marching,
+                                 marching ? -1 : normal_object);
+        if (!marching) {
+            r.gradient += e * h.distance;
+            corner += 1;
+            if (corner == 4) {
+                break;
+            }
+            continue;
+        }
         r.steps = i + 1;
         r.evaluations += 1;
         if (i == 0) {
@@ -129,7 +195,9 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
                 r.hit = true;
                 r.object = candidate_object;
                 t = candidate_t;
-                break;
+                marching = false;
+                stopped = true;
+                continue;
             }
         }
         float eps = max(s.min_hit_distance, t * hit_footprint);
@@ -137,7 +205,9 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             if (d <= 0.0) {
                 r.hit = true;
                 r.object = h.object;
-                break;
+                marching = false;
+                stopped = true;
+                continue;
             }
             confirming = true;
             candidate_t = t;
@@ -164,45 +234,19 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         }
         t += step;
         if (t > max_distance) {
-            break;
+            marching = false;
+            stopped = true;
+            passed_end = true;
         }
     }
-    if (r.hit || t > max_distance) {
-        r.steps_exhausted = false;
-    }
-    if (!r.hit && t > max_distance && t_plane <= ray_end) {
-        // Nothing marched is nearer than the plane.
-        r.hit = true;
-        r.object = plane_object;
-        t = min(plane_surface, ray_end);
-    }
-    r.epsilon = max(s.min_hit_distance, t * hit_footprint);
-    if (r.steps_exhausted && approaching &&
-        closest_ratio <= EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL) {
-        r.hit = true;
-        r.object = closest_object;
-        t = closest_t;
-        // Offsets from this point must clear the distance still left to the surface.
-        r.epsilon = max(max(s.min_hit_distance, t * hit_footprint), closest_d);
-    }
-    r.t = t;
     return r;
 }
 
-// The gradient of the hit object's field (scene_surface_distance: the object alone with culling,
-// else the whole scene) from four evaluations on a tetrahedron of radius h. A zero gradient (the
-// centre of a sphere, a crease) gives `fallback` instead of a NaN. The loop is kept a loop:
-// unrolled, it is four copies of the field for LLVM to compile, which doubled lavapipe's first
-// dispatch for the culled kernels (lights 1.33 s against 0.67 s with [[dont_unroll]]).
-vec3 scene_normal(int object, vec3 p, float h, vec3 fallback) {
-    vec3 n = vec3(0.0);
-    [[dont_unroll]] for (int k = 0; k < 4; ++k) {
-        // The corners (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1) of a tetrahedron.
-        vec3 e = vec3(((k + 1) & 2) != 0 ? -1.0 : 1.0, (k & 2) != 0 ? 1.0 : -1.0, (k & 1) != 0 ? 1.0 : -1.0);
-        n += e * scene_surface_distance(object, p + e * h);
-    }
-    float len = length(n);
-    return len > 0.0 && !isnan(len) && !isinf(len) ? n / len : fallback;
+// A unit normal from a gradient; a zero one (the centre of a sphere, a crease) gives `fallback`
+// instead of a NaN.
+vec3 normal_from_gradient(vec3 g, vec3 fallback) {
+    float len = length(g);
+    return len > 0.0 && !isnan(len) && !isinf(len) ? g / len : fallback;
 }
 
 #endif  // PROCSDF_TRACE_GLSL

@@ -48,7 +48,7 @@ TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
-  const std::string src = function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes) {");
+  const std::string src = function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
   // "core" feeds "both" and "cut" at the transformed point, and "both" again at the world point
   // (object b): two points, so two evaluations of the sphere and of the union — not three.
   CHECK(count(src, "sdf_sphere(p") == 2);
@@ -56,32 +56,35 @@ TEST_CASE("generator: a sub-graph used twice at the same point is evaluated once
   CHECK(count(src, "= op_subtraction(") == 1);
 }
 
-// Normals are the gradient of the hit object's own field: with culling, scene_surface_distance
-// has one case per object holding that object's code and no other's; without, it is scene_map.
+// Normals are the gradient of the hit object's own field: with culling, each object's block of
+// scene_field holds that object's code and no other's and is entered only for it (`only`), and
+// the tracer asks for the hit object; without, a normal is the whole scene's. There is no second
+// copy of the scene for the normal: the tracer's one call takes its evaluations too.
 TEST_CASE("generator: the normal evaluates the hit object alone when culling is on") {
   Scene scene = test::load_text(kShared);
   const auto culled = compile_scene(scene);
   REQUIRE(culled.ok());
-  const std::string surface = function_body(culled->source, "float scene_surface_distance(int object, vec3 p0) {");
-  const std::size_t case_a = surface.find("case 0: {");
-  const std::size_t case_b = surface.find("case 1: {");
-  REQUIRE(case_a != std::string::npos);
-  REQUIRE(case_b != std::string::npos);
-  const std::string a = surface.substr(case_a, case_b - case_a);
-  const std::string b = surface.substr(case_b);
+  const std::string field = function_body(culled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
+  const std::size_t block_a = field.find("if ((only < 0 || only == 0) && ");
+  const std::size_t block_b = field.find("if ((only < 0 || only == 1) && ");
+  REQUIRE(block_a != std::string::npos);
+  REQUIRE(block_b != std::string::npos);
+  const std::string first = field.substr(std::min(block_a, block_b), std::max(block_a, block_b) - std::min(block_a, block_b));
+  const std::string a = block_a < block_b ? first : field.substr(block_a);
+  const std::string b = block_a < block_b ? field.substr(block_b) : first;
   CHECK(count(a, "= op_subtraction(") == 1);  // object a: the cut, transformed
   CHECK(count(a, "= apply_similarity(") == 1);
   CHECK(count(b, "= op_subtraction(") == 0);  // object b: the union alone
   CHECK(count(b, "= apply_similarity(") == 0);
   CHECK(count(b, "= op_union(") == 1);
-  CHECK(count(surface, "scene_map(") == 0);  // no second copy of the whole scene
+  CHECK(count(function_body(culled->source, "int scene_normal_object(int hit_object) {"), "return hit_object;") == 1);
+  CHECK(culled->source.find("scene_surface_distance") == std::string::npos);
 
   scene.render.culling = false;
   const auto plain = compile_scene(scene);
   REQUIRE(plain.ok());
-  const std::string whole = function_body(plain->source, "float scene_surface_distance(int object, vec3 p0) {");
-  CHECK(count(whole, "case ") == 0);
-  CHECK(count(whole, "return scene_map(p0).distance;") == 1);
+  CHECK(count(function_body(plain->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {"), "only ==") == 0);
+  CHECK(count(function_body(plain->source, "int scene_normal_object(int hit_object) {"), "return -1;") == 1);
 }
 
 // Without culling, many objects are a plain loop: one case per structure, so the source does not
@@ -106,7 +109,7 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   const auto large = compile_scene(grid(1000));
   REQUIRE(small.ok());
   REQUIRE(large.ok());
-  const std::string map = function_body(large->source, "SceneHit scene_field(vec3 p0, bool planes) {");
+  const std::string map = function_body(large->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
   CHECK(count(map, "for (int object = 0; object < 1000; ++object)") == 1);
   CHECK(count(map, "sdf_sphere(") == 0);
   const std::string cases = function_body(large->source, "float scene_object_distance(int object, vec3 p0) {");
@@ -114,8 +117,7 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   CHECK(count(cases, "sdf_sphere(") == 1);
   CHECK(large->source.find("bvh_closest") == std::string::npos);
   // The normal is still the whole scene's gradient, as the plain renderer's is.
-  CHECK(count(function_body(large->source, "float scene_surface_distance(int object, vec3 p0) {"),
-              "return scene_map(p0).distance;") == 1);
+  CHECK(count(function_body(large->source, "int scene_normal_object(int hit_object) {"), "return -1;") == 1);
   // Ten times the objects: the same code but for the loop's bound and the block's size.
   CHECK(large->source.size() < small->source.size() + 200);
 }
@@ -125,7 +127,7 @@ TEST_CASE("generator: a chain of transforms becomes one similarity") {
   const auto compiled = compile_scene(scene);
   REQUIRE(compiled.ok());
   // translate, rotate_y and scale above "cut": one composed call, one matrix in the block.
-  CHECK(count(function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes) {"), "= apply_similarity(") == 1);
+  CHECK(count(function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {"), "= apply_similarity(") == 1);
   CHECK(compiled->layout.find("t0_row0") != nullptr);
   CHECK(compiled->layout.find("t1_row0") == nullptr);
   // The composed matrix maps a world point to the chain's local space: check against the CPU.
@@ -267,8 +269,8 @@ TEST_CASE("generator: a plane object is intersected with culling and marched wit
   Scene scene = test::load_text(text);
   const auto culled = compile_scene(scene);
   REQUIRE(culled.ok());
-  const std::string field = function_body(culled->source, "SceneHit scene_field(vec3 p0, bool planes) {");
-  CHECK(count(field, "if (planes) {") == 1);
+  const std::string field = function_body(culled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
+  CHECK(count(field, "only == 0) && planes) {") == 1);
   CHECK(count(field, "sdf_plane(") == 2);  // the floor, under `planes`; the wall, in its union
   const std::string crossing = function_body(culled->source, "out float t_surface, out int object) {");
   CHECK(count(crossing, "float slope = ") == 1);
@@ -283,10 +285,10 @@ TEST_CASE("generator: a plane object is intersected with culling and marched wit
   scene.render.culling = false;
   const auto plain = compile_scene(scene);
   REQUIRE(plain.ok());
-  CHECK(count(plain->source, "if (planes) {") == 0);
+  CHECK(count(plain->source, "&& planes) {") == 0);
   CHECK(count(function_body(plain->source, "out float t_surface, out int object) {"), "float slope = ") == 0);
   scene.render.culling = true;
   const auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
   REQUIRE(probe.ok());
-  CHECK(count(probe->source, "if (planes) {") == 0);
+  CHECK(count(probe->source, "&& planes) {") == 0);
 }

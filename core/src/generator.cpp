@@ -368,45 +368,37 @@ class Generator {
     if (!use_bvh && !bounded.empty())
       guard_offset = layout_.add_vec4_array("object_sphere", std::uint32_t(bounded.size()));
     int guards = 0;
+    // With culling each object is a block of its own, entered when `only` (the object whose
+    // normal is wanted, see sphere_trace) is it or none, and for a bounded one when its sphere is
+    // nearer than the nearest distance so far; planes met by intersection only when asked.
+    // Nothing computed inside a block is shared with what follows.
     for (std::size_t i : order) {
       const int index = index_of(scene_.objects[i]);
-      const bool guarded = bounds[i].has_value();
-      if (is_plane[i]) {
-        statements_.push_back({"if (planes) {", -1});
-        memo_.clear();
-      }
-      if (guarded) {
-        // A guarded block of its own: nothing computed inside is shared with what follows.
+      std::vector<std::string> conditions;
+      if (culled) conditions.push_back("(only < 0 || only == " + std::to_string(i) + ")");
+      if (is_plane[i]) conditions.push_back("planes");
+      if (bounds[i]) {
         const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
         add_sphere_value(guard_offset + 16 * std::uint32_t(guards), *bounds[i]);
         ++guards;
-        statements_.push_back({"if (length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance) {", -1});
+        conditions.push_back("length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance");
+      }
+      if (!conditions.empty()) {
+        std::string all;
+        for (const std::string& c : conditions) all += (all.empty() ? "" : " && ") + c;
+        statements_.push_back({"if (" + all + ") {", -1});
         memo_.clear();
       }
       const std::string d = eval(index, kWorldPoint);
       statements_.push_back({"if (" + d + " < hit.distance) { hit.distance = " + d +
                                  "; hit.object = " + std::to_string(i) + "; }",
                              index});
-      if (guarded || is_plane[i]) {
+      if (!conditions.empty()) {
         memo_.clear();
         statements_.push_back({"}", -1});
       }
     }
-    // The normal at a hit needs the hit object's field alone: one case per object (only the
-    // unbounded ones with the hierarchy, whose objects already have theirs).
-    if (culled) {
-      std::vector<Statement> top = std::move(statements_);
-      for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
-        if (use_bvh && bounds[i]) continue;
-        const int index = index_of(scene_.objects[i]);
-        statements_.clear();
-        memo_.clear();
-        const std::string d = eval(index, kWorldPoint);
-        surface_cases_.push_back({int(i), std::move(statements_), d});
-      }
-      statements_ = std::move(top);
-      memo_.clear();
-    }
+    normal_of_hit_object_ = culled;
     if (!bounded.empty() && bounded.size() + planes_.size() == scene_.objects.size()) {
       BoundingSphere all = *bounds[std::size_t(bounded[0])];
       for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
@@ -697,7 +689,7 @@ class Generator {
     w.line("}");
 
     if (!object_groups_.empty()) write_instanced_objects(w, written);
-    w.line("SceneHit scene_field(vec3 p0, bool planes) {");
+    w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
     write_statements(w, statements_, "    ");
     if (object_loop_) {
@@ -706,14 +698,23 @@ class Generator {
       w.line("        if (d < hit.distance) { hit.distance = d; hit.object = object; }");
       w.line("    }");
     } else if (!object_groups_.empty()) {
-      w.line("    bvh_closest(p0, hit);");
+      w.line("    if (only < 0) {");
+      w.line("        bvh_closest(p0, hit);");
+      w.line("    } else if (P.object_group[only].x >= 0.0) {  // an object of the hierarchy");
+      w.line("        hit = SceneHit(scene_object_distance(only, p0), only);");
+      w.line("    }");
     }
     w.line("    return hit;");
     w.line("}");
     w.line("SceneHit scene_map(vec3 p0) {");
-    w.line("    return scene_field(p0, true);");
+    w.line("    return scene_field(p0, true, -1);");
     w.line("}");
-    write_surface_distance(w);
+    // Whose field a normal is the gradient of: with culling the hit object's alone (away from
+    // other objects the two agree; within the tetrahedron's radius of another, the object's own
+    // gradient is the right one); without, the whole scene's, as the plain renderer's.
+    w.line("int scene_normal_object(int hit_object) {");
+    w.line(normal_of_hit_object_ ? "    return hit_object;" : "    return -1;");
+    w.line("}");
     write_plane_crossing(w);
     // Where a ray can meet anything marched: with every object bounded (or a plane met by
     // intersection), inside the root's sphere.
@@ -798,30 +799,6 @@ class Generator {
       w.line("    }");
     }
     w.line("    return outside;");
-    w.line("}");
-  }
-
-  // The field of the hit object alone, which its normal is the gradient of. Without culling it
-  // is the whole scene's field, as the plain renderer's normals are.
-  void write_surface_distance(CodeWriter& w) {
-    w.line("float scene_surface_distance(int object, vec3 p0) {");
-    if (!surface_cases_.empty()) {
-      w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
-      w.line("    switch (object) {");
-      for (const SurfaceCase& c : surface_cases_) {
-        write_distance_case(w, c.object, c.statements, c.distance);
-      }
-      w.line("    }");
-    }
-    if (!object_groups_.empty() && !object_loop_) {
-      w.line("    return scene_object_distance(object, p0);");
-    } else if (!surface_cases_.empty()) {
-      // No object (never at a hit): a zero gradient, so the normal's fallback. Not scene_map,
-      // which lavapipe would inline here as one more copy of the scene to compile.
-      w.line("    return 0.0;");
-    } else {
-      w.line("    return scene_map(p0).distance;");
-    }
     w.line("}");
   }
 
@@ -1021,13 +998,7 @@ class Generator {
   };
   std::vector<AnalyticPlane> planes_;
   bool object_loop_ = false;   // no culling and many objects: scene_map loops over all of them
-  // With culling: the code of one object's field, for scene_surface_distance.
-  struct SurfaceCase {
-    int object;
-    std::vector<Statement> statements;
-    std::string distance;
-  };
-  std::vector<SurfaceCase> surface_cases_;
+  bool normal_of_hit_object_ = false;  // culling: a normal is the hit object's gradient alone
   std::map<int, std::vector<std::string>> node_params_;
   std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
   int next_value_ = 0;

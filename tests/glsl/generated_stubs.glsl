@@ -12,11 +12,14 @@ AdaptiveSettings scene_adaptive() {
 TraceSettings scene_settings() {
     return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, 1.0, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
-SceneHit scene_field(vec3 p, bool planes) {
+SceneHit scene_field(vec3 p, bool planes, int only) {
     return SceneHit(length(p) - 1.0, 0);
 }
 SceneHit scene_map(vec3 p) {
-    return scene_field(p, true);
+    return scene_field(p, true, -1);
+}
+int scene_normal_object(int hit_object) {
+    return hit_object;
 }
 bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float min_distance, out float t_near,
                           out float t_surface, out int object) {
@@ -24,9 +27,6 @@ bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float mi
     t_surface = INFINITY;
     object = -1;
     return true;
-}
-float scene_surface_distance(int object, vec3 p) {
-    return length(p) - 1.0;
 }
 ScatterResult scatter_material(int object, vec3 position, vec3 normal, vec3 wo, bool inside, vec4 u) {
     return ScatterResult(vec3(0.0), normal, vec3(0.5), 1.0, true, false);
