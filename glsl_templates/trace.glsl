@@ -54,9 +54,9 @@ vec3 tetrahedron_corner(int k) {
 
 // The march's result once it has stopped: whether and where it hit, from how it stopped
 // (`passed_end`: beyond max_distance; else a hit, or out of steps when r.hit is false).
-void finish_march(inout TraceResult r, inout float t, bool passed_end, float max_distance, float ray_end,
-                  float t_plane, float plane_surface, int plane_object, bool approaching, float closest_ratio,
-                  float closest_t, float closest_d, int closest_object, float hit_footprint, TraceSettings s) {
+void finish_march(inout TraceResult r, inout float t, bool passed_end, float ray_end, float t_plane,
+                  float plane_surface, int plane_object, bool approaching, float closest_ratio, float closest_t,
+                  float closest_d, int closest_object, float hit_footprint, TraceSettings s) {
     if (r.hit || passed_end) {
         r.steps_exhausted = false;
     }
@@ -148,8 +148,8 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         }
         if (stopped) {
             stopped = false;
-            finish_march(r, t, passed_end, max_distance, ray_end, t_plane, plane_surface, plane_object, approaching,
-                         closest_ratio, closest_t, closest_d, closest_object, hit_footprint, s);
+            finish_march(r, t, passed_end, ray_end, t_plane, plane_surface, plane_object, approaching, closest_ratio,
+                         closest_t, closest_d, closest_object, hit_footprint, s);
             if (!r.hit || !want_normal) {
                 break;
             }

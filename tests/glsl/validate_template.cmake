@@ -1,10 +1,10 @@
 # ctest helper (cmake -P): compiles one template with glslangValidator. The wrapper supplies the
-# #version line, the include extension, the extensions the generator's header enables, and stand-ins for the generated functions so the
+# #version line, the include extension, and stand-ins for the generated functions so the
 # template links; a template with its own main() is a kernel and gets no extra main.
 file(READ ${TEMPLATES}/${TEMPLATE} text)
 string(MAKE_C_IDENTIFIER ${TEMPLATE} id)
 set(wrapper ${WORK}/${id}.comp)
-set(body "#version 460\n#extension GL_GOOGLE_include_directive : require\n#extension GL_EXT_control_flow_attributes : require\n#include \"${TEMPLATE}\"\n#include \"common.glsl\"\n#include \"glsl/generated_stubs.glsl\"\n")
+set(body "#version 460\n#extension GL_GOOGLE_include_directive : require\n#include \"${TEMPLATE}\"\n#include \"common.glsl\"\n#include \"glsl/generated_stubs.glsl\"\n")
 if(NOT text MATCHES "void main\\(")
   string(APPEND body "void main() {}\n")
 endif()
