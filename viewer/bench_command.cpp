@@ -65,6 +65,19 @@ struct Switches {
   bool adaptive;
 };
 
+// A switch that is off turns its render setting off; one that is on leaves the scene's own
+// setting, and adaptive sampling, where the scene sets none, gets the bench's threshold.
+void apply_switches(const Switches& config, const BenchSettings& b, Scene& scene) {
+  if (!config.culling) scene.render.culling = false;
+  if (!config.relaxation) scene.render.relaxation = 1;
+  if (!config.footprint) scene.render.footprint_threshold = false;
+  if (!config.adaptive) {
+    scene.render.adaptive_threshold = 0;
+  } else if (scene.render.adaptive_threshold == 0) {
+    scene.render.adaptive_threshold = b.adaptive_threshold();
+  }
+}
+
 struct SceneResult {
   std::string name;
   std::string switches;
@@ -239,14 +252,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   std::vector<SceneResult> results;
   for (const Switches& config : configs) {
     Scene variant = scene;
-    if (!config.culling) variant.render.culling = false;
-    if (!config.relaxation) variant.render.relaxation = 1;
-    if (!config.footprint) variant.render.footprint_threshold = false;
-    if (!config.adaptive) {
-      variant.render.adaptive_threshold = 0;
-    } else if (variant.render.adaptive_threshold == 0) {
-      variant.render.adaptive_threshold = b.adaptive_threshold();
-    }
+    apply_switches(config, b, variant);
     SceneResult result;
     result.name = name;
     result.switches = config.name;
@@ -443,12 +449,7 @@ Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::pat
       Scene scene = std::move(loaded).value();
       scene.render.width = b.width;
       scene.render.height = b.height;
-      scene.render.adaptive_threshold = 0;
-      if (!on) {
-        scene.render.culling = false;
-        scene.render.relaxation = 1;
-        scene.render.footprint_threshold = false;
-      }
+      apply_switches(on ? Switches{"", true, true, true, false} : Switches{"", false, false, false, false}, b, scene);
       Result<CompiledScene> kernel = compile_scene(scene);
       if (!kernel) return kernel.errors();
       vk::RendererOptions options;
