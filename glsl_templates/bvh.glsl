@@ -39,11 +39,25 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
     }
     int end = scene_bvh_link(0).y;
     int node = 0;
-    while (node < end) {
-        ivec2 link = scene_bvh_link(node);
-        if (bvh_lower_distance(node, p) >= hit.distance) {
-            node = link.y;
-        } else if (link.x < 0) {
+    // Two loops: the inner one walks down to the next leaf that can be nearer (or past the end),
+    // an iteration per sphere tested; the outer one evaluates that leaf's object. lavapipe runs
+    // every branch of a loop's body for all lanes (masked, whether any lane takes it or not), so
+    // with one loop every node visited paid for an object's evaluation: grid_thousand took
+    // 1.2x as long. A do-while, as the root is always visited: a loop tested at its top runs its
+    // body once more, masked, after the last lane leaves it.
+    do {
+        ivec2 link = ivec2(0);
+        while (node < end) {
+            link = scene_bvh_link(node);
+            if (bvh_lower_distance(node, p) >= hit.distance) {
+                node = link.y;
+            } else if (link.x < 0) {
+                break;
+            } else {
+                node = node + 1;
+            }
+        }
+        if (node < end) {
             int object = -1 - link.x;
             if (object != bvh_last_nearest) {
                 float d = scene_object_distance(object, p);
@@ -53,10 +67,8 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
                 }
             }
             node = link.y;
-        } else {
-            node = node + 1;
         }
-    }
+    } while (node < end);
     if (hit.object >= 0) {
         bvh_last_nearest = hit.object;
     }
