@@ -43,8 +43,7 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
     // an iteration per sphere tested; the outer one evaluates that leaf's object. lavapipe runs
     // every branch of a loop's body for all lanes (masked, whether any lane takes it or not), so
     // with one loop every node visited paid for an object's evaluation: grid_thousand took
-    // 1.2x as long. A do-while, as the root is always visited: a loop tested at its top runs its
-    // body once more, masked, after the last lane leaves it.
+    // 1.2x as long.
     do {
         ivec2 link = ivec2(0);
         while (node < end) {
