@@ -31,7 +31,7 @@ glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
   return {u(rng), u(rng), u(rng)};
 }
 
-TEST_CASE("bounds: every built-in node's sphere holds its surface and bounds its distance") {
+TEST_CASE("bounds: every built-in node's sphere and box hold its surface and bound its distance") {
   const std::shared_ptr<const TypeRegistry> registry = TypeRegistry::builtin();
   std::mt19937 rng(7);
   int checked_types = 0;
@@ -54,28 +54,25 @@ TEST_CASE("bounds: every built-in node's sphere holds its surface and bounds its
       if (trial > 0)
         for (const ParamSpec& p : type.params)
           if (p.kind != ParamKind::Name) (void)set_parameter(scene, "subject", p.name, random_value(p, rng));
-      const std::optional<BoundingSphere> sphere = object_bounds(scene)[0];
+      const std::optional<Bounds> bounds = object_bounds(scene)[0];
       if (type.name == "plane") {
-        CHECK_FALSE(sphere.has_value());
+        CHECK_FALSE(bounds.has_value());
         continue;
       }
-      REQUIRE(sphere.has_value());
+      REQUIRE(bounds.has_value());
       const CpuField field(scene);
       std::uniform_real_distribution<double> u(-4.0, 4.0);
-      int inside = 0;
       for (int i = 0; i < 4000; ++i) {
         const glm::dvec3 p(u(rng), u(rng), u(rng));
         const double d = field.evaluate(p).distance;
-        const double lower = sphere->lower_distance(p);
-        if (d <= 0) {
-          ++inside;
-          CHECK(lower <= 1e-9);
+        for (const double lower : {bounds->sphere.lower_distance(p), bounds->box.lower_distance(p)}) {
+          if (d <= 0) CHECK(lower <= 1e-9);
+          // Outside the bounds, the distance to the surface is at least the distance to them:
+          // checked where the field is exact (a bound field may be smaller than the true
+          // distance). Inside, the depth inside the surface is at least the depth inside them.
+          if (type.exact_distance) CHECK(d >= lower - 1e-9);
         }
-        // Outside the sphere, the distance to the surface is at least the distance to the sphere:
-        // checked where the field is exact (a bound field may be smaller than the true distance).
-        if (type.exact_distance && lower > 0) CHECK(d >= lower - 1e-9);
       }
-      (void)inside;
     }
     ++checked_types;
   }
@@ -201,6 +198,23 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
                     "c2": {"type": "dielectric"}},
       "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}"));
   }
+  // Flat shapes, whose box is far tighter than their sphere, seen along the axes the boxes are
+  // aligned with: rays with zero direction components, and rays along the slab's faces.
+  scenes.push_back(test::load_text(R"({"procsdf": 1,
+    "camera": {"position": [0, 0.5, 6], "target": [0, 0.5, 0], "fov_y": 50},
+    "materials": {"c0": {"type": "diffuse", "color": [0.8, 0.8, 0.8]},
+                  "c1": {"type": "metal", "color": [0.9, 0.6, 0.3], "roughness": 0.3}},
+    "nodes": {"slab": {"type": "box", "size": [6, 0.1, 6]},
+              "slab_at": {"type": "translate", "input": "slab", "offset": [0, 0.5, 0]},
+              "plate": {"type": "box", "size": [2, 2, 0.05]},
+              "plate_turned": {"type": "rotate_y", "input": "plate", "degrees": 30},
+              "plate_at": {"type": "translate", "input": "plate_turned", "offset": [1.2, 1.4, 1]},
+              "ring": {"type": "torus", "major_radius": 0.8, "minor_radius": 0.05},
+              "ring_at": {"type": "translate", "input": "ring", "offset": [-1.5, -0.3, 0.5]},
+              "slab_o": {"type": "object", "input": "slab_at", "material": "c0"},
+              "plate_o": {"type": "object", "input": "plate_at", "material": "c1"},
+              "ring_o": {"type": "object", "input": "ring_at", "material": "c0"}},
+    "objects": ["slab_o", "plate_o", "ring_o"]})"));
   auto context = test::make_context();
   for (Scene& scene : scenes) {
     VariantRenderer renderer(*context);

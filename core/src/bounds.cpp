@@ -1,5 +1,5 @@
-// See bounds.h. Each built-in primitive's sphere is written from its formula; operations and
-// transforms combine their inputs' spheres.
+// See bounds.h. Each built-in primitive's sphere and box are written from its formula; operations
+// and transforms combine their inputs' bounds.
 #include "procsdf/bounds.h"
 
 #include <algorithm>
@@ -16,39 +16,59 @@ namespace {
 
 using glm::dvec3;
 
-std::optional<BoundingSphere> primitive_bounds(const NodeType& type, const ParamValues& v) {
+BoundingBox box_around(const BoundingSphere& s) { return {s.center - s.radius, s.center + s.radius}; }
+
+// A sphere, and the box around it: for shapes whose box is no tighter.
+Bounds bounds_of(const BoundingSphere& sphere) { return {sphere, box_around(sphere)}; }
+
+std::optional<Bounds> primitive_bounds(const NodeType& type, const ParamValues& v) {
   const auto param = [&](const char* name) { return v[std::size_t(type.param_index(name))].v; };
   if (type.custom) {
     if (!type.bounds) return std::nullopt;
     const DeclaredBounds& b = *type.bounds;
-    if (b.is_sphere) return BoundingSphere{b.center, b.radius};
-    return BoundingSphere{0.5 * (b.min + b.max), 0.5 * glm::length(b.max - b.min)};
+    if (b.is_sphere) return bounds_of(BoundingSphere{b.center, b.radius});
+    return Bounds{BoundingSphere{0.5 * (b.min + b.max), 0.5 * glm::length(b.max - b.min)}, BoundingBox{b.min, b.max}};
   }
   const std::string& n = type.name;
-  if (n == "sphere") return BoundingSphere{dvec3(0), param("radius").x};
-  if (n == "box" || n == "round_box" || n == "box_frame")
-    return BoundingSphere{dvec3(0), 0.5 * glm::length(param("size"))};
-  if (n == "torus") return BoundingSphere{dvec3(0), std::abs(param("major_radius").x) + param("minor_radius").x};
-  if (n == "cone") {
+  if (n == "sphere") return bounds_of(BoundingSphere{dvec3(0), param("radius").x});
+  if (n == "box" || n == "round_box" || n == "box_frame") {
+    const dvec3 half = 0.5 * param("size");
+    return Bounds{BoundingSphere{dvec3(0), glm::length(half)}, BoundingBox{-half, half}};
+  }
+  if (n == "torus") {
+    const double r = param("minor_radius").x, outer = std::abs(param("major_radius").x) + r;
+    return Bounds{BoundingSphere{dvec3(0), outer}, BoundingBox{dvec3(-outer, -r, -outer), dvec3(outer, r, outer)}};
+  }
+  if (n == "cone") {  // apex at (0, height, 0), base of radius height * tan(angle) at y = 0
     const double h = param("height").x;
     const double base = h * std::tan(param("angle").x * 3.14159265358979323846 / 180.0);
-    return BoundingSphere{dvec3(0, 0.5 * h, 0), std::sqrt(base * base + 0.25 * h * h)};
+    return Bounds{BoundingSphere{dvec3(0, 0.5 * h, 0), std::sqrt(base * base + 0.25 * h * h)},
+                  BoundingBox{dvec3(-base, 0, -base), dvec3(base, h, base)}};
   }
-  if (n == "capsule") {
-    const dvec3 a = param("a"), b = param("b");
-    return BoundingSphere{0.5 * (a + b), 0.5 * glm::length(b - a) + param("radius").x};
-  }
-  if (n == "cylinder") {
+  if (n == "capsule" || n == "cylinder") {
     const dvec3 a = param("a"), b = param("b");
     const double half = 0.5 * glm::length(b - a), r = param("radius").x;
-    return BoundingSphere{0.5 * (a + b), std::sqrt(half * half + r * r)};
+    const double radius = n == "capsule" ? half + r : std::sqrt(half * half + r * r);
+    return Bounds{BoundingSphere{0.5 * (a + b), radius}, BoundingBox{glm::min(a, b) - r, glm::max(a, b) + r}};
   }
   return std::nullopt;  // plane, and anything unknown: unbounded
 }
 
-BoundingSphere grown(BoundingSphere s, double by) {
-  s.radius += by;
+Bounds grown(Bounds s, double by) {
+  s.sphere.radius += by;
+  s.box.min -= by;
+  s.box.max += by;
   return s;
+}
+
+// Where a similarity takes bounds: the sphere's centre and radius, and the box around the
+// rotated box (its half-size through the rotation's absolute values).
+Bounds moved(const Bounds& in, const Similarity& m) {
+  const dvec3 center = m.apply(in.box.center());
+  glm::dmat3 a = m.rotation;
+  for (int c = 0; c < 3; ++c) a[c] = glm::abs(a[c]);
+  const dvec3 half = m.scale * (a * in.box.half_size());
+  return {BoundingSphere{m.apply(in.sphere.center), m.scale * in.sphere.radius}, BoundingBox{center - half, center + half}};
 }
 
 class BoundsAnalysis {
@@ -62,23 +82,23 @@ class BoundsAnalysis {
     return it == index_.end() ? -1 : it->second;
   }
 
-  std::optional<BoundingSphere> of(int index) {
+  std::optional<Bounds> of(int index) {
     if (index < 0) return std::nullopt;
     if (auto it = memo_.find(index); it != memo_.end()) return it->second;
     const Node& node = scene_.nodes[std::size_t(index)];
     const NodeType* type = types_.find_node_type(node.type);
-    std::optional<BoundingSphere> out;
+    std::optional<Bounds> out;
     if (type) out = compute(node, *type);
     memo_[index] = out;
     return out;
   }
 
  private:
-  std::optional<BoundingSphere> input(const Node& node, std::size_t i) {
+  std::optional<Bounds> input(const Node& node, std::size_t i) {
     return i < node.inputs.size() ? of(index_of(node.inputs[i])) : std::nullopt;
   }
 
-  std::optional<BoundingSphere> compute(const Node& node, const NodeType& type) {
+  std::optional<Bounds> compute(const Node& node, const NodeType& type) {
     switch (type.category) {
       case NodeCategory::Object:
         return input(node, 0);
@@ -86,10 +106,9 @@ class BoundsAnalysis {
         return primitive_bounds(type, node.params);
       case NodeCategory::Transform: {
         if (!type.is_similarity()) return std::nullopt;  // a custom warp can move anything anywhere
-        const std::optional<BoundingSphere> in = input(node, 0);
+        const std::optional<Bounds> in = input(node, 0);
         if (!in) return std::nullopt;
-        const Similarity m = type.cpu_transform(node.params);
-        return BoundingSphere{m.apply(in->center), m.scale * in->radius};
+        return moved(*in, type.cpu_transform(node.params));
       }
       case NodeCategory::Operation:
         return operation(node, type);
@@ -97,34 +116,48 @@ class BoundsAnalysis {
     return std::nullopt;
   }
 
-  std::optional<BoundingSphere> operation(const Node& node, const NodeType& type) {
+  std::optional<Bounds> operation(const Node& node, const NodeType& type) {
     if (type.custom) return std::nullopt;
     const std::string& n = type.name;
     const auto k = [&] { return node.params[std::size_t(type.param_index("k"))].v.x; };
     if (n == "union" || n == "smooth_union") {
       // The polynomial smooth minimum lies at most k/4 below the minimum: the surface moves out
       // by at most that (for 1-Lipschitz inputs).
-      std::optional<BoundingSphere> all;
+      std::optional<Bounds> all;
       for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-        const std::optional<BoundingSphere> in = input(node, i);
+        const std::optional<Bounds> in = input(node, i);
         if (!in) return std::nullopt;
-        all = all ? enclose(*all, *in) : *in;
+        all = all ? Bounds{enclose(all->sphere, in->sphere), enclose(all->box, in->box)} : *in;
       }
       if (all && n == "smooth_union") all = grown(*all, 0.25 * k());
       return all;
     }
     if (n == "intersection" || n == "smooth_intersection") {
-      // Both lie at or above the maximum: inside every input's bounds, so the smallest will do.
-      std::optional<BoundingSphere> best;
+      // Both lie at or above the maximum: inside every input's bounds, so the smallest sphere
+      // will do, and the boxes' common part.
+      std::optional<Bounds> best;
       for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-        const std::optional<BoundingSphere> in = input(node, i);
-        if (in && (!best || in->radius < best->radius)) best = in;
+        const std::optional<Bounds> in = input(node, i);
+        if (!in) continue;
+        if (!best) {
+          best = in;
+          continue;
+        }
+        if (in->sphere.radius < best->sphere.radius) best->sphere = in->sphere;
+        best->box.min = glm::max(best->box.min, in->box.min);
+        best->box.max = glm::min(best->box.max, in->box.max);
+      }
+      // Boxes that do not meet hold no surface: a box of no size between them says as much.
+      if (best) {
+        const dvec3 middle = 0.5 * (best->box.min + best->box.max);
+        best->box.min = glm::min(best->box.min, middle);
+        best->box.max = glm::max(best->box.max, middle);
       }
       return best;
     }
     if (n == "subtraction" || n == "smooth_subtraction") return input(node, 0);
     if (n == "round" || n == "onion") {  // both move the surface out by their one parameter
-      const std::optional<BoundingSphere> in = input(node, 0);
+      const std::optional<Bounds> in = input(node, 0);
       return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
     }
     return std::nullopt;
@@ -133,7 +166,7 @@ class BoundsAnalysis {
   const Scene& scene_;
   const TypeRegistry& types_;
   std::unordered_map<std::string, int> index_;
-  std::unordered_map<int, std::optional<BoundingSphere>> memo_;
+  std::unordered_map<int, std::optional<Bounds>> memo_;
 };
 
 int build(const std::vector<BoundingSphere>& items, std::vector<int>& order, int begin, int end,
@@ -190,13 +223,17 @@ BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b) {
   return BoundingSphere{a.center + ab * ((radius - a.radius) / d), radius * (1 + 1e-6)};
 }
 
-std::optional<BoundingSphere> node_bounds(const Scene& scene, int node_index) {
+BoundingBox enclose(const BoundingBox& a, const BoundingBox& b) {
+  return {glm::min(a.min, b.min), glm::max(a.max, b.max)};
+}
+
+std::optional<Bounds> node_bounds(const Scene& scene, int node_index) {
   return BoundsAnalysis(scene).of(node_index);
 }
 
-std::vector<std::optional<BoundingSphere>> object_bounds(const Scene& scene) {
+std::vector<std::optional<Bounds>> object_bounds(const Scene& scene) {
   BoundsAnalysis analysis(scene);
-  std::vector<std::optional<BoundingSphere>> out;
+  std::vector<std::optional<Bounds>> out;
   for (const std::string& name : scene.objects) out.push_back(analysis.of(analysis.index_of(name)));
   return out;
 }

@@ -328,7 +328,7 @@ class Generator {
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
     const bool culled = options_.kind == KernelKind::Render && scene_.render.culling;
-    std::vector<std::optional<BoundingSphere>> bounds;
+    std::vector<std::optional<Bounds>> bounds;
     if (culled) bounds = object_bounds(scene_);
     bounds.resize(scene_.objects.size());
     for (const std::string& name : scene_.objects)
@@ -378,8 +378,10 @@ class Generator {
       if (culled) conditions.push_back("(only < 0 || only == " + std::to_string(i) + ")");
       if (is_plane[i]) conditions.push_back("planes");
       if (bounds[i]) {
+        // The sphere alone: a test that takes the box as well (the larger of the two lower
+        // distances) cost more than it saved on every bench scene (docs/PERFORMANCE.md).
         const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
-        add_sphere_value(guard_offset + 16 * std::uint32_t(guards), *bounds[i]);
+        add_sphere_value(guard_offset + 16 * std::uint32_t(guards), bounds[i]->sphere);
         ++guards;
         conditions.push_back("length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance");
       }
@@ -400,11 +402,15 @@ class Generator {
     }
     normal_of_hit_object_ = culled;
     if (!bounded.empty() && bounded.size() + planes_.size() == scene_.objects.size()) {
-      BoundingSphere all = *bounds[std::size_t(bounded[0])];
-      for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
-      scene_sphere_ = true;
-      use_template("ray_sphere.glsl");
-      add_sphere_value(layout_.add("scene_sphere", FieldType::Vec4), all);
+      Bounds all = *bounds[std::size_t(bounded[0])];
+      for (int i : bounded) {
+        all.sphere = enclose(all.sphere, bounds[std::size_t(i)]->sphere);
+        all.box = enclose(all.box, bounds[std::size_t(i)]->box);
+      }
+      scene_bounds_ = true;
+      use_template("bounds.glsl");
+      add_sphere_value(layout_.add("scene_sphere", FieldType::Vec4), all.sphere);
+      add_box_value(layout_.add_vec4_array("scene_box", 2), all.box);
     }
     if (instanced.empty()) return;
     // Objects of equal structure (a thousand translated copies of one shape, say) share one case
@@ -494,13 +500,21 @@ class Generator {
     const BoundingSphere s = frame_sphere(world);
     values_.push_back({offset, FieldType::Vec4, glm::dvec4(s.center, s.radius)});
   }
+  // A bounding box as two block values: its centre relative to frame_origin, and its half-size
+  // with the same room for rounding as a sphere's radius.
+  void add_box_value(std::uint32_t offset, const BoundingBox& world) {
+    const glm::dvec3 center = world.center() - frame_origin_;
+    const glm::dvec3 half = world.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
+    values_.push_back({offset, FieldType::Vec4, glm::dvec4(center, 0)});
+    values_.push_back({offset + 16, FieldType::Vec4, glm::dvec4(half, 0)});
+  }
 
   // The hierarchy's nodes as two vec4 arrays: the sphere (frame-relative centre, radius) and the
   // links (x: the second child, or -1 - object for a leaf; y: the node after its subtree). Its
   // shape is fixed by the object count, so a parameter edit rebuilds it without a new source.
-  void add_bvh_fields(const std::vector<std::optional<BoundingSphere>>& bounds, const std::vector<int>& bounded) {
+  void add_bvh_fields(const std::vector<std::optional<Bounds>>& bounds, const std::vector<int>& bounded) {
     std::vector<BoundingSphere> spheres;
-    for (int i : bounded) spheres.push_back(frame_sphere(*bounds[std::size_t(i)]));
+    for (int i : bounded) spheres.push_back(frame_sphere(bounds[std::size_t(i)]->sphere));
     const std::vector<BvhNode> nodes = build_bvh(spheres);
     const std::uint32_t sphere_offset = layout_.add_vec4_array("bvh_sphere", std::uint32_t(nodes.size()));
     const std::uint32_t link_offset = layout_.add_vec4_array("bvh_link", std::uint32_t(nodes.size()));
@@ -716,10 +730,10 @@ class Generator {
     w.line("}");
     write_plane_crossing(w);
     // Where a ray can meet anything marched: with every object bounded (or a plane met by
-    // intersection), inside the root's sphere.
+    // intersection), inside the scene's sphere and its box.
     w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
-    if (scene_sphere_) {
-      w.line("    ray_sphere_interval(origin, direction, P.scene_sphere, t_enter, t_exit);");
+    if (scene_bounds_) {
+      w.line("    ray_bounds_interval(origin, direction, P.scene_sphere, P.scene_box[0], P.scene_box[1], t_enter, t_exit);");
     } else if (!planes_.empty() && planes_.size() == scene_.objects.size()) {
       w.line("    t_enter = INFINITY;  // nothing to march: every object is a plane met by intersection");
       w.line("    t_exit = 0.0;");
@@ -990,7 +1004,7 @@ class Generator {
   };
   std::vector<ObjectGroup> object_groups_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
-  bool scene_sphere_ = false;  // every object is bounded: rays march only inside P.scene_sphere
+  bool scene_bounds_ = false;  // every object is bounded: rays march only inside P.scene_sphere and P.scene_box
   struct AnalyticPlane {
     int object;
     std::string field;  // vec4: the unit normal and the offset, in frame coordinates

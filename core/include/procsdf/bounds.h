@@ -1,10 +1,12 @@
-// Bounds of the scene's shapes, from the graph on the CPU: a sphere known to contain each node's
-// surface, or none where nothing is known (a plane, a custom node without a bounding annotation).
-// The generator uses them to cull: a bounding-volume hierarchy over the objects, so a point
-// evaluates only the objects that can be nearer than the nearest found so far, and a ray
-// marches only where it is inside the scene's bounds.
+// Bounds of the scene's shapes, from the graph on the CPU: a sphere and an axis-aligned box, each
+// known to contain the node's surface, or none where nothing is known (a plane, a custom node
+// without a bounding annotation). The generator uses them to cull: a bounding-volume hierarchy
+// over the objects' spheres, so a point evaluates only the objects that can be nearer than the
+// nearest found so far (a sphere test per object where there are few), and a ray marches only
+// where it is inside both bounds of the whole scene.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -21,14 +23,33 @@ struct BoundingSphere {
   double lower_distance(const glm::dvec3& p) const { return glm::length(p - center) - radius; }
 };
 
-// The smallest sphere holding both.
-BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b);
+struct BoundingBox {
+  glm::dvec3 min{0.0}, max{0.0};
+  glm::dvec3 center() const { return 0.5 * (min + max); }
+  glm::dvec3 half_size() const { return 0.5 * (max - min); }
+  // A lower bound of the distance from p to anything inside (negative inside): the largest
+  // distance along one axis.
+  double lower_distance(const glm::dvec3& p) const {
+    const glm::dvec3 q = glm::abs(p - center()) - half_size();
+    return std::max(q.x, std::max(q.y, q.z));
+  }
+};
 
-// A sphere holding the surface of node `node_index`'s sub-graph (in world space), or nullopt.
-// Lipschitz-aware: blends grow the bound by their radius, round and onion by theirs.
-std::optional<BoundingSphere> node_bounds(const Scene& scene, int node_index);
+// Both bounds of one node: its surface lies inside the sphere and inside the box.
+struct Bounds {
+  BoundingSphere sphere;
+  BoundingBox box;
+};
+
+// The smallest sphere holding both, and the smallest box.
+BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b);
+BoundingBox enclose(const BoundingBox& a, const BoundingBox& b);
+
+// Bounds holding the surface of node `node_index`'s sub-graph (in world space), or nullopt.
+// Lipschitz-aware: blends grow the bounds by their radius, round and onion by theirs.
+std::optional<Bounds> node_bounds(const Scene& scene, int node_index);
 // The same for every entry of scene.objects, sharing the work of shared sub-graphs.
-std::vector<std::optional<BoundingSphere>> object_bounds(const Scene& scene);
+std::vector<std::optional<Bounds>> object_bounds(const Scene& scene);
 
 // A bounding-volume hierarchy over spheres, flattened in depth-first order: node i's first
 // child is i + 1 and its second is `second`; a leaf holds one item. `skip` is the node after
