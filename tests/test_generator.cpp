@@ -149,6 +149,52 @@ TEST_CASE("generator: a chain of transforms becomes one similarity") {
   CHECK(r[0] * w.x + r[1] * w.y + r[2] * w.z + r[3] == doctest::Approx(0.0).epsilon(1e-6));
 }
 
+// A chain of translations alone is the point plus one vector, with no matrix and no scale: what
+// makes it so is the nodes' types, so editing an offset is still a value, and a rotation added
+// to the chain is a change of structure.
+TEST_CASE("generator: a chain of translations becomes one added vector") {
+  const char* text = R"({
+    "materials": { "m": { "type": "diffuse" } },
+    "nodes": {
+      "ball":  { "type": "sphere", "radius": 1 },
+      "up":    { "type": "translate", "input": "ball", "offset": [0, 1, 0] },
+      "left":  { "type": "translate", "input": "up", "offset": [-2, 0, 0.5] },
+      "a":     { "type": "object", "input": "left", "material": "m" }
+    },
+    "objects": ["a"]
+  })";
+  Scene scene = test::load_text(text);
+  const auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  const std::string field = function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
+  CHECK(count(field, "= apply_similarity(") == 0);
+  CHECK(count(field, " = p0 + P.t0_shift;") == 1);
+  CHECK(count(field, "_scale") == 0);
+  CHECK(compiled->source.find("vec3 apply_similarity(") == std::string::npos);
+  // The shift takes a world point, given relative to the camera, to the sphere's space:
+  // p0 + shift = world - (-2, 1, 0.5).
+  const ParamField* shift = compiled->layout.find("t0_shift");
+  const ParamField* origin_field = compiled->layout.find("frame_origin");
+  REQUIRE(shift);
+  REQUIRE(origin_field);
+  for (int i = 0; i < 3; ++i) {
+    const double origin = compiled->params.get_float(origin_field->offset + 4 * i);
+    CHECK(compiled->params.get_float(shift->offset + 4 * i) == doctest::Approx(origin - glm::dvec3(-2, 1, 0.5)[i]));
+  }
+  // An offset edited: the same source. A rotation in the chain: a matrix again.
+  REQUIRE(set_parameter(scene, "left", "offset", glm::dvec3(3, 0, 0)).ok());
+  const auto moved = compile_scene(scene);
+  REQUIRE(moved.ok());
+  CHECK(moved->source == compiled->source);
+  CHECK(moved->params != compiled->params);
+  std::string turned = text;
+  turned.replace(turned.find(R"("type": "translate", "input": "up")"), 34, R"("type": "rotate_x", "input": "up")");
+  turned.replace(turned.find(R"("offset": [-2, 0, 0.5])"), 22, R"("degrees": 20)");
+  const auto rotated = compile_scene(test::load_text(turned));
+  REQUIRE(rotated.ok());
+  CHECK(count(function_body(rotated->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {"), "= apply_similarity(") == 1);
+}
+
 TEST_CASE("generator: only the functions of used node types and materials are emitted") {
   const Scene scene = test::load_text(kShared);
   const auto compiled = compile_scene(scene);

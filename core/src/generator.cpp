@@ -234,18 +234,23 @@ class Generator {
 
   // A chain of transforms from `top` down to the first node that is not a transform becomes one
   // similarity, multiplied out here in double: one matrix in the block, one call in the shader.
+  // A chain of translations alone (known by the nodes' types, so no value edit changes it) is
+  // one vector added to the point, and its distance needs no scale: three values to read rather
+  // than thirteen, and three additions rather than a matrix.
   std::string eval_transform_chain(int top, int point) {
-    use_template("nodes/similarity.glsl");
     Similarity motion;  // maps the bottom shape's space to the top's
     std::vector<int> chain;
+    bool translations = true;
     int cursor = top;
     while (true) {
       const Node& n = scene_.nodes[std::size_t(cursor)];
       const NodeType& t = *types_.find_node_type(n.type);
       if (!t.is_similarity()) break;
       chain.push_back(cursor);
+      translations = translations && t.name == "translate";
       cursor = index_of(n.inputs[0]);
     }
+    if (!translations) use_template("nodes/similarity.glsl");
     // The innermost transform moves the shape first; each one above applies after it.
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const Node& n = scene_.nodes[std::size_t(*it)];
@@ -267,18 +272,27 @@ class Generator {
       Similarity to_local = motion.inverse();
       if (from_frame) to_local.translation += to_local.scale * (to_local.rotation * frame_origin_);
       const std::string prefix = "t" + std::to_string(chain_fields_.size());
-      const glm::dmat3 m = to_local.scale * to_local.rotation;
       std::array<std::string, 4> f;
-      for (int r = 0; r < 3; ++r)
-        f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
-                     glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
-      f[3] = field(prefix + "_scale", motion.scale);
+      if (translations) {
+        f[0] = field(prefix + "_shift", to_local.translation);
+      } else {
+        const glm::dmat3 m = to_local.scale * to_local.rotation;
+        for (int r = 0; r < 3; ++r)
+          f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
+                       glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
+        f[3] = field(prefix + "_scale", motion.scale);
+      }
       fields = chain_fields_.emplace(std::make_pair(top, from_frame), f).first;
     }
     const auto& [row0, row1, row2, scale] = fields->second;
     const int local_point = next_point_++;
-    statements_.push_back({"vec3 p" + std::to_string(local_point) + " = apply_similarity(p" +
-                               std::to_string(from_frame ? 0 : point) + ", " + row0 + ", " + row1 + ", " + row2 + ");",
+    const std::string from = "p" + std::to_string(from_frame ? 0 : point);
+    if (translations) {
+      statements_.push_back({"vec3 p" + std::to_string(local_point) + " = " + from + " + " + row0 + ";", top});
+      return eval(cursor, local_point);
+    }
+    statements_.push_back({"vec3 p" + std::to_string(local_point) + " = apply_similarity(" + from + ", " + row0 +
+                               ", " + row1 + ", " + row2 + ");",
                            top});
     const std::string inner = eval(cursor, local_point);
     return emit_distance(scale + " * " + inner, top);
