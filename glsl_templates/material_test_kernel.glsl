@@ -9,6 +9,7 @@
 //     (f_cos, pdf) there.
 
 void main() {
+    scene_load_params();
     uint i = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
     if (i >= push.probe_count) {
         return;

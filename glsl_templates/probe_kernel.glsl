@@ -4,6 +4,7 @@
 // (xyz in, distance out in w). Used to hold the GPU to the CPU evaluator, and for bounds.
 
 void main() {
+    scene_load_params();
     uint i = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
     if (i >= push.probe_count) {
         return;

@@ -50,6 +50,7 @@ bool pixel_converged(vec4 sum, inout vec2 moments, AdaptiveSettings a) {
 layout(constant_id = 0) const bool DEBUG_VIEWS = false;
 
 void main() {
+    scene_load_params();
     ivec2 local = ivec2(gl_GlobalInvocationID.xy);
     uint view = DEBUG_VIEWS ? push.view : 0u;
     if (push.sample_count == 0u || any(greaterThanEqual(local, push.tile_size))) {

@@ -218,7 +218,7 @@ TEST_CASE("custom: the generator emits each custom file once under #line of its 
   CHECK(count("vec3 Twist(vec3 p, float rate)") == 1);
   // the Lipschitz bound divides the transform's distance; the ProcSDF vec3 goes as three floats
   CHECK(src.find("* 0.666666667;") != std::string::npos);
-  CHECK(src.find(".x, P.") != std::string::npos);
+  CHECK(src.find(".x, g_") != std::string::npos);
   // the custom transform is its own statement, not part of a similarity chain
   CHECK(src.find("= Twist(p") != std::string::npos);
   // the custom lines know whose code they are

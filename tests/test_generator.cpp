@@ -168,7 +168,7 @@ TEST_CASE("generator: a chain of translations becomes one added vector") {
   REQUIRE(compiled.ok());
   const std::string field = function_body(compiled->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
   CHECK(count(field, "= apply_similarity(") == 0);
-  CHECK(count(field, " = p0 + P.t0_shift;") == 1);
+  CHECK(count(field, " = p0 + g_t0_shift;") == 1);
   CHECK(count(field, "_scale") == 0);
   CHECK(compiled->source.find("vec3 apply_similarity(") == std::string::npos);
   // The shift takes a world point, given relative to the camera, to the sphere's space:
@@ -276,6 +276,36 @@ TEST_CASE("generator: the parameter block follows std430 and the source declares
   }
   CHECK(layout.size_bytes() % 16 == 0);
   CHECK(compiled->params.size() == layout.size_bytes());
+}
+
+// Every single value of the block is read once per invocation into a private copy, which is what
+// the scene's code reads (on lavapipe a storage-buffer read is a checked load per lane); only the
+// arrays are read from the block where they are used.
+TEST_CASE("generator: the scene's code reads private copies of the block's values - copied once") {
+  for (const std::string sample : {"every_node.json", "default.json"}) {
+    CAPTURE(sample);
+    const Scene scene = test::load_sample(sample);
+    const auto compiled = compile_scene(scene);
+    REQUIRE(compiled.ok());
+    const std::string& src = compiled->source;
+    const std::string load = function_body(src, "void scene_load_params() {");
+    int singles = 0;
+    for (const ParamField& f : compiled->layout.fields()) {
+      if (f.count > 0) continue;
+      ++singles;
+      CHECK(count(load, "    g_" + f.name + " = P." + f.name + ";") == 1);
+      CHECK(count(src, std::string(glsl_type_name(f.type)) + " g_" + f.name + ";\n") == 1);
+    }
+    CHECK(singles > 20);
+    // Outside the block's declaration and the copy, the code names no single value of the block.
+    const std::size_t copied = src.find("\n}\n", src.find("void scene_load_params() {"));
+    REQUIRE(copied != std::string::npos);
+    const std::string rest = src.substr(copied);
+    for (const ParamField& f : compiled->layout.fields())
+      if (f.count == 0) CHECK(rest.find("P." + f.name) == std::string::npos);
+    // The kernel copies them before anything else.
+    CHECK(function_body(src, "void main() {").find("void main() {\n    scene_load_params();\n") == 0);
+  }
 }
 
 TEST_CASE("generator: the same scene gives the same source - whatever its node names") {

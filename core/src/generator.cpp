@@ -71,6 +71,12 @@ class Generator {
   }
 
   // ---- parameter block ----
+  // A value of the block, and the expression the code reads it by: the private copy g_<name>,
+  // which scene_load_params fills once per invocation (see write). On lavapipe every read of the
+  // storage buffer is a load per lane, checked against the buffer's size, where a private copy is
+  // a register: reading the block where the values are used, at every step of the march, made
+  // taj17 1.7x slower and grid_ten 2x. Arrays (the hierarchy, instanced objects) are read where
+  // used, by index.
   std::string field(const std::string& name, FieldType type, glm::dvec4 value) {
     if (instance_) {
       // An instanced object's values go to its row of its group's array (see flatten_objects);
@@ -81,7 +87,8 @@ class Generator {
     }
     const std::uint32_t offset = layout_.add(name, type);
     values_.push_back({offset, type, value});
-    return "P." + name;
+    hoisted_.push_back({name, type});
+    return "g_" + name;
   }
   std::string field(const std::string& name, const glm::dvec3& v) {
     return field(name, FieldType::Vec3, glm::dvec4(v, 0));
@@ -340,7 +347,7 @@ class Generator {
   static constexpr std::size_t kBvhMinObjects = 64;
 
   void flatten_objects() {
-    statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;", -1});
+    statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + g_frame_origin;", -1});
     const bool culled = options_.kind == KernelKind::Render && scene_.render.culling;
     std::vector<std::optional<Bounds>> bounds;
     if (culled) bounds = object_bounds(scene_);
@@ -378,9 +385,6 @@ class Generator {
       if (!bounds[i] && !is_plane[i]) order.push_back(i);
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
       if (bounds[i] && !use_bvh) order.push_back(i);
-    std::uint32_t guard_offset = 0;
-    if (!use_bvh && !bounded.empty())
-      guard_offset = layout_.add_vec4_array("object_sphere", std::uint32_t(bounded.size()));
     int guards = 0;
     // With culling each object is a block of its own, entered when `only` (the object whose
     // normal is wanted, see sphere_trace) is it or none, and for a bounded one when its sphere is
@@ -394,8 +398,7 @@ class Generator {
       if (bounds[i]) {
         // The sphere alone: a test that takes the box as well (the larger of the two lower
         // distances) cost more than it saved on every bench scene (docs/PERFORMANCE.md).
-        const std::string sphere = "P.object_sphere[" + std::to_string(guards) + "]";
-        add_sphere_value(guard_offset + 16 * std::uint32_t(guards), bounds[i]->sphere);
+        const std::string sphere = sphere_field("object_sphere" + std::to_string(guards), bounds[i]->sphere);
         ++guards;
         conditions.push_back("length(p0 - " + sphere + ".xyz) - " + sphere + ".w < hit.distance");
       }
@@ -423,8 +426,11 @@ class Generator {
       }
       scene_bounds_ = true;
       use_template("bounds.glsl");
-      add_sphere_value(layout_.add("scene_sphere", FieldType::Vec4), all.sphere);
-      add_box_value(layout_.add_vec4_array("scene_box", 2), all.box);
+      sphere_field("scene_sphere", all.sphere);
+      const glm::dvec3 center = all.box.center() - frame_origin_;
+      const glm::dvec3 half = all.box.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
+      field("scene_box_center", FieldType::Vec4, glm::dvec4(center, 0));
+      field("scene_box_half", FieldType::Vec4, glm::dvec4(half, 0));
     }
     if (instanced.empty()) return;
     // Objects of equal structure (a thousand translated copies of one shape, say) share one case
@@ -510,17 +516,9 @@ class Generator {
     s.radius = s.radius * (1 + 1e-5) + 1e-6 * glm::length(s.center);
     return s;
   }
-  void add_sphere_value(std::uint32_t offset, const BoundingSphere& world) {
+  std::string sphere_field(const std::string& name, const BoundingSphere& world) {
     const BoundingSphere s = frame_sphere(world);
-    values_.push_back({offset, FieldType::Vec4, glm::dvec4(s.center, s.radius)});
-  }
-  // A bounding box as two block values: its centre relative to frame_origin, and its half-size
-  // with the same room for rounding as a sphere's radius.
-  void add_box_value(std::uint32_t offset, const BoundingBox& world) {
-    const glm::dvec3 center = world.center() - frame_origin_;
-    const glm::dvec3 half = world.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
-    values_.push_back({offset, FieldType::Vec4, glm::dvec4(center, 0)});
-    values_.push_back({offset + 16, FieldType::Vec4, glm::dvec4(half, 0)});
+    return field(name, FieldType::Vec4, glm::dvec4(s.center, s.radius));
   }
 
   // The hierarchy's nodes as two vec4 arrays: the sphere (frame-relative centre, radius) and the
@@ -588,7 +586,7 @@ class Generator {
         }
         // The albedo view shows the material's colour, its first parameter by convention.
         calls.albedo = !type.params.empty() && type.params[0].kind == ParamKind::Vec3
-                           ? "P." + prefix + "_" + type.params[0].name
+                           ? fields[0]
                            : "vec3(0.5)";
         call_by_material[m] = calls;
       }
@@ -687,6 +685,11 @@ class Generator {
     std::istringstream members(layout_.glsl_members());
     for (std::string l; std::getline(members, l);) w.line(l);
     w.line("} P;");
+    // The private copies of the block's single values (see field).
+    for (const auto& [name, type] : hoisted_) w.line(std::string(glsl_type_name(type)) + " g_" + name + ";");
+    w.line("void scene_load_params() {");
+    for (const auto& [name, type] : hoisted_) w.line("    g_" + name + " = P." + name + ";");
+    w.line("}");
 
     for (const std::string& t : templates_) write_template(w, t, written);
     // Custom code after the templates, so it may use their helpers; each file once, reported
@@ -699,20 +702,20 @@ class Generator {
     write_procsdf_wrappers(w);
 
     w.line("Camera scene_camera() {");
-    w.line("    return Camera(P.camera_position, P.camera_forward, P.camera_right, P.camera_up,");
-    w.line("                  P.camera_tan_half_fov, P.camera_aperture, P.camera_focus_distance);");
+    w.line("    return Camera(g_camera_position, g_camera_forward, g_camera_right, g_camera_up,");
+    w.line("                  g_camera_tan_half_fov, g_camera_aperture, g_camera_focus_distance);");
     w.line("}");
     w.line("World scene_world() {");
-    w.line("    return World(P.sky_top, P.sky_bottom);");
+    w.line("    return World(g_sky_top, g_sky_bottom);");
     w.line("}");
     w.line("AdaptiveSettings scene_adaptive() {");
-    w.line("    return AdaptiveSettings(P.adaptive_threshold, P.adaptive_min_samples);");
+    w.line("    return AdaptiveSettings(g_adaptive_threshold, g_adaptive_min_samples);");
     w.line("}");
     w.line("TraceSettings scene_settings() {");
-    w.line("    return TraceSettings(P.max_bounces, P.max_steps, P.max_distance, P.seed, P.min_hit_distance,");
-    w.line("                         P.relaxation, P.footprint_scale,");
-    w.line("                         P.russian_roulette != 0, P.next_event_estimation != 0, P.debug_bounces_color,");
-    w.line("                         P.debug_distance_color, P.debug_steps_color);");
+    w.line("    return TraceSettings(g_max_bounces, g_max_steps, g_max_distance, g_seed, g_min_hit_distance,");
+    w.line("                         g_relaxation, g_footprint_scale,");
+    w.line("                         g_russian_roulette != 0, g_next_event_estimation != 0, g_debug_bounces_color,");
+    w.line("                         g_debug_distance_color, g_debug_steps_color);");
     w.line("}");
 
     if (!object_groups_.empty()) write_instanced_objects(w, written);
@@ -747,7 +750,7 @@ class Generator {
     // intersection), inside the scene's sphere and its box.
     w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
     if (scene_bounds_) {
-      w.line("    ray_bounds_interval(origin, direction, P.scene_sphere, P.scene_box[0], P.scene_box[1], t_enter, t_exit);");
+      w.line("    ray_bounds_interval(origin, direction, g_scene_sphere, g_scene_box_center, g_scene_box_half, t_enter, t_exit);");
     } else if (!planes_.empty() && planes_.size() == scene_.objects.size()) {
       w.line("    t_enter = INFINITY;  // nothing to march: every object is a plane met by intersection");
       w.line("    t_exit = 0.0;");
@@ -840,7 +843,7 @@ class Generator {
       w.line("}");
     }
     w.line("float scene_object_distance(int object, vec3 p0) {");
-    w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + P.frame_origin;");
+    w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + g_frame_origin;");
     w.line("    vec4 id = P.object_group[object];");
     w.line("    int row = int(id.y);");
     w.line("    switch (int(id.x)) {");
@@ -863,7 +866,7 @@ class Generator {
                         std::string MaterialCalls::*call) {
       w.line(signature + " {");
       if (signature.find("frame_position") != std::string::npos)
-        w.line("    vec3 position = frame_position + P.frame_origin;");
+        w.line("    vec3 position = frame_position + g_frame_origin;");
       // Objects that share a material share one call: one case list per distinct call, and no
       // switch at all when every object has the same material.
       std::vector<std::pair<std::string, std::vector<std::size_t>>> groups;
@@ -986,6 +989,7 @@ class Generator {
   GeneratorOptions options_;
   ParamLayout layout_;
   std::vector<PendingValue> values_;
+  std::vector<std::pair<std::string, FieldType>> hoisted_;  // every single value: its private copy
   std::vector<Statement> statements_;
   std::vector<std::string> templates_;
   struct MaterialCalls {
@@ -1018,7 +1022,7 @@ class Generator {
   };
   std::vector<ObjectGroup> object_groups_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
-  bool scene_bounds_ = false;  // every object is bounded: rays march only inside P.scene_sphere and P.scene_box
+  bool scene_bounds_ = false;  // every object is bounded: rays march only inside the scene's sphere and box
   struct AnalyticPlane {
     int object;
     std::string field;  // vec4: the unit normal and the offset, in frame coordinates

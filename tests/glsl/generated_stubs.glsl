@@ -12,6 +12,8 @@ AdaptiveSettings scene_adaptive() {
 TraceSettings scene_settings() {
     return TraceSettings(4, 64, 100.0, 1u, 1e-4, 1.5, 1.0, true, true, vec4(0.0), vec4(0.0), vec4(0.0));
 }
+void scene_load_params() {
+}
 SceneHit scene_field(vec3 p, bool planes, int only) {
     return SceneHit(length(p) - 1.0, 0);
 }
