@@ -18,6 +18,12 @@ layout(std430, set = 0, binding = 3) buffer Probe {
     vec4 probe_points[];
 };
 
+// The parameter block (binding 1) as vec4 texels, for its arrays read by index: texel i is bytes
+// 16i to 16i + 15 of the block. lavapipe fetches texels for all lanes at once, where it reads a
+// storage buffer at an index that differs between lanes lane by lane, each read checked against
+// the buffer's size (grid_thousand's hierarchy: docs/PERFORMANCE.md).
+layout(set = 0, binding = 4) uniform samplerBuffer param_texels;
+
 layout(push_constant) uniform Push {
     ivec2 tile_origin;
     ivec2 tile_size;

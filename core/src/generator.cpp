@@ -477,20 +477,28 @@ class Generator {
       ObjectGroup& g = object_groups_[gi];
       const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
       const std::uint32_t offset = layout_.add_vec4_array("group" + std::to_string(gi), count);
+      g.texel = offset / 16;
       for (std::size_t r = 0; r < g.rows.size(); ++r)
         for (std::size_t j = 0; j < g.stride; ++j)
           values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
       g.rows.clear();
     }
     const std::uint32_t ids = layout_.add_vec4_array("object_group", std::uint32_t(scene_.objects.size()));
+    object_group_texel_ = ids / 16;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
       values_.push_back({ids + 16 * std::uint32_t(i), FieldType::Vec4,
                          glm::dvec4(group_and_row[i].first, group_and_row[i].second, 0, 0)});
     if (use_bvh) add_bvh_fields(bounds, bounded);
   }
 
+  // Element `index` (GLSL) of the block's vec4 array whose first texel is `texel`: arrays are read
+  // through the block's texel view (param_texels, interface.glsl), by index.
+  static std::string texel_fetch(std::uint32_t texel, const std::string& index) {
+    return "texelFetch(param_texels, " + std::to_string(texel) + " + " + index + ")";
+  }
+
   // An instanced group's code with its value placeholders (@j@) read from row `row` of its array.
-  static std::string instance_code(const std::string& text, std::size_t group, std::size_t stride,
+  static std::string instance_code(const std::string& text, std::uint32_t texel, std::size_t stride,
                                    const std::vector<FieldType>& types) {
     std::string out;
     for (std::size_t i = 0; i < text.size(); ++i) {
@@ -501,8 +509,7 @@ class Generator {
       const std::size_t end = text.find('@', i + 1);
       const std::size_t j = std::stoul(text.substr(i + 1, end - i - 1));
       const char* swizzle = types[j] == FieldType::Vec4 ? "" : types[j] == FieldType::Vec3 ? ".xyz" : ".x";
-      const std::string element = "P.group" + std::to_string(group) + "[row * " + std::to_string(stride) +
-                                  " + " + std::to_string(j) + "]" + swizzle;
+      const std::string element = texel_fetch(texel, "row * " + std::to_string(stride) + " + " + std::to_string(j)) + swizzle;
       out += types[j] == FieldType::Int ? "int(" + element + ")" : types[j] == FieldType::UInt ? "uint(" + element + ")" : element;
       i = end;
     }
@@ -530,6 +537,8 @@ class Generator {
     const std::vector<BvhNode> nodes = build_bvh(spheres);
     const std::uint32_t sphere_offset = layout_.add_vec4_array("bvh_sphere", std::uint32_t(nodes.size()));
     const std::uint32_t link_offset = layout_.add_vec4_array("bvh_link", std::uint32_t(nodes.size()));
+    bvh_sphere_texel_ = sphere_offset / 16;
+    bvh_link_texel_ = link_offset / 16;
     for (std::size_t n = 0; n < nodes.size(); ++n) {
       const BvhNode& node = nodes[n];
       values_.push_back({sphere_offset + 16 * std::uint32_t(n), FieldType::Vec4,
@@ -730,7 +739,7 @@ class Generator {
     } else if (!object_groups_.empty()) {
       w.line("    if (only < 0) {");
       w.line("        bvh_closest(p0, hit);");
-      w.line("    } else if (P.object_group[only].x >= 0.0) {  // an object of the hierarchy");
+      w.line("    } else if (" + texel_fetch(object_group_texel_, "only") + ".x >= 0.0) {  // an object of the hierarchy");
       w.line("        hit = SceneHit(scene_object_distance(only, p0), only);");
       w.line("    }");
     }
@@ -836,21 +845,21 @@ class Generator {
   void write_instanced_objects(CodeWriter& w, std::set<std::string>& written) {
     if (!object_loop_) {
       w.line("vec4 scene_bvh_sphere(int node) {");
-      w.line("    return P.bvh_sphere[node];");
+      w.line("    return " + texel_fetch(bvh_sphere_texel_, "node") + ";");
       w.line("}");
       w.line("ivec2 scene_bvh_link(int node) {");
-      w.line("    return ivec2(P.bvh_link[node].xy);");
+      w.line("    return ivec2(" + texel_fetch(bvh_link_texel_, "node") + ".xy);");
       w.line("}");
     }
     w.line("float scene_object_distance(int object, vec3 p0) {");
     w.line("    vec3 p" + std::to_string(kWorldPoint) + " = p0 + g_frame_origin;");
-    w.line("    vec4 id = P.object_group[object];");
+    w.line("    vec4 id = " + texel_fetch(object_group_texel_, "object") + ";");
     w.line("    int row = int(id.y);");
     w.line("    switch (int(id.x)) {");
     for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
       const ObjectGroup& g = object_groups_[gi];
       std::vector<Statement> code = g.statements;
-      for (Statement& st : code) st.text = instance_code(st.text, gi, g.stride, g.types);
+      for (Statement& st : code) st.text = instance_code(st.text, g.texel, g.stride, g.types);
       write_distance_case(w, gi, code, g.distance);
     }
     w.line("    }");
@@ -1019,8 +1028,10 @@ class Generator {
     std::size_t stride;     // values per object
     std::vector<std::vector<InstanceValue>> rows;  // until laid out
     std::vector<FieldType> types;
+    std::uint32_t texel = 0;  // the first texel of its array in the block
   };
   std::vector<ObjectGroup> object_groups_;
+  std::uint32_t object_group_texel_ = 0, bvh_sphere_texel_ = 0, bvh_link_texel_ = 0;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   bool scene_bounds_ = false;  // every object is bounded: rays march only inside the scene's sphere and box
   struct AnalyticPlane {

@@ -63,11 +63,12 @@ Result<KernelLayout> create_compute_layout(VkDevice device, std::span<const Layo
 }
 
 Result<KernelLayout> create_kernel_layout(VkDevice device) {
-  const std::array<LayoutBinding, 4> kinds = {{
+  const std::array<LayoutBinding, 5> kinds = {{
       {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
       {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingParamTexels, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
   }};
   return create_compute_layout(device, kinds, sizeof(si::PushConstants));
 }
@@ -81,7 +82,7 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
   }};
   const std::array<std::uint32_t, 3> buffer_bindings = {si::kBindingParams, si::kBindingStats,
                                                         si::kBindingProbe};
-  std::array<VkWriteDescriptorSet, 4> writes{};
+  std::array<VkWriteDescriptorSet, 5> writes{};
   writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   writes[0].dstSet = set;
   writes[0].dstBinding = si::kBindingAccumulation;
@@ -97,8 +98,26 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
     w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w.pBufferInfo = &buffers[i];
   }
+  writes[4] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  writes[4].dstSet = set;
+  writes[4].dstBinding = si::kBindingParamTexels;
+  writes[4].descriptorCount = 1;
+  writes[4].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  writes[4].pTexelBufferView = &b.params_texels;
   vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
                          nullptr);
+}
+
+Result<UniqueBufferView> create_param_texels(VkDevice device, VkBuffer params, VkDeviceSize size) {
+  VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  info.buffer = params;
+  info.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+  info.offset = 0;
+  info.range = size;
+  VkBufferView view = VK_NULL_HANDLE;
+  const VkResult result = vkCreateBufferView(device, &info, nullptr, &view);
+  if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateBufferView", result));
+  return UniqueBufferView(device, view);
 }
 
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,

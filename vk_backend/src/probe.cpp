@@ -47,9 +47,10 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
                                           MemoryUse::Device);
   if (!stats) return stats.errors();
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(kernel.layout.size_bytes(), 16);
-  Result<Buffer> params =
-      vk.create_buffer(params_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Device);
+  Result<Buffer> params = vk.create_buffer(params_bytes, kParamBufferUsage, MemoryUse::Device);
   if (!params) return params.errors();
+  Result<UniqueBufferView> texels = create_param_texels(vk.vk_device(), params->buffer.get(), params_bytes);
+  if (!texels) return texels.errors();
   if (Status s = vk.write_buffer(*params, kernel.params.data(), kernel.params.size()); !s) {
     return s.errors();
   }
@@ -65,6 +66,7 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
   bindings.accumulation = image->view.get();
   bindings.params = params->buffer.get();
   bindings.params_size = params->size;
+  bindings.params_texels = texels->get();
   bindings.stats = stats->buffer.get();
   bindings.stats_size = stats->size;
   bindings.probe = probe->buffer.get();

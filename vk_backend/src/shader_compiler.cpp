@@ -395,6 +395,17 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
       }
     }
 
+    for (const spirv_cross::Resource& r : res.sampled_images) {
+      const std::uint32_t set = set_of(r);
+      const std::uint32_t binding = binding_of(r);
+      const spirv_cross::SPIRType& type = comp.get_type(r.type_id);
+      if (set != 0 || binding != si::kBindingParamTexels || type.image.dim != spv::DimBuffer) {
+        errors.push_back(make_error("sampled image '" + r.name + "' at " + binding_text(set, binding) +
+                                    " is not part of the procsdf interface; the parameter block's texel buffer is "
+                                    "a samplerBuffer at set 0 binding " + std::to_string(si::kBindingParamTexels)));
+      }
+    }
+
     if (res.push_constant_buffers.size() > 1) {
       errors.push_back(make_error("the shader declares more than one push constant block"));
     }
@@ -408,7 +419,6 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
       }
     };
     reject(res.uniform_buffers, "uniform buffer");
-    reject(res.sampled_images, "sampled image");
     reject(res.separate_images, "texture");
     reject(res.separate_samplers, "sampler");
     reject(res.atomic_counters, "atomic counter");
