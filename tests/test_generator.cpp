@@ -280,7 +280,7 @@ TEST_CASE("generator: the parameter block follows std430 and the source declares
 
 // Every single value of the block is read once per invocation into a private copy, which is what
 // the scene's code reads (on lavapipe a storage-buffer read is a checked load per lane); only the
-// arrays are read from the block where they are used.
+// arrays are read where they are used, by index. Both go through the block's texel view.
 TEST_CASE("generator: the scene's code reads private copies of the block's values - copied once") {
   for (const std::string sample : {"every_node.json", "default.json"}) {
     CAPTURE(sample);
@@ -293,7 +293,12 @@ TEST_CASE("generator: the scene's code reads private copies of the block's value
     for (const ParamField& f : compiled->layout.fields()) {
       if (f.count > 0) continue;
       ++singles;
-      CHECK(count(load, "    g_" + f.name + " = P." + f.name + ";") == 1);
+      // Its copy reads its own texel of the block's texel view.
+      const std::size_t at = load.find("    g_" + f.name + " = ");
+      REQUIRE(at != std::string::npos);
+      const std::string line = load.substr(at, load.find('\n', at) - at);
+      CAPTURE(line);
+      CHECK(line.find("texelFetch(param_texels, " + std::to_string(f.offset / 16) + ")") != std::string::npos);
       CHECK(count(src, std::string(glsl_type_name(f.type)) + " g_" + f.name + ";\n") == 1);
     }
     CHECK(singles > 20);

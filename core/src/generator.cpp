@@ -72,11 +72,11 @@ class Generator {
 
   // ---- parameter block ----
   // A value of the block, and the expression the code reads it by: the private copy g_<name>,
-  // which scene_load_params fills once per invocation (see write). On lavapipe every read of the
-  // storage buffer is a load per lane, checked against the buffer's size, where a private copy is
-  // a register: reading the block where the values are used, at every step of the march, made
-  // taj17 1.7x slower and grid_ten 2x. Arrays (the hierarchy, instanced objects) are read where
-  // used, by index.
+  // which scene_load_params fills once per invocation from the block's texel view (see write,
+  // and interface.glsl). A private copy is a register: reading the block where the values are
+  // used, at every step of the march, made taj17 3x slower and grid_ten 4x on lavapipe, which
+  // reads memory lane by lane. Arrays (the hierarchy, instanced objects) are read where used, by
+  // index (texel_fetch).
   std::string field(const std::string& name, FieldType type, glm::dvec4 value) {
     if (instance_) {
       // An instanced object's values go to its row of its group's array (see flatten_objects);
@@ -494,7 +494,22 @@ class Generator {
   // Element `index` (GLSL) of the block's vec4 array whose first texel is `texel`: arrays are read
   // through the block's texel view (param_texels, interface.glsl), by index.
   static std::string texel_fetch(std::uint32_t texel, const std::string& index) {
-    return "texelFetch(param_texels, " + std::to_string(texel) + " + " + index + ")";
+    return "uintBitsToFloat(texelFetch(param_texels, " + std::to_string(texel) + " + " + index + "))";
+  }
+  // A single value of the block, read through the texel view: its words of its texel.
+  std::string block_value(const std::string& name, FieldType type) const {
+    const ParamField& f = *layout_.find(name);
+    const std::string words = "texelFetch(param_texels, " + std::to_string(f.offset / 16) + ")";
+    const char* xyzw = "xyzw";
+    const std::uint32_t first = (f.offset % 16) / 4;
+    switch (type) {
+      case FieldType::Float: return "uintBitsToFloat(" + words + "." + xyzw[first] + ")";
+      case FieldType::Int: return "int(" + words + "." + xyzw[first] + ")";
+      case FieldType::UInt: return words + "." + xyzw[first];
+      case FieldType::Vec3: return "uintBitsToFloat(" + words + ".xyz)";
+      case FieldType::Vec4: return "uintBitsToFloat(" + words + ")";
+    }
+    return "";
   }
 
   // An instanced group's code with its value placeholders (@j@) read from row `row` of its array.
@@ -697,7 +712,7 @@ class Generator {
     // The private copies of the block's single values (see field).
     for (const auto& [name, type] : hoisted_) w.line(std::string(glsl_type_name(type)) + " g_" + name + ";");
     w.line("void scene_load_params() {");
-    for (const auto& [name, type] : hoisted_) w.line("    g_" + name + " = P." + name + ";");
+    for (const auto& [name, type] : hoisted_) w.line("    g_" + name + " = " + block_value(name, type) + ";");
     w.line("}");
 
     for (const std::string& t : templates_) write_template(w, t, written);

@@ -111,7 +111,7 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
 Result<UniqueBufferView> create_param_texels(VkDevice device, VkBuffer params, VkDeviceSize size) {
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = params;
-  info.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+  info.format = VK_FORMAT_R32G32B32A32_UINT;
   info.offset = 0;
   info.range = size;
   VkBufferView view = VK_NULL_HANDLE;

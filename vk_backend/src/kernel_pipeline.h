@@ -52,7 +52,7 @@ struct KernelBindings {
 constexpr VkBufferUsageFlags kParamBufferUsage =
     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 
-// The rgba32f texel view of a parameter buffer of `size` bytes (a multiple of 16), made with
+// The rgba32ui texel view of a parameter buffer of `size` bytes (a multiple of 16), made with
 // kParamBufferUsage, for shader_interface::kBindingParamTexels.
 Result<UniqueBufferView> create_param_texels(VkDevice device, VkBuffer params, VkDeviceSize size);
 

@@ -16,8 +16,8 @@ constexpr std::uint32_t kBindingStats = 2;         // uint counters (see Counter
 // Probe kernels: vec4 points in (xyz), distances out (w). Render kernels: one vec4 per pixel of
 // the accumulation image (row by row), x the sum of its samples' squared luminance.
 constexpr std::uint32_t kBindingProbe = 3;
-// The parameter block again, as a uniform texel buffer of rgba32f: the arrays of the block
-// (the hierarchy, instanced objects) are read through it by index (see interface.glsl).
+// The parameter block again, as a uniform texel buffer of rgba32ui (four words a texel): the
+// kernels read the block through it (see interface.glsl).
 constexpr std::uint32_t kBindingParamTexels = 4;
 
 enum Counter : std::uint32_t {
