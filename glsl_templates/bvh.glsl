@@ -13,10 +13,12 @@
 // fixed order rather than nearer first; the object found nearest by the last query, evaluated
 // before the walk, gives it a tight distance to prune against from the root on.
 
-// Supplied by the generated scene: node spheres (frame-relative centre, radius), node links
-// (x: the second child, or -1 - object for a leaf; y: the skip link), and one object's distance.
-vec4 scene_bvh_sphere(int node);
-ivec2 scene_bvh_link(int node);
+// Supplied by the generated scene: the node count, each node's two texels (its box's
+// frame-relative centre and its code, floatBitsToInt of .w; its box's half-size and the radius
+// of its sphere about the same centre), and one object's distance. A node's code is -1 - object
+// for a leaf, and for an inner node the node after its subtree; a leaf's is the next node.
+int scene_bvh_size();
+void scene_bvh_node(int node, out vec4 box_center, out vec4 box_half);
 float scene_object_distance(int object, vec3 p0);
 
 // The object the last query found nearest. Sphere tracing asks about points a step apart along
@@ -24,9 +26,11 @@ float scene_object_distance(int object, vec3 p0);
 // the minimum.
 int bvh_last_nearest = -1;
 
-float bvh_lower_distance(int node, vec3 p) {
-    vec4 s = scene_bvh_sphere(node);
-    return length(p - s.xyz) - s.w;
+// A lower bound of the distance from p to anything in a node: the larger of its sphere's and its
+// box's (Euclidean).
+float bvh_lower_distance(vec3 p, vec4 box_center, vec4 box_half) {
+    vec3 q = abs(p - box_center.xyz);
+    return max(length(q) - box_half.w, length(max(q - box_half.xyz, 0.0)));
 }
 
 void bvh_closest(vec3 p, inout SceneHit hit) {
@@ -37,27 +41,29 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
             hit.object = bvh_last_nearest;
         }
     }
-    int end = scene_bvh_link(0).y;
+    int end = scene_bvh_size();
     int node = 0;
     // Two loops: the inner one walks down to the next leaf that can be nearer (or past the end),
-    // an iteration per sphere tested; the outer one evaluates that leaf's object. lavapipe runs
+    // an iteration per node tested; the outer one evaluates that leaf's object. lavapipe runs
     // every branch of a loop's body for all lanes (masked, whether any lane takes it or not), so
     // with one loop every node visited paid for an object's evaluation: grid_thousand took
     // 1.2x as long.
     do {
-        ivec2 link = ivec2(0);
+        int code = 0;
         while (node < end) {
-            link = scene_bvh_link(node);
-            if (bvh_lower_distance(node, p) >= hit.distance) {
-                node = link.y;
-            } else if (link.x < 0) {
+            vec4 box_center, box_half;
+            scene_bvh_node(node, box_center, box_half);
+            code = floatBitsToInt(box_center.w);
+            if (bvh_lower_distance(p, box_center, box_half) >= hit.distance) {
+                node = code < 0 ? node + 1 : code;
+            } else if (code < 0) {
                 break;
             } else {
                 node = node + 1;
             }
         }
         if (node < end) {
-            int object = -1 - link.x;
+            int object = -1 - code;
             if (object != bvh_last_nearest) {
                 float d = scene_object_distance(object, p);
                 if (d < hit.distance) {
@@ -65,7 +71,7 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
                     hit.object = object;
                 }
             }
-            node = link.y;
+            node = node + 1;
         }
     } while (node < end);
     if (hit.object >= 0) {

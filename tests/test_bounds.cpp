@@ -79,13 +79,18 @@ TEST_CASE("bounds: every built-in node's sphere and box hold its surface and bou
   CHECK(checked_types > 15);
 }
 
-TEST_CASE("bounds: the hierarchy holds each object once and each node every item below it") {
+TEST_CASE("bounds: the hierarchy holds each object once and each node every item below it in its sphere and box") {
   std::mt19937 rng(3);
   for (int n : {1, 2, 3, 17, 100, 1000}) {
     CAPTURE(n);
     std::uniform_real_distribution<double> u(-10, 10), r(0.01, 2);
-    std::vector<BoundingSphere> items;
-    for (int i = 0; i < n; ++i) items.push_back({{u(rng), u(rng), u(rng)}, r(rng)});
+    std::vector<Bounds> items;
+    for (int i = 0; i < n; ++i) {
+      const BoundingSphere s{{u(rng), u(rng), u(rng)}, r(rng)};
+      // A box inside the sphere's own box, of random proportions.
+      const glm::dvec3 half = s.radius * glm::dvec3(r(rng), r(rng), r(rng)) / 2.0;
+      items.push_back({s, BoundingBox{s.center - half, s.center + half}});
+    }
     const std::vector<BvhNode> nodes = build_bvh(items);
     REQUIRE(nodes.size() == std::size_t(2 * n - 1));
     CHECK(nodes[0].skip == int(nodes.size()));
@@ -110,10 +115,16 @@ TEST_CASE("bounds: the hierarchy holds each object once and each node every item
       v.path.push_back(v.node);
       if (node.item >= 0) {
         seen.insert(node.item);
-        const BoundingSphere& s = items[std::size_t(node.item)];
+        const BoundingSphere& s = items[std::size_t(node.item)].sphere;
+        const BoundingBox& b = items[std::size_t(node.item)].box;
         for (int a : v.path) {
           const BoundingSphere& outer = nodes[std::size_t(a)].sphere;
           CHECK(glm::length(outer.center - s.center) + s.radius <= outer.radius * (1 + 1e-9) + 1e-9);
+          // Each node's sphere is centred on its box, which holds the item's box.
+          const BoundingBox& outer_box = nodes[std::size_t(a)].box;
+          CHECK(glm::length(outer.center - outer_box.center()) <= 1e-9);
+          CHECK(glm::all(glm::lessThanEqual(outer_box.min, b.min)));
+          CHECK(glm::all(glm::greaterThanEqual(outer_box.max, b.max)));
           subtree_end[std::size_t(a)] = std::max(subtree_end[std::size_t(a)], v.node + 1);
         }
         continue;

@@ -169,43 +169,44 @@ class BoundsAnalysis {
   std::unordered_map<int, std::optional<Bounds>> memo_;
 };
 
-int build(const std::vector<BoundingSphere>& items, std::vector<int>& order, int begin, int end,
-          std::vector<BvhNode>& out) {
+int build(const std::vector<Bounds>& items, std::vector<int>& order, int begin, int end, std::vector<BvhNode>& out) {
   const int index = int(out.size());
   out.push_back({});
   if (end - begin == 1) {
-    out[std::size_t(index)].sphere = items[std::size_t(order[std::size_t(begin)])];
+    const Bounds& item = items[std::size_t(order[std::size_t(begin)])];
+    // A leaf's sphere is centred on its box too: the shader keeps one centre per node.
+    const dvec3 center = item.box.center();
+    const double radius = glm::length(item.sphere.center - center) + item.sphere.radius;
+    out[std::size_t(index)].sphere = BoundingSphere{center, radius * (1 + 1e-6)};
+    out[std::size_t(index)].box = item.box;
     out[std::size_t(index)].item = order[std::size_t(begin)];
     out[std::size_t(index)].skip = index + 1;
     return index;
   }
   dvec3 lo(INFINITY), hi(-INFINITY);
   for (int i = begin; i < end; ++i) {
-    lo = glm::min(lo, items[std::size_t(order[std::size_t(i)])].center);
-    hi = glm::max(hi, items[std::size_t(order[std::size_t(i)])].center);
+    lo = glm::min(lo, items[std::size_t(order[std::size_t(i)])].sphere.center);
+    hi = glm::max(hi, items[std::size_t(order[std::size_t(i)])].sphere.center);
   }
   const dvec3 extent = hi - lo;
   const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
   const int middle = begin + (end - begin) / 2;
   std::nth_element(order.begin() + begin, order.begin() + middle, order.begin() + end, [&](int a, int b) {
-    return items[std::size_t(a)].center[axis] < items[std::size_t(b)].center[axis];
+    return items[std::size_t(a)].sphere.center[axis] < items[std::size_t(b)].sphere.center[axis];
   });
   build(items, order, begin, middle, out);
   const int second = build(items, order, middle, end, out);
-  dvec3 box_lo(INFINITY), box_hi(-INFINITY);
-  for (int i = begin; i < end; ++i) {
-    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])];
-    box_lo = glm::min(box_lo, s.center - s.radius);
-    box_hi = glm::max(box_hi, s.center + s.radius);
-  }
-  const dvec3 center = 0.5 * (box_lo + box_hi);
+  BoundingBox box = items[std::size_t(order[std::size_t(begin)])].box;
+  for (int i = begin; i < end; ++i) box = enclose(box, items[std::size_t(order[std::size_t(i)])].box);
+  const dvec3 center = box.center();
   double radius = 0;
   for (int i = begin; i < end; ++i) {
-    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])];
+    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])].sphere;
     radius = std::max(radius, glm::length(s.center - center) + s.radius);
   }
   // Slightly larger than exact, so float rounding on the device never cuts a surface.
   out[std::size_t(index)].sphere = BoundingSphere{center, radius * (1 + 1e-6)};
+  out[std::size_t(index)].box = box;
   out[std::size_t(index)].second = second;
   out[std::size_t(index)].skip = int(out.size());
   return index;
@@ -238,7 +239,7 @@ std::vector<std::optional<Bounds>> object_bounds(const Scene& scene) {
   return out;
 }
 
-std::vector<BvhNode> build_bvh(const std::vector<BoundingSphere>& items) {
+std::vector<BvhNode> build_bvh(const std::vector<Bounds>& items) {
   std::vector<BvhNode> out;
   if (items.empty()) return out;
   std::vector<int> order(items.size());

@@ -427,10 +427,9 @@ class Generator {
       scene_bounds_ = true;
       use_template("bounds.glsl");
       sphere_field("scene_sphere", all.sphere);
-      const glm::dvec3 center = all.box.center() - frame_origin_;
-      const glm::dvec3 half = all.box.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
-      field("scene_box_center", FieldType::Vec4, glm::dvec4(center, 0));
-      field("scene_box_half", FieldType::Vec4, glm::dvec4(half, 0));
+      const BoundingBox box = frame_box(all.box);
+      field("scene_box_center", FieldType::Vec4, glm::dvec4(box.center(), 0));
+      field("scene_box_half", FieldType::Vec4, glm::dvec4(box.half_size(), 0));
     }
     if (instanced.empty()) return;
     // Objects of equal structure (a thousand translated copies of one shape, say) share one case
@@ -543,24 +542,34 @@ class Generator {
     return field(name, FieldType::Vec4, glm::dvec4(s.center, s.radius));
   }
 
-  // The hierarchy's nodes as two vec4 arrays: the sphere (frame-relative centre, radius) and the
-  // links (x: the second child, or -1 - object for a leaf; y: the node after its subtree). Its
-  // shape is fixed by the object count, so a parameter edit rebuilds it without a new source.
+  // The hierarchy's nodes, two texels each: (the box's frame-relative centre, the node's code)
+  // and (the box's half-size, the radius of the sphere about the same centre). The code is an
+  // int: for a leaf -1 - object, for an inner node the node after its subtree (a leaf's is the
+  // next node). Its shape is fixed by the object count, so a parameter edit rebuilds it without
+  // a new source.
   void add_bvh_fields(const std::vector<std::optional<Bounds>>& bounds, const std::vector<int>& bounded) {
-    std::vector<BoundingSphere> spheres;
-    for (int i : bounded) spheres.push_back(frame_sphere(bounds[std::size_t(i)]->sphere));
-    const std::vector<BvhNode> nodes = build_bvh(spheres);
-    const std::uint32_t sphere_offset = layout_.add_vec4_array("bvh_sphere", std::uint32_t(nodes.size()));
-    const std::uint32_t link_offset = layout_.add_vec4_array("bvh_link", std::uint32_t(nodes.size()));
-    bvh_sphere_texel_ = sphere_offset / 16;
-    bvh_link_texel_ = link_offset / 16;
+    std::vector<Bounds> items;
+    for (int i : bounded)
+      items.push_back({frame_sphere(bounds[std::size_t(i)]->sphere), frame_box(bounds[std::size_t(i)]->box)});
+    const std::vector<BvhNode> nodes = build_bvh(items);
+    const std::uint32_t offset = layout_.add_vec4_array("bvh_node", 2 * std::uint32_t(nodes.size()));
+    bvh_node_texel_ = offset / 16;
+    bvh_size_ = nodes.size();
     for (std::size_t n = 0; n < nodes.size(); ++n) {
       const BvhNode& node = nodes[n];
-      values_.push_back({sphere_offset + 16 * std::uint32_t(n), FieldType::Vec4,
-                         glm::dvec4(node.sphere.center, node.sphere.radius)});
-      const double link = node.item >= 0 ? -1.0 - bounded[std::size_t(node.item)] : double(node.second);
-      values_.push_back({link_offset + 16 * std::uint32_t(n), FieldType::Vec4, glm::dvec4(link, node.skip, 0, 0)});
+      const std::uint32_t at = offset + 32 * std::uint32_t(n);
+      const int code = node.item >= 0 ? -1 - bounded[std::size_t(node.item)] : node.skip;
+      values_.push_back({at, FieldType::Vec4, glm::dvec4(node.box.center(), 0)});
+      values_.push_back({at + 12, FieldType::Int, glm::dvec4(code, 0, 0, 0)});
+      values_.push_back({at + 16, FieldType::Vec4, glm::dvec4(node.box.half_size(), node.sphere.radius)});
     }
+  }
+  // A bounding box relative to frame_origin, with the same room for rounding as a sphere's
+  // radius.
+  BoundingBox frame_box(const BoundingBox& world) const {
+    const glm::dvec3 center = world.center() - frame_origin_;
+    const glm::dvec3 half = world.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
+    return {center - half, center + half};
   }
 
   // ---- materials ----
@@ -859,11 +868,12 @@ class Generator {
   // scene_object_distance, with the hierarchy's traversal unless the objects are a plain loop.
   void write_instanced_objects(CodeWriter& w, std::set<std::string>& written) {
     if (!object_loop_) {
-      w.line("vec4 scene_bvh_sphere(int node) {");
-      w.line("    return " + texel_fetch(bvh_sphere_texel_, "node") + ";");
+      w.line("int scene_bvh_size() {");
+      w.line("    return " + std::to_string(bvh_size_) + ";");
       w.line("}");
-      w.line("ivec2 scene_bvh_link(int node) {");
-      w.line("    return ivec2(" + texel_fetch(bvh_link_texel_, "node") + ".xy);");
+      w.line("void scene_bvh_node(int node, out vec4 box_center, out vec4 box_half) {");
+      w.line("    box_center = " + texel_fetch(bvh_node_texel_, "2 * node") + ";");
+      w.line("    box_half = " + texel_fetch(bvh_node_texel_, "2 * node + 1") + ";");
       w.line("}");
     }
     w.line("float scene_object_distance(int object, vec3 p0) {");
@@ -1046,7 +1056,8 @@ class Generator {
     std::uint32_t texel = 0;  // the first texel of its array in the block
   };
   std::vector<ObjectGroup> object_groups_;
-  std::uint32_t object_group_texel_ = 0, bvh_sphere_texel_ = 0, bvh_link_texel_ = 0;
+  std::uint32_t object_group_texel_ = 0, bvh_node_texel_ = 0;
+  std::size_t bvh_size_ = 0;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   bool scene_bounds_ = false;  // every object is bounded: rays march only inside the scene's sphere and box
   struct AnalyticPlane {

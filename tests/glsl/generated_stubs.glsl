@@ -52,11 +52,12 @@ void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out floa
     t_enter = 0.0;
     t_exit = INFINITY;
 }
-vec4 scene_bvh_sphere(int node) {
-    return vec4(0.0, 0.0, 0.0, 1.0);
+int scene_bvh_size() {
+    return 1;
 }
-ivec2 scene_bvh_link(int node) {
-    return ivec2(-1, 1);
+void scene_bvh_node(int node, out vec4 box_center, out vec4 box_half) {
+    box_center = vec4(0.0, 0.0, 0.0, intBitsToFloat(-1));
+    box_half = vec4(1.0, 1.0, 1.0, 1.0);
 }
 float scene_object_distance(int object, vec3 p0) {
     return length(p0) - 1.0;

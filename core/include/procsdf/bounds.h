@@ -55,7 +55,8 @@ std::vector<std::optional<Bounds>> object_bounds(const Scene& scene);
 // child is i + 1 and its second is `second`; a leaf holds one item. `skip` is the node after
 // i's subtree (the node count for the last), so a traversal needs no stack.
 struct BvhNode {
-  BoundingSphere sphere;  // holds every item of the subtree
+  BoundingSphere sphere;  // holds every item's sphere of the subtree; centred on its box
+  BoundingBox box;        // holds every item's box of the subtree
   int second = -1;  // internal nodes
   int item = -1;    // leaves: the index into the spheres given to build_bvh
   int skip = -1;
@@ -64,6 +65,6 @@ struct BvhNode {
 // Top-down, splitting at the median of the centres along the widest axis: balanced, so its
 // depth is ceil(log2(n)). A node's sphere is centred on its items' box and holds each item's
 // sphere (tighter than a sphere around its children's spheres).
-std::vector<BvhNode> build_bvh(const std::vector<BoundingSphere>& items);
+std::vector<BvhNode> build_bvh(const std::vector<Bounds>& items);
 
 }  // namespace procsdf
