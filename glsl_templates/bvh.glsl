@@ -1,9 +1,9 @@
 #ifndef PROCSDF_BVH_GLSL
 #define PROCSDF_BVH_GLSL
 #include "common.glsl"
-// Culling by a bounding-volume hierarchy of spheres over the scene's bounded objects (built on
-// the CPU, core/src/bounds.cpp). A point visits a subtree only when its sphere is nearer than
-// the nearest distance found so far, so most objects are never evaluated. The distance returned
+// Culling by a bounding-volume hierarchy of boxes and spheres over the scene's bounded objects
+// (built on the CPU, core/src/bounds.cpp). A point visits a subtree only when its bounds are
+// nearer than the nearest distance found so far, so most objects are never evaluated. The distance returned
 // is the one the whole union would give wherever the fields are exact distances; where they are
 // bounds it is still a bound (a skipped object lies farther than it).
 //
