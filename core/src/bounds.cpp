@@ -169,16 +169,27 @@ class BoundsAnalysis {
   std::unordered_map<int, std::optional<Bounds>> memo_;
 };
 
+// A node's bounds from items order[begin, end): the box holding their boxes, and about its
+// centre (the shader keeps one centre per node) the sphere holding their spheres.
+void fit_node(const std::vector<Bounds>& items, const std::vector<int>& order, int begin, int end, BvhNode& node) {
+  BoundingBox box = items[std::size_t(order[std::size_t(begin)])].box;
+  for (int i = begin; i < end; ++i) box = enclose(box, items[std::size_t(order[std::size_t(i)])].box);
+  const dvec3 center = box.center();
+  double radius = 0;
+  for (int i = begin; i < end; ++i) {
+    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])].sphere;
+    radius = std::max(radius, glm::length(s.center - center) + s.radius);
+  }
+  // Slightly larger than exact, so float rounding on the device never cuts a surface.
+  node.sphere = BoundingSphere{center, radius * (1 + 1e-6)};
+  node.box = box;
+}
+
 int build(const std::vector<Bounds>& items, std::vector<int>& order, int begin, int end, std::vector<BvhNode>& out) {
   const int index = int(out.size());
   out.push_back({});
   if (end - begin == 1) {
-    const Bounds& item = items[std::size_t(order[std::size_t(begin)])];
-    // A leaf's sphere is centred on its box too: the shader keeps one centre per node.
-    const dvec3 center = item.box.center();
-    const double radius = glm::length(item.sphere.center - center) + item.sphere.radius;
-    out[std::size_t(index)].sphere = BoundingSphere{center, radius * (1 + 1e-6)};
-    out[std::size_t(index)].box = item.box;
+    fit_node(items, order, begin, end, out[std::size_t(index)]);
     out[std::size_t(index)].item = order[std::size_t(begin)];
     out[std::size_t(index)].skip = index + 1;
     return index;
@@ -196,17 +207,7 @@ int build(const std::vector<Bounds>& items, std::vector<int>& order, int begin, 
   });
   build(items, order, begin, middle, out);
   const int second = build(items, order, middle, end, out);
-  BoundingBox box = items[std::size_t(order[std::size_t(begin)])].box;
-  for (int i = begin; i < end; ++i) box = enclose(box, items[std::size_t(order[std::size_t(i)])].box);
-  const dvec3 center = box.center();
-  double radius = 0;
-  for (int i = begin; i < end; ++i) {
-    const BoundingSphere& s = items[std::size_t(order[std::size_t(i)])].sphere;
-    radius = std::max(radius, glm::length(s.center - center) + s.radius);
-  }
-  // Slightly larger than exact, so float rounding on the device never cuts a surface.
-  out[std::size_t(index)].sphere = BoundingSphere{center, radius * (1 + 1e-6)};
-  out[std::size_t(index)].box = box;
+  fit_node(items, order, begin, end, out[std::size_t(index)]);
   out[std::size_t(index)].second = second;
   out[std::size_t(index)].skip = int(out.size());
   return index;
