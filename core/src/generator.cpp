@@ -87,7 +87,6 @@ class Generator {
     }
     const std::uint32_t offset = layout_.add(name, type);
     values_.push_back({offset, type, value});
-    hoisted_.push_back({name, type});
     return "g_" + name;
   }
   std::string field(const std::string& name, const glm::dvec3& v) {
@@ -493,15 +492,16 @@ class Generator {
   // Element `index` (GLSL) of the block's vec4 array whose first texel is `texel`: arrays are read
   // through the block's texel view (param_texels, interface.glsl), by index.
   static std::string texel_fetch(std::uint32_t texel, const std::string& index) {
-    return "uintBitsToFloat(texelFetch(param_texels, " + std::to_string(texel) + " + " + index + "))";
+    return "uintBitsToFloat(" + texel_words(std::to_string(texel) + " + " + index) + ")";
   }
+  // The four words of texel `index` (GLSL) of the block's texel view.
+  static std::string texel_words(const std::string& index) { return "texelFetch(param_texels, " + index + ")"; }
   // A single value of the block, read through the texel view: its words of its texel.
-  std::string block_value(const std::string& name, FieldType type) const {
-    const ParamField& f = *layout_.find(name);
-    const std::string words = "texelFetch(param_texels, " + std::to_string(f.offset / 16) + ")";
+  static std::string block_value(const ParamField& f) {
+    const std::string words = texel_words(std::to_string(f.offset / 16));
     const char* xyzw = "xyzw";
     const std::uint32_t first = (f.offset % 16) / 4;
-    switch (type) {
+    switch (f.type) {
       case FieldType::Float: return "uintBitsToFloat(" + words + "." + xyzw[first] + ")";
       case FieldType::Int: return "int(" + words + "." + xyzw[first] + ")";
       case FieldType::UInt: return words + "." + xyzw[first];
@@ -719,9 +719,11 @@ class Generator {
     for (std::string l; std::getline(members, l);) w.line(l);
     w.line("} P;");
     // The private copies of the block's single values (see field).
-    for (const auto& [name, type] : hoisted_) w.line(std::string(glsl_type_name(type)) + " g_" + name + ";");
+    for (const ParamField& f : layout_.fields())
+      if (f.count == 0) w.line(std::string(glsl_type_name(f.type)) + " g_" + f.name + ";");
     w.line("void scene_load_params() {");
-    for (const auto& [name, type] : hoisted_) w.line("    g_" + name + " = " + block_value(name, type) + ";");
+    for (const ParamField& f : layout_.fields())
+      if (f.count == 0) w.line("    g_" + f.name + " = " + block_value(f) + ";");
     w.line("}");
 
     for (const std::string& t : templates_) write_template(w, t, written);
@@ -1023,7 +1025,6 @@ class Generator {
   GeneratorOptions options_;
   ParamLayout layout_;
   std::vector<PendingValue> values_;
-  std::vector<std::pair<std::string, FieldType>> hoisted_;  // every single value: its private copy
   std::vector<Statement> statements_;
   std::vector<std::string> templates_;
   struct MaterialCalls {
