@@ -108,16 +108,20 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
                          nullptr);
 }
 
-Result<UniqueBufferView> create_param_texels(VkDevice device, VkBuffer params, VkDeviceSize size) {
+Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize size) {
+  Result<Buffer> buffer = vk.create_buffer(
+      size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      MemoryUse::Device);
+  if (!buffer) return buffer.errors();
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  info.buffer = params;
+  info.buffer = buffer->buffer.get();
   info.format = VK_FORMAT_R32G32B32A32_UINT;
   info.offset = 0;
   info.range = size;
   VkBufferView view = VK_NULL_HANDLE;
-  const VkResult result = vkCreateBufferView(device, &info, nullptr, &view);
+  const VkResult result = vkCreateBufferView(vk.vk_device(), &info, nullptr, &view);
   if (result != VK_SUCCESS) return make_error(vk_failure("vkCreateBufferView", result));
-  return UniqueBufferView(device, view);
+  return ParamBuffer{std::move(buffer.value()), UniqueBufferView(vk.vk_device(), view)};
 }
 
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,

@@ -41,20 +41,21 @@ struct KernelBindings {
   VkImageView accumulation = VK_NULL_HANDLE;
   VkBuffer params = VK_NULL_HANDLE;
   VkDeviceSize params_size = 0;
-  VkBufferView params_texels = VK_NULL_HANDLE;  // a view of `params` (create_param_texels)
+  VkBufferView params_texels = VK_NULL_HANDLE;  // the texel view of `params` (ParamBuffer)
   VkBuffer stats = VK_NULL_HANDLE;
   VkDeviceSize stats_size = 0;
   VkBuffer probe = VK_NULL_HANDLE;
   VkDeviceSize probe_size = 0;
 };
 
-// The usage a parameter buffer needs: a storage buffer, and the texel buffer of its arrays.
-constexpr VkBufferUsageFlags kParamBufferUsage =
-    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-
-// The rgba32ui texel view of a parameter buffer of `size` bytes (a multiple of 16), made with
-// kParamBufferUsage, for shader_interface::kBindingParamTexels.
-Result<UniqueBufferView> create_param_texels(VkDevice device, VkBuffer params, VkDeviceSize size);
+// A parameter buffer (device memory) and its rgba32ui texel view, which the kernels read it by
+// (shader_interface::kBindingParamTexels). The buffer is also usable as a storage buffer.
+struct ParamBuffer {
+  Buffer buffer;
+  UniqueBufferView texels;
+};
+// One of `size` bytes, a multiple of 16.
+Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize size);
 
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& bindings);

@@ -47,11 +47,9 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
                                           MemoryUse::Device);
   if (!stats) return stats.errors();
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(kernel.layout.size_bytes(), 16);
-  Result<Buffer> params = vk.create_buffer(params_bytes, kParamBufferUsage, MemoryUse::Device);
+  Result<ParamBuffer> params = create_param_buffer(vk, params_bytes);
   if (!params) return params.errors();
-  Result<UniqueBufferView> texels = create_param_texels(vk.vk_device(), params->buffer.get(), params_bytes);
-  if (!texels) return texels.errors();
-  if (Status s = vk.write_buffer(*params, kernel.params.data(), kernel.params.size()); !s) {
+  if (Status s = vk.write_buffer(params->buffer, kernel.params.data(), kernel.params.size()); !s) {
     return s.errors();
   }
   // Data goes in and comes out through the same host-visible buffer: these kernels move little,
@@ -64,9 +62,9 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
 
   KernelBindings bindings;
   bindings.accumulation = image->view.get();
-  bindings.params = params->buffer.get();
-  bindings.params_size = params->size;
-  bindings.params_texels = texels->get();
+  bindings.params = params->buffer.buffer.get();
+  bindings.params_size = params->buffer.size;
+  bindings.params_texels = params->texels.get();
   bindings.stats = stats->buffer.get();
   bindings.stats_size = stats->size;
   bindings.probe = probe->buffer.get();

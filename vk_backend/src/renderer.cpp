@@ -393,16 +393,13 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   if (!warm_image) return warm_image.errors();
   const VkDeviceSize scratch_bytes =
       std::max<VkDeviceSize>({scene.layout.size_bytes(), kStatsBytes, 16});
-  Result<Buffer> scratch = in.vk.create_buffer(scratch_bytes, kParamBufferUsage, MemoryUse::Device);
+  Result<ParamBuffer> scratch = create_param_buffer(in.vk, scratch_bytes);
   if (!scratch) return scratch.errors();
-  Result<UniqueBufferView> scratch_texels =
-      create_param_texels(in.vk.vk_device(), scratch->buffer.get(), scratch_bytes & ~VkDeviceSize(15));
-  if (!scratch_texels) return scratch_texels.errors();
   KernelBindings stand_ins;
   stand_ins.accumulation = warm_image->view.get();
-  stand_ins.params = stand_ins.stats = stand_ins.probe = scratch->buffer.get();
+  stand_ins.params = stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
   stand_ins.params_size = stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
-  stand_ins.params_texels = scratch_texels->get();
+  stand_ins.params_texels = scratch->texels.get();
   write_kernel_bindings(in.vk.vk_device(), warm_layout->set, stand_ins);
   Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, next.pipeline.get());
@@ -429,12 +426,10 @@ Status Renderer::set_program(PreparedProgram prepared) {
   // Everything that can fail happens before the current program is touched.
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(next.layout.size_bytes(), 16);
   if (!in.params.buffer || in.params.size != params_bytes) {
-    Result<Buffer> params = in.vk.create_buffer(params_bytes, kParamBufferUsage, MemoryUse::Device);
+    Result<ParamBuffer> params = create_param_buffer(in.vk, params_bytes);
     if (!params) return params.errors();
-    Result<UniqueBufferView> texels = create_param_texels(in.vk.vk_device(), params->buffer.get(), params_bytes);
-    if (!texels) return texels.errors();
-    in.params = std::move(params.value());
-    in.params_texels = std::move(texels.value());
+    in.params = std::move(params->buffer);
+    in.params_texels = std::move(params->texels);
     in.bind_resources();
   }
   if (Status s = in.vk.write_buffer(in.params, values.data(), values.size()); !s) {
