@@ -44,5 +44,6 @@ const uint COUNTER_RAYS = 3u;
 const uint COUNTER_STEPS = 4u;
 const uint COUNTER_EVALUATIONS = 5u;
 const uint COUNTER_ADAPTIVE_SKIPPED = 6u;
+const uint COUNTER_LOOP_LIMITED = 7u;
 
 #endif  // PROCSDF_INTERFACE_GLSL

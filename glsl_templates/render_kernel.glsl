@@ -100,6 +100,18 @@ void main() {
     if (path_stats.bounces_exhausted != 0u) {
         atomicAdd(stats.counters[COUNTER_BOUNCES_EXHAUSTED], path_stats.bounces_exhausted);
     }
+    // lavapipe (gallivm) counts the iterations of all an invocation's loops together, every
+    // function being inlined into this one, and once they reach 65,535 ends each loop after its
+    // next iteration: marches stop short, samples go missing, and nothing says so. A loop of
+    // sample_count + 1 iterations, which the compiler cannot count in advance, runs them all
+    // unless that limit has been reached.
+    uint laps = 0u;
+    for (uint j = 0u; j <= push.sample_count; ++j) {
+        laps += 1u;
+    }
+    if (laps != push.sample_count + 1u) {
+        atomicAdd(stats.counters[COUNTER_LOOP_LIMITED], 1u);
+    }
     atomicAdd(stats.counters[COUNTER_RAYS], path_stats.rays);
     atomicAdd(stats.counters[COUNTER_STEPS], path_stats.steps);
     atomicAdd(stats.counters[COUNTER_EVALUATIONS], path_stats.evaluations);

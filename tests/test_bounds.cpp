@@ -162,6 +162,7 @@ class VariantRenderer {
     renderer->reset_accumulation();
     REQUIRE(renderer->render(std::uint32_t(scene.render.samples)).ok());
     CHECK(renderer->stats().counters[shader_interface::kCounterNanDropped] == 0);
+    CHECK(renderer->stats().counters[shader_interface::kCounterLoopLimited] == 0);
     auto image = renderer->read_image();
     REQUIRE(image.ok());
     return std::move(image).value();

@@ -181,7 +181,9 @@ TEST_CASE("many objects in a plain loop match the CPU evaluator on the device") 
     "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}");
   auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
   REQUIRE(probe.ok());
-  REQUIRE(probe->source.find("for (int object = 0; object < 91; ++object)") != std::string::npos);
+  // Two objects an iteration (eight where there are at most four structures; here five), the
+  // last iteration's second past the end skipped.
+  REQUIRE(probe->source.find("for (int first = 0; first < 91; first += 2)") != std::string::npos);
   auto context = test::make_context();
   check_against_cpu(*context, scene, 11);
   test::check_validation_clean(*context);

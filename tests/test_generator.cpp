@@ -110,7 +110,9 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   REQUIRE(small.ok());
   REQUIRE(large.ok());
   const std::string map = function_body(large->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
-  CHECK(count(map, "for (int object = 0; object < 1000; ++object)") == 1);
+  // Eight objects an iteration (lavapipe's loop limit, render_kernel.glsl).
+  CHECK(count(map, "for (int first = 0; first < 1000; first += 8)") == 1);
+  CHECK(count(map, "scene_object_distance(object, p0)") == 8);
   CHECK(count(map, "sdf_sphere(") == 0);
   const std::string cases = function_body(large->source, "float scene_object_distance(int object, vec3 p0) {");
   CHECK(count(cases, "case ") == 1);

@@ -79,6 +79,7 @@ TEST_CASE("long renders: the per-dispatch cap holds and the split leaves every p
   vk::RendererOptions whole;
   whole.tile_size = 32;
   whole.target_dispatch_ms = 0;  // no adaptation: the dispatches are exactly the planned ones
+  whole.max_samples_per_dispatch = 12;
   auto reference = make_renderer(*context, kernel, w, h, whole);
   const ImageRGBA32F expected = accumulate(*reference, 12, 12);
   const vk::RenderStats unsplit = reference->stats();
@@ -104,6 +105,15 @@ TEST_CASE("long renders: the per-dispatch cap holds and the split leaves every p
       for (int x = 0; x < w; ++x) counts = counts && image.at(x, y)[3] == 12.0f;
     CHECK(counts);
   }
+  // On a CPU device a dispatch takes one sample of each pixel by default (lavapipe's loop
+  // limit, render_kernel.glsl); the bits are the same.
+  vk::RendererOptions automatic = whole;
+  automatic.max_samples_per_dispatch = 0;
+  auto one = make_renderer(*context, kernel, w, h, automatic);
+  CHECK(same_bits(accumulate(*one, 12, 12), expected));
+  REQUIRE(context->device().is_cpu);
+  CHECK(one->stats().dispatches == 3u * 2u * 12u);
+  CHECK(one->stats().max_dispatch_samples == 32u * 32u);
   test::check_validation_clean(*context);
 }
 
@@ -290,6 +300,36 @@ TEST_CASE("long renders: PNG text metadata is added after the header with a vali
   const std::string not_png = (dir / "b.png").string();
   std::ofstream(not_png) << "not a png";
   CHECK_FALSE(cli::add_png_text(not_png, "k", "x").ok());
+}
+
+// lavapipe ends every loop of an invocation once its loops have run 65,535 iterations in all
+// (render_kernel.glsl). A field that loops 20,000 times per evaluation passes that within one
+// path, and the renderer's counter says so; one that loops 100 times stays within it.
+TEST_CASE("long renders: loops past the device's loop limit are counted and a light field stays within it") {
+  auto context = test::make_context();
+  for (const int iterations : {100, 20000}) {
+    CAPTURE(iterations);
+    const std::string text = R"({"procsdf": 1, "custom": ["looping_sphere.glsl"],
+      "camera": {"position": [0, 0, 4], "target": [0, 0, 0], "fov_y": 40},
+      "render": {"width": 32, "height": 24, "samples": 2, "max_bounces": 1},
+      "materials": {"m": {"type": "diffuse"}},
+      "nodes": {"ball": {"type": "LoopingSphere", "iterations": )" + std::to_string(iterations) + R"(},
+                "ball_obj": {"type": "object", "input": "ball", "material": "m"}},
+      "objects": ["ball_obj"]})";
+    Result<Scene> scene =
+        load_scene_from_string(text, test::source_path("tests/data/perf/loop_limit/looping_sphere.json"));
+    INFO(scene.error_text());
+    REQUIRE(scene.ok());
+    auto renderer = test::make_renderer(*context, *scene);
+    REQUIRE(renderer->render(2).ok());
+    const std::uint32_t cut = renderer->stats().counters[shader_interface::kCounterLoopLimited];
+    if (iterations == 100) {
+      CHECK(cut == 0);
+    } else if (context->device().name.find("llvmpipe") != std::string::npos) {
+      CHECK(cut > 0);
+    }
+  }
+  test::check_validation_clean(*context);
 }
 
 }  // namespace procsdf

@@ -77,6 +77,7 @@ inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
   REQUIRE(image.ok());
   if (stats) *stats = renderer->stats();
   CHECK(renderer->stats().counters[shader_interface::kCounterNanDropped] == 0);
+  CHECK(renderer->stats().counters[shader_interface::kCounterLoopLimited] == 0);
   return std::move(image).value();
 }
 

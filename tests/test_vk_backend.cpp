@@ -230,7 +230,9 @@ TEST_CASE("vk: a constant colour accumulates to that colour - a params update ch
           "without a new pipeline") {
   auto context = make_context();
   const CompiledScene scene = constant_colour_kernel(0.25f, 0.5f, 0.75f);
-  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 64, 48, memory_cache_only());
+  RendererOptions options = memory_cache_only();
+  options.max_samples_per_dispatch = 3;  // a pass in one dispatch (a CPU device takes one sample)
+  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 64, 48, options);
   REQUIRE_MESSAGE(made.ok(), made.error_text());
   Renderer& renderer = **made;
   CHECK(renderer.pipelines_created() == 1);
@@ -288,7 +290,10 @@ TEST_CASE("vk: a constant colour accumulates to that colour - a params update ch
 TEST_CASE("vk: tiles of 128 cover a 300x200 image exactly once per pass") {
   auto context = make_context();
   const CompiledScene scene = pixel_coordinate_kernel();
-  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 300, 200, {128});
+  RendererOptions options;
+  options.tile_size = 128;
+  options.max_samples_per_dispatch = 2;  // a pass in one dispatch per tile
+  Result<std::unique_ptr<Renderer>> made = Renderer::create(*context, scene, 300, 200, options);
   REQUIRE_MESSAGE(made.ok(), made.error_text());
   Renderer& renderer = **made;
   RenderCallbacks fixed;

@@ -344,6 +344,7 @@ class Generator {
   // thousand objects are a thousand copies of their code, which lavapipe did not finish
   // compiling in 20 minutes; instanced, the loop compiles like one object.
   static constexpr std::size_t kBvhMinObjects = 64;
+  static constexpr std::size_t kLoopUnrollMaxGroups = 4;
 
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + g_frame_origin;", -1});
@@ -758,9 +759,24 @@ class Generator {
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
     write_statements(w, statements_, "    ");
     if (object_loop_) {
-      w.line("    for (int object = 0; object < " + std::to_string(scene_.objects.size()) + "; ++object) {");
-      w.line("        float d = scene_object_distance(object, p0);");
-      w.line("        if (d < hit.distance) { hit.distance = d; hit.object = object; }");
+      // Several objects an iteration: lavapipe ends every loop of an invocation once its loops
+      // have run 65,535 iterations in all (render_kernel.glsl), and an object an iteration spent
+      // that on 65 evaluations of a thousand objects, a path or two. Each copy compiles every
+      // structure's case, so scenes of many structures take fewer.
+      const std::size_t n = scene_.objects.size();
+      const std::size_t per_iteration = object_groups_.size() <= kLoopUnrollMaxGroups ? 8 : 2;
+      w.line("    for (int first = 0; first < " + std::to_string(n) + "; first += " + std::to_string(per_iteration) +
+             ") {");
+      for (std::size_t k = 0; k < per_iteration; ++k) {
+        w.line("        {");
+        w.line("            int object = first + " + std::to_string(k) + ";");
+        const bool partial = n % per_iteration != 0 && k >= n % per_iteration;
+        w.line(partial ? "            float d = object < " + std::to_string(n) +
+                             " ? scene_object_distance(object, p0) : INFINITY;"
+                       : "            float d = scene_object_distance(object, p0);");
+        w.line("            if (d < hit.distance) { hit.distance = d; hit.object = object; }");
+        w.line("        }");
+      }
       w.line("    }");
     } else if (!object_groups_.empty()) {
       w.line("    if (only < 0) {");

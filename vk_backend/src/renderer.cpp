@@ -36,18 +36,19 @@ struct Dispatch {
 // The dispatches of some tiles at `count` samples, each within `cap` pixel-samples (cap >=
 // kMinDispatchSamples): a tile too big is cut into strips of whole rows (a multiple of the
 // workgroup height where it can), or below one row into blocks one workgroup high; then each
-// piece's samples into runs. waves[k] holds the k-th run of every piece: the pieces of a wave
+// piece's samples into runs of at most `max_run`. waves[k] holds the k-th run of every piece: the pieces of a wave
 // touch disjoint pixels, so only consecutive waves need a barrier between them, and each pixel
 // takes its samples in order (the kernel adds them one at a time, so its bits do not depend on
 // the split).
 std::vector<std::vector<Dispatch>> plan_dispatches(const std::vector<PixelRect>& tiles,
-                                                   std::uint32_t count, std::uint64_t cap) {
+                                                   std::uint32_t count, std::uint64_t cap,
+                                                   std::uint32_t max_run) {
   const std::int32_t group = static_cast<std::int32_t>(si::kWorkgroupSize);
   std::vector<std::vector<Dispatch>> waves;
   auto add = [&](const PixelRect& piece) {
     const std::uint64_t pixels = std::uint64_t(piece.width()) * piece.height();
     const auto per_run =
-        static_cast<std::uint32_t>(std::clamp<std::uint64_t>(cap / pixels, 1, count));
+        static_cast<std::uint32_t>(std::clamp<std::uint64_t>(cap / pixels, 1, std::min(count, max_run)));
     std::size_t wave = 0;
     for (std::uint32_t offset = 0; offset < count; offset += per_run, ++wave) {
       if (waves.size() <= wave) waves.emplace_back();
@@ -522,7 +523,7 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
   const VkPipelineLayout pipeline_layout = layout.pipeline_layout.get();
   std::vector<PixelRect> tiles;
   for (std::uint32_t t = first; t < last; ++t) tiles.push_back(tile_area(t));
-  const std::vector<std::vector<Dispatch>> waves = plan_dispatches(tiles, count, dispatch_cap);
+  const std::vector<std::vector<Dispatch>> waves = plan_dispatches(tiles, count, dispatch_cap, samples_per_dispatch);
   std::vector<const Dispatch*> order;  // in recorded order, for the timestamps after each
   for (const auto& wave : waves)
     for (const Dispatch& d : wave) order.push_back(&d);

@@ -19,10 +19,15 @@ namespace procsdf::vk {
 
 struct Renderer::Internals {
   Internals(VulkanContext& context, RendererOptions renderer_options)
-      : vk(context.internals()), options(renderer_options) {}
+      : vk(context.internals()), options(renderer_options),
+        samples_per_dispatch(options.max_samples_per_dispatch != 0 ? options.max_samples_per_dispatch
+                             : vk.info.is_cpu                      ? 1u
+                                                                   : ~0u) {}
 
   VulkanContext::Internals& vk;
   RendererOptions options;
+  // options.max_samples_per_dispatch, resolved for this device.
+  std::uint32_t samples_per_dispatch;
   // The full image the camera sees; `image` holds its pixels from options.crop's corner on.
   std::int32_t full_width = 0;
   std::int32_t full_height = 0;

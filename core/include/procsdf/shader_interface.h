@@ -28,6 +28,9 @@ enum Counter : std::uint32_t {
   kCounterSteps = 4,            // sphere-tracing steps taken in all
   kCounterEvaluations = 5,      // evaluations of the whole distance field (steps, normals, checks)
   kCounterAdaptiveSkipped = 6,  // pixel-samples not taken: the pixel had converged
+  // Invocations whose loops the device may have cut short: lavapipe ends every loop of an
+  // invocation once its loops have run 65,535 iterations in all (render_kernel.glsl).
+  kCounterLoopLimited = 7,
   kCounterCount = 8
 };
 

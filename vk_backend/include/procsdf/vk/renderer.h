@@ -48,6 +48,12 @@ struct RendererOptions {
   // dispatches well under the target raise it again, up to this value. 0 = never adapt.
   std::uint64_t max_dispatch_samples = kDefaultMaxDispatchSamples;
   double target_dispatch_ms = 100;
+  // The most samples a pixel takes in one dispatch; 0 = automatic: one on a CPU device, no
+  // limit on others. lavapipe ends every loop of an invocation once its loops have run 65,535
+  // iterations in all, so an invocation that takes several samples of a heavy scene loses some
+  // (RenderStats counts kCounterLoopLimited). One sample per dispatch keeps each invocation's
+  // loops to one path's; a pixel's bits do not depend on the split.
+  std::uint32_t max_samples_per_dispatch = 0;
   // The SPIR-V disk cache (procsdf/vk/spirv_disk_cache.h): a structure compiled by any earlier
   // process skips glslang. cache_dir "" = default_cache_dir(); false = the memory cache only.
   bool disk_cache = true;
