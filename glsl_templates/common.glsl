@@ -89,6 +89,12 @@ SceneHit scene_field(vec3 p, bool planes, int only);
 int scene_normal_object(int hit_object);
 // The part of a ray where the scene can be hit at all (t_enter > t_exit: nowhere).
 void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit);
+// The tracer's list of what a ray can meet, gathered at t_start for the ray up to t_end: with a
+// hierarchy, the objects whose bounds (grown by max(margin_min, margin_slope * t)) the ray
+// enters, and how far along it that list holds (the tracer gathers again there). Without one
+// there is nothing to gather: INFINITY.
+float scene_ray_window(vec3 origin, vec3 direction, float t_start, float t_end, float margin_min,
+                       float margin_slope);
 // With culling, objects that are planes (under built-in transforms) are met by intersection:
 // t_near is where the ray first comes within the hit threshold max(min_distance, footprint * t)
 // of one (INFINITY: never), t_surface where it crosses that plane, object the plane's. Returns

@@ -124,6 +124,13 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     if (!marching) {
         t = max_distance;
     }
+    // The objects the ray can meet (with a hierarchy, see scene_ray_window) are listed up to
+    // window_end; the march gathers them where it starts and again wherever it reaches the end
+    // of the list, and no step passes that end. Bounds are grown by what may still count as a
+    // hit: the threshold and, for a ray out of steps, EXHAUSTED_HIT_PIXELS of the pixel's cone.
+    float window_end = -INFINITY;
+    float margin_slope = max(hit_footprint, footprint * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL));
+    float margin_min = s.min_hit_distance * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL);
     float omega = max(1.0, s.relaxation);
     bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
     float previous_d = INFINITY;  // the distance at the point the last step started from
@@ -155,6 +162,9 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
             }
             at = origin + r.t * direction;
             normal_object = scene_normal_object(r.object);
+        }
+        if (marching && t >= window_end) {
+            window_end = scene_ray_window(origin, direction, t, max_distance, margin_min, margin_slope);
         }
         vec3 e = tetrahedron_corner(corner);
         SceneHit h = scene_field(marching ? origin + t * direction : at + e * r.epsilon, march_planes || !marching,
@@ -227,12 +237,15 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         previous_d = d;
         step = omega * d;
         relaxed = omega > 1.0;
-        if (t + step > max_distance) {
+        if (t + step > min(max_distance, window_end)) {
             // Past the end only on a step known to be safe: the plain one.
             step = d;
             relaxed = false;
         }
         t += step;
+        if (t > window_end && window_end < max_distance) {
+            t = window_end;  // what lies beyond is not listed yet
+        }
         if (t > max_distance) {
             marching = false;
             stopped = true;

@@ -210,6 +210,27 @@ TEST_CASE("bounds: culled and relaxed renders equal the plain one within noise o
                     "c2": {"type": "dielectric"}},
       "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}"));
   }
+  // 72 spheres that overlap about one point: a ray there is inside more bounds than the tracer's
+  // list of a ray's candidates holds (bvh.glsl), and walks the whole hierarchy instead.
+  {
+    std::string nodes = R"("ball": {"type": "sphere", "radius": 0.9})";
+    std::string objects;
+    for (int i = 0; i < 72; ++i) {
+      const std::string n = "s" + std::to_string(i);
+      const double a = 0.0872664626 * i;
+      nodes += ",\"" + n + "\": {\"type\": \"translate\", \"input\": \"ball\", \"offset\": [" +
+               std::to_string(0.4 * std::cos(a)) + ", " + std::to_string(0.02 * (i % 9)) + ", " +
+               std::to_string(0.4 * std::sin(a)) + "]}";
+      nodes += ",\"" + n + "_o\": {\"type\": \"object\", \"input\": \"" + n + "\", \"material\": \"c" +
+               std::to_string(i % 2) + "\"}";
+      objects += std::string(i ? "," : "") + "\"" + n + "_o\"";
+    }
+    scenes.push_back(test::load_text(R"({"procsdf": 1,
+      "camera": {"position": [0, 1, 4], "target": [0, 0, 0], "fov_y": 40},
+      "materials": {"c0": {"type": "diffuse", "color": [0.8, 0.3, 0.3]},
+                    "c1": {"type": "diffuse", "color": [0.3, 0.3, 0.8]}},
+      "nodes": {)" + nodes + R"(}, "objects": [)" + objects + "]}"));
+  }
   // Flat shapes, whose box is far tighter than their sphere, seen along the axes the boxes are
   // aligned with: rays with zero direction components, and rays along the slab's faces.
   scenes.push_back(test::load_text(R"({"procsdf": 1,

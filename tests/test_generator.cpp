@@ -87,6 +87,9 @@ TEST_CASE("generator: the normal evaluates the hit object alone when culling is 
   CHECK(count(function_body(plain->source, "int scene_normal_object(int hit_object) {"), "return -1;") == 1);
 }
 
+const char* kRayWindow =
+    "float scene_ray_window(vec3 origin, vec3 direction, float t_start, float t_end, float margin_min, float margin_slope) {";
+
 // Without culling, many objects are a plain loop: one case per structure, so the source does not
 // grow with the object count (inlined, a thousand objects did not compile in 20 minutes).
 TEST_CASE("generator: without culling many objects of one structure are one loop and one case") {
@@ -118,6 +121,13 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   CHECK(count(cases, "case ") == 1);
   CHECK(count(cases, "sdf_sphere(") == 1);
   CHECK(large->source.find("bvh_closest") == std::string::npos);
+  CHECK(count(function_body(large->source, kRayWindow), "return INFINITY;") == 1);
+  // With culling the same objects are a hierarchy, and a ray gathers its candidates from it.
+  Scene culled_grid = grid(1000);
+  culled_grid.render.culling = true;
+  const auto culled = compile_scene(culled_grid);
+  REQUIRE(culled.ok());
+  CHECK(count(function_body(culled->source, kRayWindow), "return bvh_gather_ray(") == 1);
   // The normal is still the whole scene's gradient, as the plain renderer's is.
   CHECK(count(function_body(large->source, "int scene_normal_object(int hit_object) {"), "return -1;") == 1);
   // Ten times the objects: the same code but for the loop's bound and the block's size.

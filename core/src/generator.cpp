@@ -345,6 +345,8 @@ class Generator {
   // compiling in 20 minutes; instanced, the loop compiles like one object.
   static constexpr std::size_t kBvhMinObjects = 64;
   static constexpr std::size_t kLoopUnrollMaxGroups = 4;
+  static constexpr const char* kRayWindowSignature =
+      "float scene_ray_window(vec3 origin, vec3 direction, float t_start, float t_end, float margin_min, float margin_slope)";
 
   void flatten_objects() {
     statements_.push_back({"vec3 p" + std::to_string(kWorldPoint) + " = p0 + g_frame_origin;", -1});
@@ -797,6 +799,12 @@ class Generator {
     w.line(normal_of_hit_object_ ? "    return hit_object;" : "    return -1;");
     w.line("}");
     write_plane_crossing(w);
+    w.line(kRayWindowSignature + std::string(" {"));
+    if (!object_groups_.empty() && !object_loop_)
+      w.line("    return bvh_gather_ray(origin, direction, t_start, t_end, margin_min, margin_slope);");
+    else
+      w.line("    return INFINITY;");
+    w.line("}");
     // Where a ray can meet anything marched: with every object bounded (or a plane met by
     // intersection), inside the scene's sphere and its box.
     w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");

@@ -52,6 +52,10 @@ void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out floa
     t_enter = 0.0;
     t_exit = INFINITY;
 }
+float scene_ray_window(vec3 origin, vec3 direction, float t_start, float t_end, float margin_min,
+                       float margin_slope) {
+    return INFINITY;
+}
 int scene_bvh_size() {
     return 1;
 }
