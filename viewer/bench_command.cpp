@@ -133,6 +133,14 @@ void errors(const ImageRGBA32F& image, const Reference& reference, double& rmse,
   relmse = std::max(0.0, rel / double(n));
 }
 
+// A render whose loops the device cut short (lavapipe's loop limit, docs/RENDERING.md) measured
+// less than the scene's work: say so beside its figures.
+void warn_if_loop_limited(const vk::Renderer& renderer, const std::string& what) {
+  if (const std::uint32_t cut = renderer.stats().counters[si::kCounterLoopLimited]; cut > 0)
+    std::fprintf(stderr, "bench: warning: %s: the device's loop limit cut %u invocations' work short; its figures are not "
+                 "the whole scene's\n", what.c_str(), cut);
+}
+
 // The reference as a raw float file next to the suite's cache: width, height, then RGBA floats.
 bool read_cached(const fs::path& path, ImageRGBA32F& image) {
   std::ifstream in(path, std::ios::binary);
@@ -203,6 +211,7 @@ Result<Reference> render_reference(vk::VulkanContext& context, const Scene& scen
     if (Status s = renderer->update_params(*params); !s) return s.errors();
     renderer->reset_accumulation();
     if (Status s = renderer->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
+    warn_if_loop_limited(*renderer, name + " reference");
     auto image = renderer->read_image();
     if (!image) return image.errors();
     halves[h] = std::move(image).value();
@@ -300,6 +309,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       }
     }
     std::fflush(csv);
+    warn_if_loop_limited(renderer, name + " " + config.name);
     result.time_to_threshold = time_to_reach(result.points, b.threshold_relmse);
     result.seconds_spent = result.points.back().seconds;
 

@@ -260,7 +260,10 @@ int render_command(int argc, char** argv) {
                  stats.counters[shader_interface::kCounterAdaptiveSkipped]);
   }
   if (const auto cut = stats.counters[shader_interface::kCounterLoopLimited]; cut > 0)
-    std::fprintf(stderr, "warning: the device's loop limit cut %u pixels' work short\n", cut);
+    std::fprintf(stderr,
+                 "warning: the device's loop limit cut %u invocations' work short: the image may have holes and "
+                 "missing samples\n",
+                 cut);
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);
   if (context->validation_error_count() > 0) {
