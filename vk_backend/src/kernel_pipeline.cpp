@@ -124,6 +124,12 @@ Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSi
   return ParamBuffer{std::move(buffer.value()), UniqueBufferView(vk.vk_device(), view)};
 }
 
+void bind_params(KernelBindings& bindings, const ParamBuffer& params) {
+  bindings.params = params.buffer.buffer.get();
+  bindings.params_size = params.buffer.size;
+  bindings.params_texels = params.texels.get();
+}
+
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
                                                const std::vector<std::uint32_t>& spirv,
                                                const VkSpecializationInfo* specialization) {

@@ -56,6 +56,8 @@ struct ParamBuffer {
 };
 // One of `size` bytes, a multiple of 16.
 Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize size);
+// Binds `params` (the buffer and its texel view) in `bindings`.
+void bind_params(KernelBindings& bindings, const ParamBuffer& params);
 
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& bindings);

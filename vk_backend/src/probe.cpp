@@ -62,9 +62,7 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
 
   KernelBindings bindings;
   bindings.accumulation = image->view.get();
-  bindings.params = params->buffer.buffer.get();
-  bindings.params_size = params->buffer.size;
-  bindings.params_texels = params->texels.get();
+  bind_params(bindings, *params);
   bindings.stats = stats->buffer.get();
   bindings.stats_size = stats->size;
   bindings.probe = probe->buffer.get();

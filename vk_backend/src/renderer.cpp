@@ -36,10 +36,10 @@ struct Dispatch {
 // The dispatches of some tiles at `count` samples, each within `cap` pixel-samples (cap >=
 // kMinDispatchSamples): a tile too big is cut into strips of whole rows (a multiple of the
 // workgroup height where it can), or below one row into blocks one workgroup high; then each
-// piece's samples into runs of at most `max_run`. waves[k] holds the k-th run of every piece: the pieces of a wave
-// touch disjoint pixels, so only consecutive waves need a barrier between them, and each pixel
-// takes its samples in order (the kernel adds them one at a time, so its bits do not depend on
-// the split).
+// piece's samples into runs of at most `max_run`. waves[k] holds the k-th run of every piece:
+// the pieces of a wave touch disjoint pixels, so only consecutive waves need a barrier between
+// them, and each pixel takes its samples in order (the kernel adds them one at a time, so its
+// bits do not depend on the split).
 std::vector<std::vector<Dispatch>> plan_dispatches(const std::vector<PixelRect>& tiles,
                                                    std::uint32_t count, std::uint64_t cap,
                                                    std::uint32_t max_run) {
@@ -199,9 +199,7 @@ bool Renderer::Internals::record_pending_clear(VkCommandBuffer cmd) {
 void Renderer::Internals::bind_resources() {
   KernelBindings b;
   b.accumulation = image.view.get();
-  b.params = params.buffer.get();
-  b.params_size = params.size;
-  b.params_texels = params_texels.get();
+  bind_params(b, params);
   b.stats = stats.buffer.get();
   b.stats_size = stats.size;
   b.probe = moments.buffer.get();
@@ -398,9 +396,9 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   if (!scratch) return scratch.errors();
   KernelBindings stand_ins;
   stand_ins.accumulation = warm_image->view.get();
-  stand_ins.params = stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
-  stand_ins.params_size = stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
-  stand_ins.params_texels = scratch->texels.get();
+  bind_params(stand_ins, *scratch);
+  stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
+  stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
   write_kernel_bindings(in.vk.vk_device(), warm_layout->set, stand_ins);
   Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, next.pipeline.get());
@@ -426,14 +424,13 @@ Status Renderer::set_program(PreparedProgram prepared) {
 
   // Everything that can fail happens before the current program is touched.
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(next.layout.size_bytes(), 16);
-  if (!in.params.buffer || in.params.size != params_bytes) {
+  if (!in.params.buffer.buffer || in.params.buffer.size != params_bytes) {
     Result<ParamBuffer> params = create_param_buffer(in.vk, params_bytes);
     if (!params) return params.errors();
-    in.params = std::move(params->buffer);
-    in.params_texels = std::move(params->texels);
+    in.params = std::move(params.value());
     in.bind_resources();
   }
-  if (Status s = in.vk.write_buffer(in.params, values.data(), values.size()); !s) {
+  if (Status s = in.vk.write_buffer(in.params.buffer, values.data(), values.size()); !s) {
     return s.errors();
   }
   if (in.has_program) {
@@ -458,7 +455,7 @@ Status Renderer::update_params(const ParamBlock& params) {
                       std::to_string(in.program.layout.size_bytes()));
   }
   // No submitted work is ever in flight between calls, so the buffer can be written directly.
-  if (Status s = in.vk.write_buffer(in.params, params.data(), params.size()); !s) return s.errors();
+  if (Status s = in.vk.write_buffer(in.params.buffer, params.data(), params.size()); !s) return s.errors();
   reset_accumulation();
   return Ok{};
 }

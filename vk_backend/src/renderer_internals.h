@@ -34,8 +34,7 @@ struct Renderer::Internals {
 
   KernelLayout layout;
   StorageImage image;             // rgba32f, GENERAL layout for its whole life
-  Buffer params;                  // the current program's parameter block
-  UniqueBufferView params_texels; // `params` as rgba32ui texels, which the kernels read
+  ParamBuffer params;             // the current program's parameter block, and its texel view
   Buffer stats;                   // kCounterCount uints, written by shaders with atomics
   Buffer stats_readback;          // host copy of `stats`, refreshed at the end of every pass
   Buffer moments;                 // binding 3: a vec4 per image pixel, x = sum of squared luminance
