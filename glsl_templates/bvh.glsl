@@ -27,6 +27,12 @@ float scene_object_distance(int object, vec3 p0);
 // the minimum.
 int bvh_last_nearest = -1;
 
+// The node after `node` (whose code is `code`) in a walk: the next in depth-first order when the
+// walk enters it or it is a leaf, else past its subtree.
+int bvh_next(int node, int code, bool entered) {
+    return entered || code < 0 ? node + 1 : code;
+}
+
 // A lower bound of the distance from p to anything in a node: the larger of its sphere's and its
 // box's (Euclidean).
 float bvh_lower_distance(vec3 p, vec4 box_center, vec4 box_half) {
@@ -72,17 +78,14 @@ float bvh_gather_ray(vec3 origin, vec3 direction, float t_start, float t_end, fl
         ray_bounds_interval(origin, direction, vec4(box_center.xyz, box_half.w + margin), box_center,
                             vec4(box_half.xyz + margin, 0.0), t_enter, t_exit);
         t_enter = max(t_enter, t_start);
-        if (t_enter > min(t_exit, window_end)) {
-            node = code < 0 ? node + 1 : code;
-            continue;
-        }
-        node = node + 1;
-        if (code >= 0) {
+        bool meets = !(t_enter > min(t_exit, window_end));
+        int leaf = node;
+        node = bvh_next(node, code, meets);
+        if (!meets || code >= 0) {
             continue;
         }
         // Insert the leaf by where the ray enters it; the one pushed off the end (if any) is
         // where the list stops holding.
-        int leaf = node - 1;
         float key = t_enter;
         for (int s = 0; s < BVH_RAY_SLOTS; ++s) {
             if (key < bvh_ray_enter[s]) {
@@ -145,11 +148,7 @@ void bvh_closest(vec3 p, inout SceneHit hit) {
             bool leaf = code < 0;
             bool nearer = bvh_lower_distance(p, box_center, box_half) < hit.distance &&
                           !(leaf && -1 - code == bvh_last_nearest);
-            if (listed || !nearer) {
-                next = listed || leaf ? next + 1 : code;
-            } else {
-                next = next + 1;
-            }
+            next = bvh_next(next, code, listed || nearer);
             if (nearer && leaf) {
                 object = -1 - code;
                 break;
