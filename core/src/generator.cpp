@@ -372,6 +372,7 @@ class Generator {
       if (bounds[i]) bounded.push_back(int(i));
     const bool use_bvh = bounded.size() >= kBvhMinObjects;
     object_loop_ = !culled && scene_.objects.size() >= kBvhMinObjects;
+    hierarchy_ = use_bvh;
     // The objects that are cases of scene_object_distance: the hierarchy's, or the loop's.
     std::vector<int> instanced = use_bvh ? bounded : std::vector<int>();
     if (object_loop_) {
@@ -537,8 +538,14 @@ class Generator {
   // room for float rounding of the centre and of the object's own evaluation.
   BoundingSphere frame_sphere(BoundingSphere s) const {
     s.center -= frame_origin_;
-    s.radius = s.radius * (1 + 1e-5) + 1e-6 * glm::length(s.center);
+    s.radius = with_rounding_room(s.radius, s.center);
     return s;
+  }
+  // An extent (a radius, a box's half-size) about a frame-relative centre, grown by room for
+  // float rounding of the centre and of the object's own evaluation.
+  template <typename Extent>
+  static Extent with_rounding_room(const Extent& extent, const glm::dvec3& center) {
+    return extent * (1 + 1e-5) + Extent(1e-6 * glm::length(center));
   }
   std::string sphere_field(const std::string& name, const BoundingSphere& world) {
     const BoundingSphere s = frame_sphere(world);
@@ -567,11 +574,10 @@ class Generator {
       values_.push_back({at + 16, FieldType::Vec4, glm::dvec4(node.box.half_size(), node.sphere.radius)});
     }
   }
-  // A bounding box relative to frame_origin, with the same room for rounding as a sphere's
-  // radius.
+  // A bounding box relative to frame_origin, with the room for rounding a sphere's radius has.
   BoundingBox frame_box(const BoundingBox& world) const {
     const glm::dvec3 center = world.center() - frame_origin_;
-    const glm::dvec3 half = world.half_size() * (1 + 1e-5) + 1e-6 * glm::length(center);
+    const glm::dvec3 half = with_rounding_room(world.half_size(), center);
     return {center - half, center + half};
   }
 
@@ -780,7 +786,7 @@ class Generator {
         w.line("        }");
       }
       w.line("    }");
-    } else if (!object_groups_.empty()) {
+    } else if (hierarchy_) {
       w.line("    if (only < 0) {");
       w.line("        bvh_closest(p0, hit);");
       w.line("    } else if (" + texel_fetch(object_group_texel_, "only") + ".x >= 0.0) {  // an object of the hierarchy");
@@ -800,7 +806,7 @@ class Generator {
     w.line("}");
     write_plane_crossing(w);
     w.line(kRayWindowSignature + std::string(" {"));
-    if (!object_groups_.empty() && !object_loop_)
+    if (hierarchy_)
       w.line("    return bvh_gather_ray(origin, direction, t_start, t_end, margin_min, margin_slope);");
     else
       w.line("    return INFINITY;");
@@ -893,7 +899,7 @@ class Generator {
 
   // scene_object_distance, with the hierarchy's traversal unless the objects are a plain loop.
   void write_instanced_objects(CodeWriter& w, std::set<std::string>& written) {
-    if (!object_loop_) {
+    if (hierarchy_) {
       w.line("int scene_bvh_size() {");
       w.line("    return " + std::to_string(bvh_size_) + ";");
       w.line("}");
@@ -916,7 +922,7 @@ class Generator {
     w.line("    }");
     w.line("    return INFINITY;");
     w.line("}");
-    if (!object_loop_) write_template(w, "bvh.glsl", written);
+    if (hierarchy_) write_template(w, "bvh.glsl", written);
   }
 
   // One switch per material entry point, over the objects (each object has one material).
@@ -1091,6 +1097,7 @@ class Generator {
   };
   std::vector<AnalyticPlane> planes_;
   bool object_loop_ = false;   // no culling and many objects: scene_map loops over all of them
+  bool hierarchy_ = false;     // culling and many bounded objects: a hierarchy over them (bvh.glsl)
   bool normal_of_hit_object_ = false;  // culling: a normal is the hit object's gradient alone
   std::map<int, std::vector<std::string>> node_params_;
   std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
