@@ -127,7 +127,7 @@ class BoundsAnalysis {
       for (std::size_t i = 0; i < node.inputs.size(); ++i) {
         const std::optional<Bounds> in = input(node, i);
         if (!in) return std::nullopt;
-        all = all ? Bounds{enclose(all->sphere, in->sphere), enclose(all->box, in->box)} : *in;
+        all = all ? enclose(*all, *in) : *in;
       }
       if (all && n == "smooth_union") all = grown(*all, 0.25 * k());
       return all;
@@ -228,6 +228,8 @@ BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b) {
 BoundingBox enclose(const BoundingBox& a, const BoundingBox& b) {
   return {glm::min(a.min, b.min), glm::max(a.max, b.max)};
 }
+
+Bounds enclose(const Bounds& a, const Bounds& b) { return {enclose(a.sphere, b.sphere), enclose(a.box, b.box)}; }
 
 std::optional<Bounds> node_bounds(const Scene& scene, int node_index) {
   return BoundsAnalysis(scene).of(node_index);

@@ -423,10 +423,7 @@ class Generator {
     normal_of_hit_object_ = culled;
     if (!bounded.empty() && bounded.size() + planes_.size() == scene_.objects.size()) {
       Bounds all = *bounds[std::size_t(bounded[0])];
-      for (int i : bounded) {
-        all.sphere = enclose(all.sphere, bounds[std::size_t(i)]->sphere);
-        all.box = enclose(all.box, bounds[std::size_t(i)]->box);
-      }
+      for (int i : bounded) all = enclose(all, *bounds[std::size_t(i)]);
       scene_bounds_ = true;
       use_template("bounds.glsl");
       sphere_field("scene_sphere", all.sphere);

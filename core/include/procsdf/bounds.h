@@ -41,9 +41,10 @@ struct Bounds {
   BoundingBox box;
 };
 
-// The smallest sphere holding both, and the smallest box.
+// The smallest sphere holding both, and the smallest box; for bounds, each of the two.
 BoundingSphere enclose(const BoundingSphere& a, const BoundingSphere& b);
 BoundingBox enclose(const BoundingBox& a, const BoundingBox& b);
+Bounds enclose(const Bounds& a, const Bounds& b);
 
 // Bounds holding the surface of node `node_index`'s sub-graph (in world space), or nullopt.
 // Lipschitz-aware: blends grow the bounds by their radius, round and onion by theirs.
