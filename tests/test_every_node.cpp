@@ -84,10 +84,12 @@ Scene scene_for(const NodeType& type, std::mt19937* rng) {
   return s;
 }
 
-void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint32_t seed) {
+// `generic`: the generic program's probe kernel, which interprets the graph (generator.h).
+void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint32_t seed, bool generic = false) {
   INFO(format_diagnostics(validate_scene(scene)));
   REQUIRE(validate_scene(scene).empty());
-  auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
+  auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe, generic});
+  INFO(probe.error_text());
   REQUIRE(probe.ok());
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
@@ -140,6 +142,22 @@ TEST_CASE("every node type: GPU distance matches the double-precision CPU evalua
       check_against_cpu(*context, scene_for(type, &rng), 100 + variant);
     }
   }
+  test::check_validation_clean(*context);
+}
+
+// The generic program: every built-in type is a case of one interpreter, and its instructions
+// (stack effects, parameters, transform chains at the top of the graph and below) must give the
+// CPU's distances as the scene's own kernel does.
+TEST_CASE("every node type: the generic program's distance matches the double-precision CPU evaluator") {
+  auto context = test::make_context();
+  std::mt19937 rng(2025);
+  for (const NodeType& type : node_types()) {
+    if (type.category == NodeCategory::Object) continue;
+    CAPTURE(type.name);
+    check_against_cpu(*context, scene_for(type, &rng), 200, true);
+  }
+  const Scene every = test::load_sample("every_node.json");
+  check_against_cpu(*context, every, 8, true);
   test::check_validation_clean(*context);
 }
 

@@ -29,6 +29,8 @@ void usage(std::FILE* out) {
       "      --progress            a progress line per pass even when stderr is not a terminal\n"
       "      --timings             print compile, first-dispatch and device times\n"
       "      --no-cache            compile with glslang even if the SPIR-V disk cache has the shader\n"
+      "      --generic             render with the generic program: the one kernel for every scene of\n"
+      "                            built-in types, which takes the graph as data (a preview's kernel)\n"
       "      --view V              beauty (default), normals, depth, steps or albedo\n"
       "      --exposure STOPS      override the scene's exposure (8-bit outputs)\n"
       "      --tonemap clamp|filmic  override the scene's tone map (8-bit outputs)\n"

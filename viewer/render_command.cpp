@@ -66,6 +66,7 @@ int render_command(int argc, char** argv) {
   const bool quiet = args.flag("--quiet");
   const bool timings = args.flag("--timings");
   const bool no_cache = args.flag("--no-cache");           // no SPIR-V disk cache
+  const bool generic = args.flag("--generic");             // the generic program (generator.h)
   const bool progress_lines = args.flag("--progress");     // progress even when not on a terminal
   const auto view_name = args.take("--view");
   const auto exposure = args.take("--exposure");
@@ -126,7 +127,9 @@ int render_command(int argc, char** argv) {
   if (tonemap) scene.render.tonemap = *tonemap;
 
   const auto generate_start = std::chrono::steady_clock::now();
-  Result<CompiledScene> compiled = compile_scene(scene);
+  GeneratorOptions generator_options;
+  generator_options.generic = generic;
+  Result<CompiledScene> compiled = compile_scene(scene, generator_options);
   const double generator_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - generate_start).count();
   if (!compiled) {

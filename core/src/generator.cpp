@@ -8,6 +8,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
@@ -53,6 +55,7 @@ class Generator {
 
   Result<CompiledScene> run() {
     add_frame_fields();
+    if (options_.generic) return run_generic();
     flatten_objects();
     if (!errors_.empty()) return errors_;
     if (options_.kind != KernelKind::Probe) add_material_fields();
@@ -238,25 +241,30 @@ class Generator {
     return emit_distance(lipschitz_scaled(type, inner), node_index);
   }
 
-  // A chain of transforms from `top` down to the first node that is not a transform becomes one
-  // similarity, multiplied out here in double: one matrix in the block, one call in the shader.
-  // A chain of translations alone (known by the nodes' types, so no value edit changes it) is
-  // one vector added to the point, and its distance needs no scale: three values to read rather
-  // than thirteen, and three additions rather than a matrix.
-  std::string eval_transform_chain(int top, int point) {
+  // The chain of built-in transforms from `top` down: the node under it, whether it is
+  // translations alone (known by the nodes' types, so no value edit changes it), the map from the
+  // top's space (the frame's, with its origin folded in, when `from_frame`) to the bottom's, and
+  // the chain's scale, by which the bottom's distance returns to the top's space.
+  struct TransformChain {
+    int bottom = -1;
+    bool translations = true;
+    Similarity to_local;
+    double scale = 1;
+  };
+  TransformChain transform_chain(int top, bool from_frame) {
+    TransformChain out;
     Similarity motion;  // maps the bottom shape's space to the top's
     std::vector<int> chain;
-    bool translations = true;
     int cursor = top;
     while (true) {
       const Node& n = scene_.nodes[std::size_t(cursor)];
       const NodeType& t = *types_.find_node_type(n.type);
       if (!t.is_similarity()) break;
       chain.push_back(cursor);
-      translations = translations && t.name == "translate";
+      out.translations = out.translations && t.name == "translate";
       cursor = index_of(n.inputs[0]);
     }
-    if (!translations) use_template("nodes/similarity.glsl");
+    out.bottom = cursor;
     // The innermost transform moves the shape first; each one above applies after it.
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const Node& n = scene_.nodes[std::size_t(*it)];
@@ -271,12 +279,27 @@ class Generator {
                     motion.scale, kMinChainScale, kMaxChainScale);
       errors_.push_back(make_error(text, scene_.source_file, n.line, n.name));
     }
+    out.to_local = motion.inverse();
+    if (from_frame) out.to_local.translation += out.to_local.scale * (out.to_local.rotation * frame_origin_);
+    out.scale = motion.scale;
+    return out;
+  }
+
+  // A chain of transforms from `top` down to the first node that is not a transform becomes one
+  // similarity, multiplied out here in double: one matrix in the block, one call in the shader.
+  // A chain of translations alone (known by the nodes' types, so no value edit changes it) is
+  // one vector added to the point, and its distance needs no scale: three values to read rather
+  // than thirteen, and three additions rather than a matrix.
+  std::string eval_transform_chain(int top, int point) {
     // At the top of the graph the chain reads the frame-relative point: world = p0 + origin.
     const bool from_frame = point == kWorldPoint;
+    const TransformChain chain = transform_chain(top, from_frame);
+    if (!chain.translations) use_template("nodes/similarity.glsl");
+    const int cursor = chain.bottom;
+    const bool translations = chain.translations;
     auto fields = chain_fields_.find({top, from_frame});
     if (fields == chain_fields_.end()) {
-      Similarity to_local = motion.inverse();
-      if (from_frame) to_local.translation += to_local.scale * (to_local.rotation * frame_origin_);
+      const Similarity& to_local = chain.to_local;
       const std::string prefix = "t" + std::to_string(chain_fields_.size());
       std::array<std::string, 4> f;
       if (translations) {
@@ -286,7 +309,7 @@ class Generator {
         for (int r = 0; r < 3; ++r)
           f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
                        glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
-        f[3] = field(prefix + "_scale", motion.scale);
+        f[3] = field(prefix + "_scale", chain.scale);
       }
       fields = chain_fields_.emplace(std::make_pair(top, from_frame), f).first;
     }
@@ -667,21 +690,33 @@ class Generator {
   }
 
   // An emissive object whose shape is a sphere under any chain of built-in transforms (which are
-  // similarities) is a sphere light the integrator can sample directly.
-  void add_light_if_sphere(int object_index, const Node& object, const Material& material) {
-    if (material.type != "emissive") return;
+  // similarities) is a sphere light the integrator can sample directly: its frame-relative
+  // centre, radius and radiance, or none.
+  struct SphereLightValues {
+    glm::dvec3 center;
+    double radius;
+    glm::dvec3 radiance;
+  };
+  std::optional<SphereLightValues> sphere_light(const Node& object, const Material& material) const {
+    if (material.type != "emissive") return std::nullopt;
     Similarity motion;
     const Node* cursor = under_similarities(object, motion);
-    if (!cursor || cursor->type != "sphere") return;
-    const std::string prefix = "light" + std::to_string(lights_.size());
+    if (!cursor || cursor->type != "sphere") return std::nullopt;
     const MaterialType& emissive = *types_.find_material_type("emissive");
     const glm::dvec3 radiance = material.params[std::size_t(emissive.param_index("color"))].v *
                                 material.params[std::size_t(emissive.param_index("strength"))].v.x;
+    return SphereLightValues{motion.apply(glm::dvec3(0)) - frame_origin_, motion.scale * cursor->params[0].v.x, radiance};
+  }
+
+  void add_light_if_sphere(int object_index, const Node& object, const Material& material) {
+    const std::optional<SphereLightValues> values = sphere_light(object, material);
+    if (!values) return;
+    const std::string prefix = "light" + std::to_string(lights_.size());
     Light light;
     light.object = object_index;
-    light.center = field(prefix + "_center", motion.apply(glm::dvec3(0)) - frame_origin_);
-    light.radius = field(prefix + "_radius", motion.scale * cursor->params[0].v.x);
-    light.radiance = field(prefix + "_radiance", radiance);
+    light.center = field(prefix + "_center", values->center);
+    light.radius = field(prefix + "_radius", values->radius);
+    light.radiance = field(prefix + "_radiance", values->radiance);
     lights_.push_back(light);
   }
 
@@ -710,13 +745,11 @@ class Generator {
     w.template_text(name, body);
   }
 
-  Result<CompiledScene> write() {
-    CodeWriter w(kGeneratedName);
-    std::set<std::string> written;
+  // The shader's first part: the interface, the parameter block and its private copies.
+  void write_head(CodeWriter& w, std::set<std::string>& written, const std::string& comment) {
     w.line("#version 460");
     w.line("#extension GL_GOOGLE_cpp_style_line_directive : require");
-    w.line("// Generated by procsdf from " + (scene_.source_file.empty() ? std::string("a scene built in code")
-                                                                           : line_directive_name(scene_.source_file)) + ".");
+    w.line(comment);
     write_template(w, "interface.glsl", written);
     write_template(w, "common.glsl", written);
 
@@ -731,17 +764,10 @@ class Generator {
     for (const ParamField& f : layout_.fields())
       if (f.count == 0) w.line("    g_" + f.name + " = " + block_value(f) + ";");
     w.line("}");
+  }
 
-    for (const std::string& t : templates_) write_template(w, t, written);
-    // Custom code after the templates, so it may use their helpers; each file once, reported
-    // against its own name and lines, with the nodes and materials that use it.
-    for (const CustomUse& u : custom_uses_) {
-      std::string users;
-      for (const std::string& n : u.users) users += (users.empty() ? "" : ", ") + n;
-      w.template_text(u.code->file, u.code->text, users);
-    }
-    write_procsdf_wrappers(w);
-
+  // The frame's values as the templates take them.
+  static void write_frame_accessors(CodeWriter& w) {
     w.line("Camera scene_camera() {");
     w.line("    return Camera(g_camera_position, g_camera_forward, g_camera_right, g_camera_up,");
     w.line("                  g_camera_tan_half_fov, g_camera_aperture, g_camera_focus_distance);");
@@ -758,6 +784,24 @@ class Generator {
     w.line("                         g_russian_roulette != 0, g_next_event_estimation != 0, g_debug_bounces_color,");
     w.line("                         g_debug_distance_color, g_debug_steps_color);");
     w.line("}");
+  }
+
+  Result<CompiledScene> write() {
+    CodeWriter w(kGeneratedName);
+    std::set<std::string> written;
+    write_head(w, written,
+               "// Generated by procsdf from " + (scene_.source_file.empty() ? std::string("a scene built in code")
+                                                                              : line_directive_name(scene_.source_file)) + ".");
+    for (const std::string& t : templates_) write_template(w, t, written);
+    // Custom code after the templates, so it may use their helpers; each file once, reported
+    // against its own name and lines, with the nodes and materials that use it.
+    for (const CustomUse& u : custom_uses_) {
+      std::string users;
+      for (const std::string& n : u.users) users += (users.empty() ? "" : ", ") + n;
+      w.template_text(u.code->file, u.code->text, users);
+    }
+    write_procsdf_wrappers(w);
+    write_frame_accessors(w);
 
     if (!object_groups_.empty()) write_instanced_objects(w, written);
     w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");
@@ -831,10 +875,14 @@ class Generator {
     } else {
       write_template(w, "probe_kernel.glsl", written);
     }
-    if (!errors_.empty()) return errors_;
+    return finish(w);
+  }
 
+  Result<CompiledScene> finish(CodeWriter& w) {
+    if (!errors_.empty()) return errors_;
     CompiledScene out;
     out.kind = options_.kind;
+    out.generic = options_.generic;
     out.source_name = kGeneratedName;
     out.source = w.take_source();
     out.line_origins = w.take_origins();
@@ -1009,6 +1057,373 @@ class Generator {
     w.line("}");
   }
 
+  // ---- the generic program (GeneratorOptions::generic) ----
+  // The data the generic kernel interprets (the tables: glsl_templates/generic_scene.glsl) and
+  // its interpreter, scene_field. The program is every object's distance in scene order, as
+  // instructions of a stack machine: a header texel (x the code, y and z arguments, w the length
+  // in texels) and the values that follow it.
+  //   END                the program's end.
+  //   OBJECT y z         object y starts, its bounding sphere following (radius < 0: none). Unless
+  //                      `only` is -1 or y, and the sphere is nearer than the nearest distance so
+  //                      far, the program goes on at texel z (the next object). The point on top
+  //                      becomes the world point.
+  //   CLOSE y            the distance on top is object y's.
+  //   PUSH_POINT y z     a chain of transforms: the point on top (y 0) or the frame-relative
+  //                      point p0 (y 1: the chain is at the top of the graph, the frame's origin
+  //                      folded in) moved by a shift (z 0) or a 3x4 matrix (z 1), following.
+  //   POP_POINT y        back to the point below; y 1: the distance on top times the value following.
+  //   a node type        kGenericFirstNode + its row of the node table; y its stack effect
+  //                      (GenericEffect), its parameters following, one texel each.
+  // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
+  static constexpr std::uint32_t kGenericEnd = 0, kGenericObject = 1, kGenericClose = 2, kGenericPushPoint = 3,
+                                 kGenericPopPoint = 4, kGenericFirstNode = 8;
+  // The interpreter's stacks, in registers: distances live at once, and transform chains nested
+  // within one another (the world point is the points' bottom).
+  static constexpr int kGenericDistances = 8, kGenericNestedChains = 5;
+  // More than this is not a preview any more: lavapipe runs each instruction as one iteration of a
+  // loop (see the loop limit, render_kernel.glsl).
+  static constexpr std::size_t kGenericMaxTexels = 1 << 16;
+  enum GenericEffect : std::uint32_t { kPush = 0, kReplace = 1, kCombine = 2 };
+  using Texel = std::array<std::uint32_t, 4>;
+
+  static std::uint32_t float_bits(double v) {
+    const float f = float(v);
+    std::uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return u;
+  }
+  static Texel float_texel(const glm::dvec4& v) {
+    return {float_bits(v.x), float_bits(v.y), float_bits(v.z), float_bits(v.w)};
+  }
+  static std::uint32_t node_row(const NodeType& type) {
+    const std::vector<NodeType>& rows = node_types();
+    return std::uint32_t(std::find_if(rows.begin(), rows.end(), [&](const NodeType& t) { return t.name == type.name; }) -
+                         rows.begin());
+  }
+  static std::uint32_t material_row(const MaterialType& type) {
+    const std::vector<MaterialType>& rows = material_types();
+    return std::uint32_t(std::find_if(rows.begin(), rows.end(), [&](const MaterialType& t) { return t.name == type.name; }) -
+                         rows.begin());
+  }
+
+  Result<CompiledScene> run_generic() {
+    if (options_.kind == KernelKind::MaterialTest)
+      return make_error("the generic program has render and probe kernels only", scene_.source_file);
+    build_generic();
+    if (!errors_.empty()) return errors_;
+    generic_texel_ = layout_.add_runtime_vec4_array("generic", std::uint32_t(generic_.size())) / 16;
+    return write_generic();
+  }
+
+  void generic_error(const std::string& what, const Node* node) {
+    if (!generic_errors_.insert(what).second) return;  // once per cause
+    errors_.push_back(node ? make_error(what, scene_.source_file, node->line, node->name)
+                           : make_error(what, scene_.source_file));
+  }
+
+  void build_generic() {
+    for (const std::string& name : scene_.objects)
+      if (index_of(name) < 0) errors_.push_back(make_error("objects names an unknown node", scene_.source_file, 0, name));
+    if (!errors_.empty()) return;
+    const std::size_t n = scene_.objects.size();
+    generic_.assign(5, Texel{});
+    const bool culled = options_.kind == KernelKind::Render && scene_.render.culling;
+    std::vector<std::optional<Bounds>> bounds;
+    if (culled) bounds = object_bounds(scene_);
+    bounds.resize(n);
+    std::uint32_t flags = culled ? 1u : 0u;  // GENERIC_FLAG_HIT_OBJECT_NORMALS
+    if (n > 0 && std::all_of(bounds.begin(), bounds.end(), [](const auto& b) { return b.has_value(); })) {
+      Bounds all = *bounds[0];
+      for (const auto& b : bounds) all = enclose(all, *b);
+      flags |= 2u;  // GENERIC_FLAG_SCENE_BOUNDS
+      const BoundingSphere sphere = frame_sphere(all.sphere);
+      const BoundingBox box = frame_box(all.box);
+      generic_[1] = float_texel(glm::dvec4(sphere.center, sphere.radius));
+      generic_[2] = float_texel(glm::dvec4(box.center(), 0));
+      generic_[3] = float_texel(glm::dvec4(box.half_size(), 0));
+    }
+    // The object table, each material's values once, and the lights.
+    const std::uint32_t objects_at = std::uint32_t(generic_.size());
+    generic_.resize(objects_at + n, Texel{0, 0, std::uint32_t(-1), 0});
+    std::vector<std::pair<SphereLightValues, std::size_t>> lights;
+    if (options_.kind != KernelKind::Probe) {
+      std::map<int, std::uint32_t> values_of;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Node& object = scene_.nodes[std::size_t(index_of(scene_.objects[i]))];
+        const auto found = material_indices_.find(object.params[0].text);
+        if (found == material_indices_.end()) {
+          errors_.push_back(make_error("unknown material '" + object.params[0].text + "'", scene_.source_file,
+                                       object.line, object.name));
+          continue;
+        }
+        const Material& material = scene_.materials[std::size_t(found->second)];
+        const MaterialType& type = *types_.find_material_type(material.type);
+        if (type.custom) {
+          generic_error("material '" + material.name + "' is of the custom type '" + type.name +
+                            "'; the generic program takes the built-in materials only",
+                        &object);
+          continue;
+        }
+        const auto [values, fresh] = values_of.emplace(found->second, std::uint32_t(generic_.size()));
+        if (fresh)
+          for (const ParamValue& v : material.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
+        std::uint32_t light = std::uint32_t(-1);
+        if (const std::optional<SphereLightValues> l = sphere_light(object, material)) {
+          light = std::uint32_t(lights.size());
+          lights.push_back({*l, i});
+        }
+        generic_[objects_at + i] = {material_row(type), values->second, light, 0};
+      }
+    }
+    const std::uint32_t lights_at = std::uint32_t(generic_.size());
+    for (const auto& [l, object] : lights) {
+      generic_.push_back(float_texel(glm::dvec4(l.center, l.radius)));
+      generic_.push_back({float_bits(l.radiance.x), float_bits(l.radiance.y), float_bits(l.radiance.z),
+                          std::uint32_t(object)});
+    }
+    generic_[4] = {objects_at, lights_at, 0, 0};
+    const std::uint32_t program_at = std::uint32_t(generic_.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t object_at = generic_.size();
+      generic_.push_back({kGenericObject, std::uint32_t(i), 0, 2});
+      if (bounds[i]) {
+        const BoundingSphere sphere = frame_sphere(bounds[i]->sphere);
+        generic_.push_back(float_texel(glm::dvec4(sphere.center, sphere.radius)));
+      } else {
+        generic_.push_back(float_texel(glm::dvec4(0, 0, 0, -1)));
+      }
+      generic_distances_ = generic_chains_ = 0;
+      generic_node(index_of(scene_.objects[i]), true);
+      generic_.push_back({kGenericClose, std::uint32_t(i), 0, 1});
+      generic_[object_at][2] = std::uint32_t(generic_.size());
+    }
+    generic_.push_back({kGenericEnd, 0, 0, 1});
+    generic_[0] = {std::uint32_t(n), std::uint32_t(lights.size()), flags, program_at};
+  }
+
+  // The instructions of `node_index`'s distance at the point on top; `world`: that point is the
+  // object's world point, where a chain of transforms reads p0 with the frame's origin folded in
+  // (as eval_transform_chain does).
+  void generic_node(int node_index, bool world) {
+    const Node& node = scene_.nodes[std::size_t(node_index)];
+    const NodeType& type = *types_.find_node_type(node.type);
+    if (generic_.size() > kGenericMaxTexels) {
+      generic_error("the graph, each shared node written once per use, is more than " +
+                        std::to_string(kGenericMaxTexels) + " texels of instructions; the generic program takes no more",
+                    nullptr);
+      return;
+    }
+    if (type.custom) {
+      generic_error("node type '" + type.name + "' is custom GLSL; the generic program takes the built-in node types only",
+                    &node);
+      return;
+    }
+    switch (type.category) {
+      case NodeCategory::Object:
+        generic_node(index_of(node.inputs[0]), world);
+        return;
+      case NodeCategory::Primitive:
+        generic_values(node, type, kPush);
+        return;
+      case NodeCategory::Operation:
+        generic_node(index_of(node.inputs[0]), world);
+        if (type.max_inputs == 1) {
+          generic_values(node, type, kReplace);
+          return;
+        }
+        for (std::size_t i = 1; i < node.inputs.size(); ++i) {
+          generic_node(index_of(node.inputs[i]), world);
+          generic_values(node, type, kCombine);
+        }
+        return;
+      case NodeCategory::Transform: {
+        const TransformChain chain = transform_chain(node_index, world);
+        const Similarity& to_local = chain.to_local;
+        if (chain.translations) {
+          generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 0, 2});
+          generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
+        } else {
+          generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 1, 4});
+          const glm::dmat3 m = to_local.scale * to_local.rotation;
+          for (int r = 0; r < 3; ++r)
+            generic_.push_back(float_texel(glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r])));
+        }
+        if (++generic_chains_ > kGenericNestedChains)
+          generic_error("transform chains nest more than " + std::to_string(kGenericNestedChains) +
+                            " deep below this node; the generic program's point stack holds no more",
+                        &node);
+        generic_node(chain.bottom, false);
+        --generic_chains_;
+        if (chain.translations) {
+          generic_.push_back({kGenericPopPoint, 0, 0, 1});
+        } else {
+          generic_.push_back({kGenericPopPoint, 1, 0, 2});
+          generic_.push_back(float_texel(glm::dvec4(chain.scale, 0, 0, 0)));
+        }
+        return;
+      }
+    }
+  }
+
+  void generic_values(const Node& node, const NodeType& type, GenericEffect effect) {
+    generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 1 + std::uint32_t(type.params.size())});
+    for (const ParamValue& v : node.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
+    if (effect == kPush && ++generic_distances_ > kGenericDistances)
+      generic_error("the graph holds more than " + std::to_string(kGenericDistances) +
+                        " distances at once here; the generic program's stack holds no more",
+                    &node);
+    if (effect == kCombine) --generic_distances_;
+  }
+
+  // A node's or material's parameters as arguments read from the texels that follow `at`.
+  static std::string generic_arguments(const std::vector<ParamSpec>& params) {
+    std::string out;
+    for (std::size_t k = 0; k < params.size(); ++k)
+      out += ", generic_vec4(at + " + std::to_string(k) + ")" + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
+    return out;
+  }
+
+  void write_generic_field(CodeWriter& w) {
+    auto code = [](std::uint32_t c) { return std::to_string(c) + "u"; };
+    w.line("const uint GENERIC_OBJECT = " + code(kGenericObject) + ";");
+    w.line("const uint GENERIC_CLOSE = " + code(kGenericClose) + ";");
+    w.line("const uint GENERIC_PUSH_POINT = " + code(kGenericPushPoint) + ";");
+    w.line("const uint GENERIC_POP_POINT = " + code(kGenericPopPoint) + ";");
+    w.line("const uint GENERIC_FIRST_NODE = " + code(kGenericFirstNode) + ";");
+    w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");
+    w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
+    w.line("    vec3 p1 = p0 + g_frame_origin;");
+    w.line("    // The stacks, top first: distances, and points (chains of transforms).");
+    w.line("    float s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0, s6 = 0.0, s7 = 0.0;");
+    w.line("    vec3 q0 = p1, q1 = p1, q2 = p1, q3 = p1, q4 = p1, q5 = p1;");
+    w.line("    int pc = int(generic_words(0).w);");
+    w.line("    for (;;) {");
+    w.line("        uvec4 op = generic_words(pc);");
+    w.line("        int at = pc + 1;");
+    w.line("        pc += int(op.w);");
+    w.line("        if (op.x >= GENERIC_FIRST_NODE) {");
+    w.line("            float v = 0.0;");
+    w.line("            switch (op.x) {");
+    const std::vector<NodeType>& rows = node_types();
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const NodeType& t = rows[r];
+      if (t.category != NodeCategory::Primitive && t.category != NodeCategory::Operation) continue;
+      const std::string inputs = t.category == NodeCategory::Primitive ? "q0" : t.max_inputs == 1 ? "s0" : "s1, s0";
+      w.line("            case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(" +
+             inputs + generic_arguments(t.params) + "); break;  // " + t.name);
+    }
+    w.line("            }");
+    w.line("            if (op.y == 0u) {  // push");
+    w.line("                s7 = s6; s6 = s5; s5 = s4; s4 = s3; s3 = s2; s2 = s1; s1 = s0;");
+    w.line("            } else if (op.y == 2u) {  // the top two become one");
+    w.line("                s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
+    w.line("            }");
+    w.line("            s0 = v;");
+    w.line("        } else if (op.x == GENERIC_OBJECT) {");
+    w.line("            vec4 sphere = generic_vec4(at);");
+    w.line("            bool enter = (only < 0 || only == int(op.y)) &&");
+    w.line("                         (sphere.w < 0.0 || length(p0 - sphere.xyz) - sphere.w < hit.distance);");
+    w.line("            if (!enter) {");
+    w.line("                pc = int(op.z);");
+    w.line("            }");
+    w.line("            q0 = p1;");
+    w.line("        } else if (op.x == GENERIC_CLOSE) {");
+    w.line("            if (s0 < hit.distance) { hit.distance = s0; hit.object = int(op.y); }");
+    w.line("        } else if (op.x == GENERIC_PUSH_POINT) {");
+    w.line("            vec3 from = op.y != 0u ? p0 : q0;");
+    w.line("            vec4 a = generic_vec4(at);");
+    w.line("            vec3 moved = op.z == 0u ? from + a.xyz : apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
+    w.line("            q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = moved;");
+    w.line("        } else if (op.x == GENERIC_POP_POINT) {");
+    w.line("            q0 = q1; q1 = q2; q2 = q3; q3 = q4; q4 = q5;");
+    w.line("            if (op.y != 0u) {");
+    w.line("                s0 *= generic_vec4(at).x;");
+    w.line("            }");
+    w.line("        } else {");
+    w.line("            break;  // the end");
+    w.line("        }");
+    w.line("    }");
+    w.line("    return hit;");
+    w.line("}");
+  }
+
+  void write_generic_materials(CodeWriter& w) {
+    auto dispatch = [&](const std::string& signature, const std::string& fallback,
+                        const std::function<std::string(const MaterialType&)>& call) {
+      w.line(signature + " {");
+      w.line("    if (!generic_is_object(object)) {");
+      w.line("        return " + fallback + ";");
+      w.line("    }");
+      w.line("    uvec4 m = generic_object(object);");
+      w.line("    int at = int(m.y);");
+      w.line("    switch (m.x) {");
+      const std::vector<MaterialType>& rows = material_types();
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        w.line("    case " + std::to_string(r) + "u: return " + call(rows[r]) + ";  // " + rows[r].name);
+      w.line("    }");
+      w.line("    return " + fallback + ";");
+      w.line("}");
+    };
+    dispatch("ScatterResult scatter_material(int object, vec3 frame_position, vec3 normal, vec3 wo, bool inside, vec4 u)",
+             "ScatterResult(vec3(0.0), normal, vec3(0.0), 0.0, false, true)", [](const MaterialType& t) {
+               return t.glsl_function + "(normal, wo, inside, u" + generic_arguments(t.params) + ")";
+             });
+    dispatch("MaterialEval evaluate_material(int object, vec3 frame_position, vec3 normal, vec3 wo, vec3 wi, bool inside)",
+             "MaterialEval(vec3(0.0), 0.0)", [](const MaterialType& t) {
+               return t.name + "_evaluate(normal, wo, wi, inside" + generic_arguments(t.params) + ")";
+             });
+    // The albedo view shows the material's colour, its first parameter by convention.
+    dispatch("vec3 material_albedo(int object)", "vec3(0.0)", [](const MaterialType& t) {
+      return !t.params.empty() && t.params[0].kind == ParamKind::Vec3 ? std::string("generic_vec4(at).xyz")
+                                                                      : std::string("vec3(0.5)");
+    });
+    w.line("int scene_light_count() {");
+    w.line("    return generic_light_count();");
+    w.line("}");
+    w.line("SphereLight scene_light(int index) {");
+    w.line("    return generic_light(index);");
+    w.line("}");
+    w.line("int light_of_object(int object) {");
+    w.line("    return generic_light_of_object(object);");
+    w.line("}");
+  }
+
+  Result<CompiledScene> write_generic() {
+    CodeWriter w(kGeneratedName);
+    std::set<std::string> written;
+    write_head(w, written, "// The generic program of procsdf: the scene is data, in the block's array generic.");
+    w.line("#define PROCSDF_GENERIC_BASE " + std::to_string(generic_texel_));
+    write_template(w, "generic_scene.glsl", written);
+    write_template(w, "nodes/similarity.glsl", written);
+    for (const NodeType& t : node_types())
+      if (t.category == NodeCategory::Primitive || t.category == NodeCategory::Operation)
+        write_template(w, t.glsl_template, written);
+    if (options_.kind != KernelKind::Probe)
+      for (const MaterialType& m : material_types()) write_template(w, m.glsl_template, written);
+    write_frame_accessors(w);
+    write_generic_field(w);
+    w.line("SceneHit scene_map(vec3 p0) {");
+    w.line("    return scene_field(p0, true, -1);");
+    w.line("}");
+    w.line("int scene_normal_object(int hit_object) {");
+    w.line("    return generic_normal_object(hit_object);");
+    w.line("}");
+    write_plane_crossing(w);  // none: every plane is marched
+    w.line(kRayWindowSignature + std::string(" {"));
+    w.line("    return INFINITY;");
+    w.line("}");
+    w.line("void scene_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {");
+    w.line("    generic_ray_interval(origin, direction, t_enter, t_exit);");
+    w.line("}");
+    if (options_.kind != KernelKind::Probe) {
+      write_generic_materials(w);
+      write_template(w, "render_kernel.glsl", written);
+    } else {
+      write_template(w, "probe_kernel.glsl", written);
+    }
+    return finish(w);
+  }
+
   ParamBlock pack() const {
     ParamBlock block(layout_);
     for (const PendingValue& v : values_) {
@@ -1022,6 +1437,8 @@ class Generator {
           break;
       }
     }
+    for (std::size_t t = 0; t < generic_.size(); ++t)
+      for (std::size_t k = 0; k < 4; ++k) block.set_uint(16 * std::uint32_t(generic_texel_ + t) + 4 * std::uint32_t(k), generic_[t][k]);
     return block;
   }
 
@@ -1100,6 +1517,12 @@ class Generator {
   std::map<std::pair<int, bool>, std::array<std::string, 4>> chain_fields_;
   int next_value_ = 0;
   int next_point_ = kWorldPoint + 1;
+  // The generic program: its texels, where they start in the block, the stacks' depths while an
+  // object is written, and the causes already reported.
+  std::vector<Texel> generic_;
+  std::size_t generic_texel_ = 0;
+  int generic_distances_ = 0, generic_chains_ = 0;
+  std::set<std::string> generic_errors_;
   glm::dvec3 frame_origin_{0.0};
   Diagnostics errors_;
 };
@@ -1115,7 +1538,7 @@ Result<CompiledScene> compile_scene(const Scene& scene, const GeneratorOptions& 
 Result<ParamBlock> pack_parameters(const Scene& scene, const CompiledScene& compiled) {
   // Generating is cheap (microseconds for hundreds of nodes); the point is that equal structure
   // gives equal source, which the hash check confirms, so only the values move.
-  Result<CompiledScene> fresh = compile_scene(scene, GeneratorOptions{compiled.kind});
+  Result<CompiledScene> fresh = compile_scene(scene, GeneratorOptions{compiled.kind, compiled.generic});
   if (!fresh) return fresh.errors();
   if (fresh->source_hash != compiled.source_hash)
     return make_error("the scene's structure changed; it needs a new program, not a parameter update",

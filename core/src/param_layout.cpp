@@ -44,6 +44,12 @@ std::uint32_t ParamLayout::add_vec4_array(std::string name, std::uint32_t count)
   return offset;
 }
 
+std::uint32_t ParamLayout::add_runtime_vec4_array(std::string name, std::uint32_t count) {
+  const std::uint32_t offset = add_vec4_array(std::move(name), count);
+  fields_.back().runtime_sized = true;
+  return offset;
+}
+
 const ParamField* ParamLayout::find(std::string_view name) const {
   for (const ParamField& f : fields_)
     if (f.name == name) return &f;
@@ -62,7 +68,8 @@ std::string ParamLayout::glsl_members() const {
     out += glsl_type_name(f.type);
     out += ' ';
     out += f.name;
-    if (f.count > 0) out += "[" + std::to_string(f.count) + "]";
+    if (f.runtime_sized) out += "[]";
+    else if (f.count > 0) out += "[" + std::to_string(f.count) + "]";
     out += ";\n";
   }
   if (fields_.empty()) out += "    vec4 unused;\n";

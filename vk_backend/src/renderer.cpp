@@ -271,7 +271,19 @@ Status Renderer::set_program(const CompiledScene& scene) {
   const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
   if (in.has_program && key == in.program.key && scene.source == in.program.source &&
       scene.kind == KernelKind::Render) {
-    return update_params(scene.params);
+    if (scene.layout.size_bytes() == in.program.layout.size_bytes()) return update_params(scene.params);
+    // The same kernel with a block of another length: the generic program given another
+    // structure. A new buffer, and nothing for the compiler.
+    if (scene.params.size() != scene.layout.size_bytes()) {
+      return make_error("parameter block is " + std::to_string(scene.params.size()) +
+                            " bytes; its layout says " + std::to_string(scene.layout.size_bytes()),
+                        scene.source_name);
+    }
+    if (Status s = write_params(scene.layout, scene.params); !s) return s.errors();
+    in.program.layout = scene.layout;
+    in.reset_adaptive_sizes();  // another structure, another cost per sample
+    reset_accumulation();
+    return Ok{};
   }
   Result<PreparedProgram> prepared = prepare_program(scene);
   if (!prepared) return prepared.errors();
@@ -423,16 +435,7 @@ Status Renderer::set_program(PreparedProgram prepared) {
   const ParamBlock& values = prepared.internals_->params;
 
   // Everything that can fail happens before the current program is touched.
-  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(next.layout.size_bytes(), 16);
-  if (!in.params.buffer.buffer || in.params.buffer.size != params_bytes) {
-    Result<ParamBuffer> params = create_param_buffer(in.vk, params_bytes);
-    if (!params) return params.errors();
-    in.params = std::move(params.value());
-    in.bind_resources();
-  }
-  if (Status s = in.vk.write_buffer(in.params.buffer, values.data(), values.size()); !s) {
-    return s.errors();
-  }
+  if (Status s = write_params(next.layout, values); !s) return s.errors();
   if (in.has_program) {
     std::lock_guard lock(in.retired_mutex);
     const std::uint64_t old_key = in.program.key;
@@ -445,6 +448,37 @@ Status Renderer::set_program(PreparedProgram prepared) {
   in.reset_adaptive_sizes();
   reset_accumulation();
   return Ok{};
+}
+
+Status Renderer::write_params(const ParamLayout& layout, const ParamBlock& values) {
+  Internals& in = *internals_;
+  const VkDeviceSize params_bytes = std::max<VkDeviceSize>(layout.size_bytes(), 16);
+  if (!in.params.buffer.buffer || in.params.buffer.size != params_bytes) {
+    Result<ParamBuffer> params = create_param_buffer(in.vk, params_bytes);
+    if (!params) return params.errors();
+    in.params = std::move(params.value());
+    in.bind_resources();
+  }
+  return in.vk.write_buffer(in.params.buffer, values.data(), values.size());
+}
+
+void Renderer::keep_warm(PreparedProgram prepared) {
+  Internals& in = *internals_;
+  if (!prepared.internals_) return;
+  std::lock_guard lock(in.retired_mutex);
+  const std::uint64_t key = prepared.internals_->program.key;
+  std::erase_if(in.retired, [&](const Internals::Program& p) { return p.key == key; });
+  in.retired.push_back(std::move(prepared.internals_->program));
+  if (in.retired.size() > Internals::kRetiredPrograms) in.retired.erase(in.retired.begin());
+}
+
+bool Renderer::is_warm(const CompiledScene& scene) const {
+  const Internals& in = *internals_;
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  if (in.has_program && in.program.key == key && in.program.source == scene.source) return true;
+  std::lock_guard lock(in.retired_mutex);
+  return std::any_of(in.retired.begin(), in.retired.end(),
+                     [&](const Internals::Program& p) { return p.key == key && p.source == scene.source; });
 }
 
 Status Renderer::update_params(const ParamBlock& params) {

@@ -72,7 +72,7 @@ struct Renderer::Internals {
   // otherwise it would be built again (25-100 ms on lavapipe even from the SPIR-V cache and
   // Mesa's) and compiled at its first dispatch. prepare_program may take one on another thread.
   static constexpr std::size_t kRetiredPrograms = 4;
-  std::mutex retired_mutex;
+  mutable std::mutex retired_mutex;
   std::vector<Program> retired;
   std::unique_ptr<SpirvDiskCache> disk_cache;  // null when RendererOptions::disk_cache is off
   struct AtomicCacheStats {

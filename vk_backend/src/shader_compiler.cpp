@@ -181,13 +181,14 @@ void check_params_block(const spirv_cross::Compiler& comp, const spirv_cross::Re
                                   std::to_string(it->offset) + ", layout offset " +
                                   std::to_string(field.offset)));
     }
+    // A runtime-sized array reflects as length 0, whatever the layout's holds.
     const std::uint32_t shader_count = it->type->array.empty() ? 0 : it->type->array[0];
-    if (shader_count != field.count) {
+    if (shader_count != (field.runtime_sized ? 0 : field.count)) {
       errors.push_back(make_error("parameter field '" + field.name + "': shader array length " +
                                   std::to_string(shader_count) + ", layout length " +
                                   std::to_string(field.count)));
     }
-    if (!type_is(*it->type, expected_type(field.type), field.count > 0)) {
+    if (!type_is(*it->type, expected_type(field.type), field.count > 0 || field.runtime_sized)) {
       errors.push_back(make_error("parameter field '" + field.name + "': shader type " +
                                   type_text(*it->type) + ", layout type " +
                                   glsl_type_name(field.type)));

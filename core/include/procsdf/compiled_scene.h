@@ -26,6 +26,7 @@ struct LineOrigin {
 
 struct CompiledScene {
   KernelKind kind = KernelKind::Render;
+  bool generic = false;                  // the generic program (GeneratorOptions::generic)
   std::string source;                    // one complete GLSL compute shader
   std::string source_name = "generated"; // the name #line directives use for generated lines
   std::vector<LineOrigin> line_origins;  // index i describes line i+1 of source

@@ -12,6 +12,14 @@ namespace procsdf {
 
 struct GeneratorOptions {
   KernelKind kind = KernelKind::Render;
+  // The generic program: one kernel text for every scene whose node and material types are all
+  // built in (render and probe kernels). The graph, the objects' materials, the lights and the
+  // bounds become data in the parameter block, which the kernel interprets (glsl_templates/
+  // generic_scene.glsl), so a structural edit is a parameter update: no glslang, no pipeline, no
+  // driver compile once the program is warm. It renders the same image as the scene's own kernel
+  // (within float rounding) and more slowly, as a stand-in while that kernel compiles.
+  // A scene it cannot take (custom types, a graph deeper than its stacks) gets an error saying so.
+  bool generic = false;
 };
 
 Result<CompiledScene> compile_scene(const Scene& scene, const GeneratorOptions& options = {});

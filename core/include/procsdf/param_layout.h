@@ -25,6 +25,9 @@ struct ParamField {
   FieldType type;
   std::uint32_t offset;  // bytes from the start of the block, std430 rules
   std::uint32_t count = 0;  // 0: one value; n: an array of n (vec4 only, stride 16)
+  // The array is declared without a length (the block's last member): code of the same text
+  // then serves blocks of any length, as the generic program's does (generator.h).
+  bool runtime_sized = false;
 };
 
 class ParamLayout {
@@ -33,6 +36,8 @@ class ParamLayout {
   std::uint32_t add(std::string name, FieldType type);
   // Appends an array of `count` vec4s (std430 stride 16) and returns its offset.
   std::uint32_t add_vec4_array(std::string name, std::uint32_t count);
+  // The same, declared `name[]`: it must be the last field.
+  std::uint32_t add_runtime_vec4_array(std::string name, std::uint32_t count);
 
   const std::vector<ParamField>& fields() const { return fields_; }
   const ParamField* find(std::string_view name) const;

@@ -148,7 +148,9 @@ class Renderer {
   // Makes `scene` the current program. Same source as now: only its params are written. Otherwise
   // compile (or take the cached SPIR-V), check reflection, build the pipeline, run a warm-up
   // dispatch, and reset the accumulation. On error the previous program stays current.
-  // Equivalent to prepare_program followed by set_program(PreparedProgram).
+  // Equivalent to prepare_program followed by set_program(PreparedProgram). The current source
+  // with a block of another length (the generic program of another structure) takes a new
+  // parameter buffer and nothing else.
   Status set_program(const CompiledScene& scene);
   // The slow half of set_program: glslang (or the cache), reflection check, pipeline creation and
   // a warm-up dispatch (where lavapipe really compiles, with LLVM). Safe to call from another
@@ -163,6 +165,12 @@ class Renderer {
   Status set_program(PreparedProgram prepared);
   // Writes a new parameter block (its size must be the current layout's) and resets accumulation.
   Status update_params(const ParamBlock& params);
+  // Keeps `prepared` warm without making it current: among the programs this renderer replaced,
+  // so that a set_program of its source takes its pipeline (the viewer builds the generic
+  // program this way, ahead of the first structural edit).
+  void keep_warm(PreparedProgram prepared);
+  // Whether set_program(scene) would need no compile: its source is current or kept warm.
+  bool is_warm(const CompiledScene& scene) const;
   // Forgets every sample and zeroes the counters. The clear itself is recorded into the next
   // submission, so this never fails and costs nothing until then.
   void reset_accumulation();
@@ -203,6 +211,8 @@ class Renderer {
 
  private:
   explicit Renderer(std::unique_ptr<Internals> internals);
+  // Writes `values` to the parameter buffer, first made `layout`'s size where it is not.
+  Status write_params(const ParamLayout& layout, const ParamBlock& values);
   std::unique_ptr<Internals> internals_;
 };
 

@@ -1,0 +1,75 @@
+#include "interface.glsl"
+#include "common.glsl"
+#include "bounds.glsl"
+// The generic program's tables (GeneratorOptions::generic, generator.h): one kernel text for every
+// scene made of built-in node and material types. The scene is data in the parameter block's
+// last array, `generic`, which the generated scene_field interprets: a structural edit writes
+// new data, and the kernel (its SPIR-V, its pipeline, lavapipe's compiled code) stays the same.
+//
+// Texels of `generic`, from its first (PROCSDF_GENERIC_BASE in the block's texel view):
+//   0: x objects, y lights, z flags (GENERIC_FLAG_*), w first texel of the program
+//   1: the scene's bounding sphere (frame-relative centre, radius)
+//   2, 3: the scene's bounding box (centre, half size)
+//   4: x first texel of the object table, y first texel of the light table
+//   object table, one texel per object: x material type, y first texel of its values,
+//                                       z its light (or -1 as an int)
+//   light table, two texels per light: centre and radius; radiance and the object
+// Texel indices in the tables are relative to the array's first texel. The program's
+// instructions are described with the interpreter, in the generator (write_generic_field).
+
+// The array's first texel in the block: the generator defines it before this file, from the
+// layout (the fields before the array are the same for every scene).
+#ifndef PROCSDF_GENERIC_BASE
+#define PROCSDF_GENERIC_BASE 0
+#endif
+
+const uint GENERIC_FLAG_HIT_OBJECT_NORMALS = 1u;  // culling: a normal is the hit object's gradient
+const uint GENERIC_FLAG_SCENE_BOUNDS = 2u;        // every object is bounded: texels 1-3 hold it
+
+uvec4 generic_words(int texel) {
+    return texelFetch(param_texels, PROCSDF_GENERIC_BASE + texel);
+}
+
+vec4 generic_vec4(int texel) {
+    return uintBitsToFloat(generic_words(texel));
+}
+
+int generic_normal_object(int hit_object) {
+    return (generic_words(0).z & GENERIC_FLAG_HIT_OBJECT_NORMALS) != 0u ? hit_object : -1;
+}
+
+void generic_ray_interval(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {
+    if ((generic_words(0).z & GENERIC_FLAG_SCENE_BOUNDS) != 0u) {
+        ray_bounds_interval(origin, direction, generic_vec4(1), generic_vec4(2), generic_vec4(3), t_enter, t_exit);
+    } else {
+        t_enter = 0.0;
+        t_exit = INFINITY;
+    }
+}
+
+// The object table's texel of `object`: material type, first texel of its values, light.
+uvec4 generic_object(int object) {
+    return generic_words(int(generic_words(4).x) + object);
+}
+
+bool generic_is_object(int object) {
+    return object >= 0 && object < int(generic_words(0).x);
+}
+
+int generic_light_count() {
+    return int(generic_words(0).y);
+}
+
+SphereLight generic_light(int index) {
+    if (index < 0 || index >= generic_light_count()) {
+        return SphereLight(vec3(0.0), 0.0, vec3(0.0), -1);
+    }
+    int at = int(generic_words(4).y) + 2 * index;
+    vec4 sphere = generic_vec4(at);
+    uvec4 second = generic_words(at + 1);
+    return SphereLight(sphere.xyz, sphere.w, uintBitsToFloat(second.xyz), int(second.w));
+}
+
+int generic_light_of_object(int object) {
+    return generic_is_object(object) ? int(generic_object(object).z) : -1;
+}
