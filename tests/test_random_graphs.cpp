@@ -3,7 +3,9 @@
 // several objects and materials), with every parameter drawn from its declared range, its ends and
 // other extreme-but-valid values included, and odd characters in the names. Each scene must pass
 // validation, survive a save and load unchanged, generate GLSL that glslang accepts (no device
-// needed), and give finite distances on the double-precision CPU evaluator at 300 points.
+// needed), and give finite distances on the double-precision CPU evaluator at 300 points. The
+// first 64 also go to the device, where the generic program must give the distances the scene's
+// own kernel gives.
 //
 // A failure prints the seed and the scene's JSON. To run one seed alone:
 //   PROCSDF_RANDOM_GRAPH_SEED=1234 ./tests/procsdf_tests -tc="random graphs*"
@@ -24,7 +26,9 @@
 #include "procsdf/generator.h"
 #include "procsdf/node_table.h"
 #include "procsdf/scene_io.h"
+#include "procsdf/vk/probe.h"
 #include "procsdf/vk/shader_compiler.h"
+#include "test_support.h"
 
 using namespace procsdf;
 
@@ -264,4 +268,48 @@ TEST_CASE("random graphs: 1000 valid scenes validate - generate GLSL glslang acc
   if (failures >= 5) FAIL("stopped after 5 failing scenes");
   MESSAGE(checked << " scenes checked, each compiled with glslang");
   CHECK(checked == count);
+}
+
+// The generic program interprets the graph that the scene's own kernel has written out: on random
+// graphs (shared sub-graphs, deep nesting, extreme values, points out to 1e6) the two probe
+// kernels must give the same distances, on the device. A graph deeper than the interpreter's
+// stacks is refused, saying so; most are not.
+TEST_CASE("random graphs: the generic program's distances equal the scene's own kernel's on the device") {
+  constexpr int kScenes = 64;
+  auto context = test::make_context();
+  int compared = 0;
+  for (int i = 0; i < kScenes; ++i) {
+    const std::uint32_t seed = kFirstSeed + std::uint32_t(i);
+    CAPTURE(seed);
+    const Scene scene = random_scene(seed);
+    GeneratorOptions options;
+    options.kind = KernelKind::Probe;
+    const auto own = compile_scene(scene, options);
+    REQUIRE(own.ok());
+    options.generic = true;
+    const auto generic = compile_scene(scene, options);
+    if (!generic) {
+      INFO(generic.error_text());
+      CHECK(generic.error_text().find("holds no more") != std::string::npos);
+      continue;
+    }
+    std::vector<std::array<float, 3>> points;
+    for (const glm::dvec3& p : random_points(seed)) points.push_back({float(p.x), float(p.y), float(p.z)});
+    const auto own_distances = vk::probe_distances(*context, *own, points);
+    const auto generic_distances = vk::probe_distances(*context, *generic, points);
+    REQUIRE(own_distances.ok());
+    REQUIRE(generic_distances.ok());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const float a = (*own_distances)[k], b = (*generic_distances)[k];
+      if (std::isnan(a) && std::isnan(b)) continue;
+      CAPTURE(k);
+      CAPTURE(a);
+      CAPTURE(b);
+      REQUIRE(std::abs(double(a) - double(b)) <= 1e-6 * std::max(1.0, std::abs(double(a))));
+    }
+    ++compared;
+  }
+  MESSAGE(compared << " of " << kScenes << " random graphs compared");
+  CHECK(compared >= kScenes / 2);
+  test::check_validation_clean(*context);
 }
