@@ -37,4 +37,23 @@ void ray_bounds_interval(vec3 origin, vec3 direction, vec4 sphere, vec4 box_cent
     t_exit = min(t_exit, min(far.x, min(far.y, far.z)));
 }
 
+// One analytic plane of scene_plane_crossing: the half-space dot(p, plane.xyz) <= plane.w
+// (a unit normal, frame-relative), object `object`'s. Keeps the nearest plane where a ray comes
+// within the tracer's hit threshold max(min_distance, footprint * t) of it (t_near: so a plane
+// met this way has a marched one's silhouette) and where it crosses it (t_surface); only a ray
+// moving towards the plane meets it, as the tracer's confirming step has it. `outside` stays
+// true while the ray starts outside every plane's half-space.
+void meet_plane(vec4 plane, int object, vec3 origin, vec3 direction, float footprint, float min_distance,
+                inout float t_near, inout float t_surface, inout int nearest, inout bool outside) {
+    float f = dot(origin, plane.xyz) - plane.w;
+    float slope = dot(direction, plane.xyz);
+    outside = outside && f > 0.0;
+    float near = max(0.0, min((f - min_distance) / -slope, f / (footprint - slope)));
+    if (slope < 0.0 && near < t_near) {
+        t_near = near;
+        t_surface = f / -slope;
+        nearest = object;
+    }
+}
+
 #endif  // PROCSDF_BOUNDS_GLSL

@@ -10,10 +10,13 @@
 //   0: x objects, y lights, z flags (GENERIC_FLAG_*), w first texel of the program
 //   1: the scene's bounding sphere (frame-relative centre, radius)
 //   2, 3: the scene's bounding box (centre, half size)
-//   4: x first texel of the object table, y first texel of the light table
+//   4: x first texel of the object table, y first texel of the light table, z first texel of
+//      the plane table, w its planes
 //   object table, one texel per object: x material type, y first texel of its values,
 //                                       z its light (or -1 as an int)
 //   light table, two texels per light: centre and radius; radiance and the object
+//   plane table, two texels per plane met by intersection (with culling): the plane as
+//                meet_plane takes it; x the object
 // Texel indices in the tables are relative to the array's first texel. The program's
 // instructions are described with the interpreter, in the generator (write_generic_field).
 
@@ -72,4 +75,14 @@ SphereLight generic_light(int index) {
 
 int generic_light_of_object(int object) {
     return generic_is_object(object) ? int(generic_object(object).z) : -1;
+}
+
+void generic_meet_planes(vec3 origin, vec3 direction, float footprint, float min_distance, inout float t_near,
+                         inout float t_surface, inout int object, inout bool outside) {
+    uvec4 tables = generic_words(4);
+    for (int i = 0; i < int(tables.w); ++i) {
+        int at = int(tables.z) + 2 * i;
+        meet_plane(generic_vec4(at), int(generic_words(at + 1).x), origin, direction, footprint, min_distance,
+                   t_near, t_surface, object, outside);
+    }
 }

@@ -163,6 +163,12 @@ TEST_CASE("generic program: a scene it cannot take is refused with the node and 
     CHECK(refused.error_text().find("transform chains nest more than 5 deep") != std::string::npos);
     CHECK(compile_scene(scene).ok());
   }
+  SUBCASE("more instructions than lavapipe's loop limit leaves room for") {
+    const Scene scene = load_file("samples/bench/grid_thousand.json");
+    const auto refused = compile_scene(scene, generic);
+    REQUIRE_FALSE(refused.ok());
+    CHECK(refused.error_text().find("instructions of the generic program; it takes at most 256") != std::string::npos);
+  }
   SUBCASE("a material-test kernel") {
     generic.kind = KernelKind::MaterialTest;
     const auto refused = compile_scene(builtin_scenes()[0], generic);
@@ -172,9 +178,10 @@ TEST_CASE("generic program: a scene it cannot take is refused with the node and 
 }
 
 // The reference is the scene's own kernel; the noise is that kernel against itself at another
-// seed. With the same seed the generic program takes the same samples. With culling it differs
-// where the scene's own kernel meets a plane by intersection (the generic program marches
-// planes) or gathers a ray's candidates: a path then goes elsewhere.
+// seed. With the same seed the generic program takes the same samples, and it evaluates the same
+// field in the same order, culls the same objects and meets the same planes by intersection: the
+// same image but for float contraction (on lavapipe, the same bits). Scenes of the hierarchy's
+// size are not the generic program's (refused, above).
 TEST_CASE("generic program: renders equal the scene's own kernel within noise") {
   auto context = test::make_context();
   const std::vector<Scene> scenes = builtin_scenes();
@@ -201,10 +208,9 @@ TEST_CASE("generic program: renders equal the scene's own kernel within noise") 
     CAPTURE(noise);
     CAPTURE(difference);
     CAPTURE(albedo_difference);
-    CHECK(difference < 1.1 * noise);
-    CHECK(albedo_difference < 0.02);
-    // Without culling the two march the same field in the same order with the same samples: the
-    // same image but for float contraction (on lavapipe, the same bits).
+    CHECK(difference <= 0.01 * noise);
+    CHECK(albedo_difference <= 0.001);
+    // Without culling as well.
     Scene plain = scene;
     plain.render.culling = false;
     const CompiledScene own_plain = program_of(plain, false);

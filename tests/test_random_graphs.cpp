@@ -273,7 +273,8 @@ TEST_CASE("random graphs: 1000 valid scenes validate - generate GLSL glslang acc
 // The generic program interprets the graph that the scene's own kernel has written out: on random
 // graphs (shared sub-graphs, deep nesting, extreme values, points out to 1e6) the two probe
 // kernels must give the same distances, on the device. A graph deeper than the interpreter's
-// stacks is refused, saying so; most are not.
+// stacks, or longer than its cap (shared sub-graphs are written once per use), is refused, saying
+// so; most are not.
 TEST_CASE("random graphs: the generic program's distances equal the scene's own kernel's on the device") {
   constexpr int kScenes = 64;
   auto context = test::make_context();
@@ -290,7 +291,8 @@ TEST_CASE("random graphs: the generic program's distances equal the scene's own 
     const auto generic = compile_scene(scene, options);
     if (!generic) {
       INFO(generic.error_text());
-      CHECK(generic.error_text().find("holds no more") != std::string::npos);
+      CHECK((generic.error_text().find("holds no more") != std::string::npos ||
+             generic.error_text().find("instructions of the generic program") != std::string::npos));
       continue;
     }
     std::vector<std::array<float, 3>> points;

@@ -3,7 +3,8 @@
 # wait until it reports N samples, screenshot its window (ImageMagick `import`) and compare it with
 # `procsdf render` of the same scene at the same samples; then edit the file while it runs:
 #   1. a parameter (the ball's radius): "parameters updated", no recompile, the window changed;
-#   2. the structure (a second ball): exactly one "recompiled";
+#   2. the structure (a second ball): shown at once by the generic program (built, and kept
+#      warm, once the first image is up), then exactly one "recompiled": its own kernel;
 #   3. invalid JSON: the viewer stays alive, logs the error with file:line, shows it in the title;
 #   4. the fix: "recovered", and no further recompile (same structure as before the error).
 # Finally SIGTERM, which the viewer handles like Q: it must exit 0 (no validation errors).
@@ -80,6 +81,16 @@ wait_for() {
   done
 }
 
+# wait_after FIRST THEN SECONDS: until a line matching THEN follows the first line matching FIRST.
+wait_after() {
+  local deadline=$((SECONDS + $3))
+  while ! sed -n "/$1/,\$p" "$log" 2>/dev/null | grep -qE "$2"; do
+    kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer exited while waiting for '$2' after '$1'"
+    [ "$SECONDS" -ge "$deadline" ] && fail "no '$2' after '$1' within $3 s"
+    sleep 0.1
+  done
+}
+
 window_id() {
   xwininfo -root -tree | grep -m1 '"procsdf view' | awk '{print $1}'
 }
@@ -105,6 +116,7 @@ cp "$source_scene" "$scene"
 viewer_pid=$!
 
 wait_for "reached $samples samples" 1 30
+wait_for "generic program ready in [0-9]+ ms" 1 30
 "$procsdf" render "$scene" -o "$work/reference.png" --width $width --height $height \
   --samples $samples --quiet 2>>"$work/render.log" || fail "procsdf render failed: $(cat "$work/render.log")"
 
@@ -125,7 +137,8 @@ sed 's/"radius": 0.6/"radius": 0.35/' "$scene" >"$work/edit.json" && mv "$work/e
 wait_for "parameters updated" 1 10
 wait_for "reached $samples samples" 2 30
 [ "$(count 'recompiled|structure changed')" -eq 0 ] || fail "a parameter edit recompiled"
-grep "reached $samples samples" "$log" | tail -n1 | grep -q "(pipelines 1)" ||
+# Two pipelines: the scene's own kernel and the generic program.
+grep "reached $samples samples" "$log" | tail -n1 | grep -q "(pipelines 2)" ||
   fail "a parameter edit built a new pipeline"
 changed=""
 for _ in $(seq 20); do
@@ -164,11 +177,13 @@ cat >"$work/edit.json" <<'EOF'
 EOF
 cp "$work/edit.json" "$work/structural.json"
 mv "$work/edit.json" "$scene"
+wait_for "showing it with the generic program" 1 10
 wait_for "recompiled in [0-9]+ ms" 1 30
-wait_for "reached $samples samples" 3 30
+wait_after "recompiled in" "reached $samples samples" 30
 [ "$(count 'recompiled in')" -eq 1 ] || fail "expected one recompile, got $(count 'recompiled in')"
-grep "reached $samples samples" "$log" | tail -n1 | grep -q "(pipelines 2)" ||
+sed -n '/recompiled in/,$p' "$log" | grep -m1 "reached $samples samples" | grep -q "(pipelines 3)" ||
   fail "the structural edit should have built exactly one new pipeline"
+echo "structural edit: $(grep -m1 'showing it with the generic program' "$log" | sed 's/^view: //')"
 echo "structural edit: $(grep -m1 'recompiled in' "$log" | sed 's/^view: //')"
 
 # 3. Invalid JSON (the comma after the camera block removed): an error with file:line, viewer alive.

@@ -158,6 +158,7 @@ int render_command(int argc, char** argv) {
   if (split->tile_size) options.tile_size = *split->tile_size;
   options.crop = *part;
   options.disk_cache = !no_cache;
+  options.generic = generic;
   // From here on, Ctrl-C means "stop and write what there is"; during the compile in create(),
   // it stops before the first sample.
   install_interrupt_handlers();

@@ -39,6 +39,15 @@ constexpr double kPollIntervalMs = 100;   // scene file mtime polling
 constexpr double kTitleIntervalMs = 250;  // title updates (X round trips) at most this often
 constexpr std::uint32_t kViewCount = 5;   // debug views 0 (beauty) .. 4
 constexpr double kExposureStep = 0.5;     // stops per key press
+// While the generic program shows a structural edit, the scene's own kernel starts compiling this
+// long after the edit (the compile holds the queue, and an edit made in steps compiles once).
+constexpr int kOwnKernelDelayMs = 300;
+
+GeneratorOptions generic_options() {
+  GeneratorOptions options;
+  options.generic = true;
+  return options;
+}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -152,8 +161,16 @@ struct LiveScene {
     CompiledScene compiled;
     Clock::time_point since;
     bool started = false;
+    Clock::time_point start_after;  // while the generic program shows the edit: a moment later
   };
   std::optional<Pending> pending;  // a structural edit whose program is being (or to be) built
+  // The generic program (GeneratorOptions::generic): built on the worker once the first image is
+  // up and kept warm in the renderer, it shows a structural edit of built-in types at once, while
+  // the scene's own kernel compiles. `compiled` is it while `shows_generic`.
+  bool shows_generic = false;
+  bool generic_wanted = true;      // build (or rebuild) it when the worker is free
+  std::uint64_t generic_job = 0;   // the source hash of the worker's generic build, or 0
+  std::string generic_refusal;     // why the live scene has no generic program, as last logged
 };
 
 OutputSettings output_settings(const Scene& scene, double exposure_offset) {
@@ -325,6 +342,11 @@ int view_command(int argc, char** argv) {
   // Each frame's share of work, adapted to the budget: samples per pixel, and tiles of the pass.
   std::uint32_t per_frame_samples = 1;
   std::uint32_t per_frame_tiles = 4;
+  // Another program costs another time per sample: the share starts small again.
+  auto restart_frame_share = [&] {
+    per_frame_samples = 1;
+    per_frame_tiles = 1;
+  };
   double frame_ms = 0, render_ms = 0, present_ms = 0, msamples_per_s = 0;
   auto last_poll = Clock::now();
   auto last_title = Clock::now() - std::chrono::seconds(1);
@@ -382,6 +404,25 @@ int view_command(int argc, char** argv) {
     }
     title_error.clear();
     dirty = true;
+    // While the generic program shows a structure whose own kernel is still to come, the edit is
+    // measured against that kernel: equal, it is a parameter edit of the generic program too.
+    if (live.shows_generic && live.pending && next_compiled->source == live.pending->compiled.source) {
+      Result<CompiledScene> generic = compile_scene(next, generic_options());
+      if (!generic) return;  // it took the structure a moment ago; nothing else changed
+      const bool values_changed = next_compiled->params != live.pending->compiled.params;
+      live.pending->scene = next;
+      live.pending->compiled = std::move(next_compiled).value();
+      live.scene = std::move(next);
+      live.compiled = std::move(generic).value();
+      if (values_changed) {
+        if (Status s = r.set_program(live.compiled); !s) {
+          report(s.errors(), title_error);
+          return;
+        }
+        log_line("parameters updated");
+      }
+      return;
+    }
     const bool same_structure = next_compiled->source_hash == live.compiled.source_hash &&
                                 next_compiled->source == live.compiled.source;
     if (same_structure) {
@@ -398,13 +439,46 @@ int view_command(int argc, char** argv) {
       }
       return;
     }
-    live.pending = LiveScene::Pending{std::move(next), std::move(next_compiled).value(), start, false};
+    // The generic program, when warm, shows the new structure now: a new parameter block and
+    // nothing compiled. The scene's own kernel follows a moment later, so an edit made in quick
+    // steps compiles once, at its end.
+    if (Result<CompiledScene> generic = compile_scene(next, generic_options()); generic && r.is_warm(*generic)) {
+      if (Status s = r.set_program(*generic); s) {
+        live.pending = LiveScene::Pending{next, std::move(next_compiled).value(), start, false,
+                                          Clock::now() + std::chrono::milliseconds(kOwnKernelDelayMs)};
+        live.scene = std::move(next);
+        live.compiled = std::move(generic).value();
+        live.shows_generic = true;
+        restart_frame_share();
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "structure changed; showing it with the generic program in %.1f ms, its own kernel compiles next",
+                      ms_between(start, Clock::now()));
+        log_line(text);
+        return;
+      } else {
+        report(s.errors(), title_error);
+      }
+    }
+    live.pending = LiveScene::Pending{std::move(next), std::move(next_compiled).value(), start, false, start};
     log_line("structure changed; compiling in the background");
   };
 
   // Collects a finished program build and swaps it in, and starts the next one wanted.
   auto service_worker = [&] {
-    if (std::optional<ProgramWorker::Finished> done = worker.take()) {
+    if (std::optional<ProgramWorker::Finished> done = worker.take(); done && done->source_hash == live.generic_job) {
+      live.generic_job = 0;
+      if (!done->program) {
+        report(done->program.errors(), title_error);
+      } else {
+        r.keep_warm(std::move(done->program.value()));
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "generic program ready in %.0f ms: structural edits of built-in types show at once", done->ms);
+        log_line(text);
+      }
+      dirty = true;
+    } else if (done) {
       const bool current = live.pending && live.pending->started &&
                            done->source_hash == live.pending->compiled.source_hash;
       if (current) {
@@ -418,6 +492,9 @@ int view_command(int argc, char** argv) {
         } else {
           live.scene = std::move(pending.scene);
           live.compiled = std::move(pending.compiled);
+          live.shows_generic = false;
+          restart_frame_share();
+          live.generic_wanted = true;  // still warm, unless four other programs pushed it out
           // Values edited (or camera moved) while the program was building are the newest.
           if (Status p = r.update_params(live.compiled.params); !p) report(p.errors(), title_error);
           // The swap includes the warm-up dispatch, where lavapipe compiles the shader (LLVM).
@@ -434,9 +511,23 @@ int view_command(int argc, char** argv) {
       }
       // Otherwise the job was for an edit superseded since; its program is dropped here.
     }
-    if (live.pending && !live.pending->started && !worker.busy()) {
+    if (live.pending && !live.pending->started && !worker.busy() && Clock::now() >= live.pending->start_after) {
       live.pending->started = true;
       worker.start(live.pending->compiled);
+    }
+    // The generic program, once the first sample of the image is up (its build holds the queue).
+    if (live.generic_wanted && !live.pending && !worker.busy() && r.samples_done() > 0) {
+      live.generic_wanted = false;
+      Result<CompiledScene> generic = compile_scene(live.scene, generic_options());
+      if (!generic) {
+        const std::string why = generic.errors().front().format();
+        if (why != live.generic_refusal) log_line("no generic program for this scene (" + why + "); structural edits compile");
+        live.generic_refusal = why;
+      } else if (!r.is_warm(*generic)) {
+        live.generic_refusal.clear();
+        live.generic_job = generic->source_hash;
+        worker.start(std::move(generic).value());
+      }
     }
   };
 
@@ -601,7 +692,7 @@ int view_command(int argc, char** argv) {
       std::string title = base_title + stats;
       if (view != 0) title += " - view " + std::to_string(view);
       if (paused) title += " - paused";
-      if (live.pending) title += " - compiling";
+      if (live.pending) title += live.shows_generic ? " - generic program, compiling" : " - compiling";
       if (!title_error.empty()) title += " - ERROR " + first_line(title_error);
       if (title != last_title_text) {
         glfwSetWindowTitle(glfw.window, title.c_str());

@@ -122,6 +122,7 @@ struct Renderer::State {
   std::unique_ptr<vk::Renderer> renderer;  // declared after context: destroyed before it
   Scene scene;
   CompiledScene compiled;  // the current program: its layout packs parameter edits
+  GeneratorOptions generator;
 };
 
 Renderer::Renderer(std::unique_ptr<State> state) : state_(std::move(state)) {}
@@ -131,10 +132,13 @@ Renderer::~Renderer() = default;
 
 Result<Renderer> Renderer::create(const Scene& scene, const RendererOptions& options) {
   if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
-  Result<CompiledScene> compiled = compile_scene(scene);
+  GeneratorOptions generator;
+  generator.generic = options.generic;
+  Result<CompiledScene> compiled = compile_scene(scene, generator);
   if (!compiled) return compiled.errors();
 
   auto state = std::make_unique<State>();
+  state->generator = generator;
   vk::ContextOptions context_options;
   context_options.device = options.device;
   context_options.validation = options.validation;
@@ -173,9 +177,10 @@ Status Renderer::set_parameter(std::string_view node, std::string_view param, do
 
 Status Renderer::set_scene(const Scene& scene) {
   if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
-  Result<CompiledScene> compiled = compile_scene(scene);
+  Result<CompiledScene> compiled = compile_scene(scene, state_->generator);
   if (!compiled) return compiled.errors();
-  // Same source: set_program only writes the parameter buffer.
+  // Same source (the same structure, or any structure in the generic program): set_program only
+  // writes the parameter buffer.
   if (Status s = state_->renderer->set_program(*compiled); !s) return s;
   state_->scene = scene;
   state_->compiled = std::move(compiled.value());

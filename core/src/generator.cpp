@@ -387,6 +387,7 @@ class Generator {
         const std::optional<glm::dvec4> plane = analytic_plane(scene_.nodes[std::size_t(index_of(scene_.objects[i]))]);
         if (!plane) continue;
         is_plane[i] = true;
+        use_template("bounds.glsl");
         planes_.push_back({int(i), field("plane" + std::to_string(planes_.size()), FieldType::Vec4, *plane)});
       }
     }
@@ -914,10 +915,8 @@ class Generator {
   }
 
   // Where a ray first comes within the hit threshold of an analytic plane (see analytic_plane),
-  // where it crosses that plane, and whether it starts outside every such plane's half-space.
-  // The threshold is the tracer's, max(min_distance, footprint * t), so a plane met this way has
-  // the silhouette a marched one has. Only a ray moving towards the plane meets it, as the
-  // tracer's confirming step has it.
+  // where it crosses that plane, and whether it starts outside every such plane's half-space:
+  // meet_plane (bounds.glsl) for each plane.
   void write_plane_crossing(CodeWriter& w) {
     w.line("bool scene_plane_crossing(vec3 origin, vec3 direction, float footprint, float min_distance, out float t_near,");
     w.line("                          out float t_surface, out int object) {");
@@ -925,18 +924,12 @@ class Generator {
     w.line("    t_surface = INFINITY;");
     w.line("    object = -1;");
     w.line("    bool outside = true;");
+    if (options_.generic) {
+      w.line("    generic_meet_planes(origin, direction, footprint, min_distance, t_near, t_surface, object, outside);");
+    }
     for (const AnalyticPlane& plane : planes_) {
-      w.line("    {");
-      w.line("        float f = dot(origin, " + plane.field + ".xyz) - " + plane.field + ".w;");
-      w.line("        float slope = dot(direction, " + plane.field + ".xyz);");
-      w.line("        outside = outside && f > 0.0;");
-      w.line("        float near = max(0.0, min((f - min_distance) / -slope, f / (footprint - slope)));");
-      w.line("        if (slope < 0.0 && near < t_near) {");
-      w.line("            t_near = near;");
-      w.line("            t_surface = f / -slope;");
-      w.line("            object = " + std::to_string(plane.object) + ";");
-      w.line("        }");
-      w.line("    }");
+      w.line("    meet_plane(" + plane.field + ", " + std::to_string(plane.object) +
+             ", origin, direction, footprint, min_distance, t_near, t_surface, object, outside);");
     }
     w.line("    return outside;");
     w.line("}");
@@ -1063,26 +1056,42 @@ class Generator {
   // instructions of a stack machine: a header texel (x the code, y and z arguments, w the length
   // in texels) and the values that follow it.
   //   END                the program's end.
-  //   OBJECT y z         object y starts, its bounding sphere following (radius < 0: none). Unless
-  //                      `only` is -1 or y, and the sphere is nearer than the nearest distance so
-  //                      far, the program goes on at texel z (the next object). The point on top
-  //                      becomes the world point.
+  //   OBJECT y z         object y starts, its bounding sphere following (radius kGenericUnbounded
+  //                      or kGenericPlane: none). Unless `only` is -1 or y, and the sphere is
+  //                      nearer than the nearest distance so far (a plane: scene_field is asked
+  //                      for planes), the program goes on at texel z (the next object). The point
+  //                      on top becomes the world point.
   //   CLOSE y            the distance on top is object y's.
   //   PUSH_POINT y z     a chain of transforms: the point on top (y 0) or the frame-relative
   //                      point p0 (y 1: the chain is at the top of the graph, the frame's origin
   //                      folded in) moved by a shift (z 0) or a 3x4 matrix (z 1), following.
   //   POP_POINT y        back to the point below; y 1: the distance on top times the value following.
   //   a node type        kGenericFirstNode + its row of the node table; y its stack effect
-  //                      (GenericEffect), its parameters following, one texel each.
+  //                      (GenericEffect), z a primitive's own chain of transforms (kGenericShift,
+  //                      kGenericMatrix, kGenericFromFrame), its values first; then its
+  //                      parameters, one texel each. The chain in the instruction saves two
+  //                      iterations of the interpreter's loop for the commonest pattern, a
+  //                      placed primitive.
   // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
   static constexpr std::uint32_t kGenericEnd = 0, kGenericObject = 1, kGenericClose = 2, kGenericPushPoint = 3,
                                  kGenericPopPoint = 4, kGenericFirstNode = 8;
+  // A primitive's own chain (its header's z): none, a shift, or a 3x4 matrix and a scale;
+  // kGenericFromFrame: read from p0 (the chain is at the top of the graph).
+  static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
+  // An object's sphere radius (OBJECT) when it has no bounds: marched everywhere, or a plane met
+  // by intersection, marched only where scene_field is asked for planes.
+  static constexpr double kGenericUnbounded = -1, kGenericPlane = -2;
   // The interpreter's stacks, in registers: distances live at once, and transform chains nested
   // within one another (the world point is the points' bottom).
   static constexpr int kGenericDistances = 8, kGenericNestedChains = 5;
-  // More than this is not a preview any more: lavapipe runs each instruction as one iteration of a
-  // loop (see the loop limit, render_kernel.glsl).
+  // A bound while the program is written: shared sub-graphs, written once per use, can double
+  // its size at each level of sharing.
   static constexpr std::size_t kGenericMaxTexels = 1 << 16;
+  // The whole program runs at each evaluation (less the objects culled), one loop iteration an
+  // instruction: 56 for taj17's 17 objects, 23 for the 20-node graph. A few hundred evaluations
+  // a sample then stay within lavapipe's loop limit; larger scenes (many objects: they want the
+  // hierarchy) are the scene's own kernel's.
+  static constexpr std::size_t kGenericMaxInstructions = 256;
   enum GenericEffect : std::uint32_t { kPush = 0, kReplace = 1, kCombine = 2 };
   using Texel = std::array<std::uint32_t, 4>;
 
@@ -1131,10 +1140,26 @@ class Generator {
     std::vector<std::optional<Bounds>> bounds;
     if (culled) bounds = object_bounds(scene_);
     bounds.resize(n);
+    // With culling, planes are met by intersection and objects go in the order flatten_objects
+    // gives them: planes, other unbounded objects, bounded ones.
+    std::vector<std::optional<glm::dvec4>> planes(n);
+    if (culled)
+      for (std::size_t i = 0; i < n; ++i) planes[i] = analytic_plane(scene_.nodes[std::size_t(index_of(scene_.objects[i]))]);
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!bounds[i] && planes[i]) order.push_back(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!bounds[i] && !planes[i]) order.push_back(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (bounds[i]) order.push_back(i);
     std::uint32_t flags = culled ? 1u : 0u;  // GENERIC_FLAG_HIT_OBJECT_NORMALS
-    if (n > 0 && std::all_of(bounds.begin(), bounds.end(), [](const auto& b) { return b.has_value(); })) {
-      Bounds all = *bounds[0];
-      for (const auto& b : bounds) all = enclose(all, *b);
+    std::vector<std::size_t> bounded;
+    for (std::size_t i = 0; i < n; ++i)
+      if (bounds[i]) bounded.push_back(i);
+    const std::size_t plane_count = std::size_t(std::count_if(planes.begin(), planes.end(), [](const auto& p) { return p.has_value(); }));
+    if (!bounded.empty() && bounded.size() + plane_count == n) {
+      Bounds all = *bounds[bounded[0]];
+      for (std::size_t i : bounded) all = enclose(all, *bounds[i]);
       flags |= 2u;  // GENERIC_FLAG_SCENE_BOUNDS
       const BoundingSphere sphere = frame_sphere(all.sphere);
       const BoundingBox box = frame_box(all.box);
@@ -1181,16 +1206,22 @@ class Generator {
       generic_.push_back({float_bits(l.radiance.x), float_bits(l.radiance.y), float_bits(l.radiance.z),
                           std::uint32_t(object)});
     }
-    generic_[4] = {objects_at, lights_at, 0, 0};
-    const std::uint32_t program_at = std::uint32_t(generic_.size());
+    const std::uint32_t planes_at = std::uint32_t(generic_.size());
     for (std::size_t i = 0; i < n; ++i) {
+      if (!planes[i]) continue;
+      generic_.push_back(float_texel(*planes[i]));
+      generic_.push_back({std::uint32_t(i), 0, 0, 0});
+    }
+    generic_[4] = {objects_at, lights_at, planes_at, std::uint32_t(plane_count)};
+    const std::uint32_t program_at = std::uint32_t(generic_.size());
+    for (std::size_t i : order) {
       const std::size_t object_at = generic_.size();
       generic_.push_back({kGenericObject, std::uint32_t(i), 0, 2});
       if (bounds[i]) {
         const BoundingSphere sphere = frame_sphere(bounds[i]->sphere);
         generic_.push_back(float_texel(glm::dvec4(sphere.center, sphere.radius)));
       } else {
-        generic_.push_back(float_texel(glm::dvec4(0, 0, 0, -1)));
+        generic_.push_back(float_texel(glm::dvec4(0, 0, 0, planes[i] ? kGenericPlane : kGenericUnbounded)));
       }
       generic_distances_ = generic_chains_ = 0;
       generic_node(index_of(scene_.objects[i]), true);
@@ -1199,6 +1230,12 @@ class Generator {
     }
     generic_.push_back({kGenericEnd, 0, 0, 1});
     generic_[0] = {std::uint32_t(n), std::uint32_t(lights.size()), flags, program_at};
+    std::size_t instructions = 0;
+    for (std::size_t t = program_at; t < generic_.size(); t += generic_[t][3]) ++instructions;
+    if (instructions > kGenericMaxInstructions)
+      generic_error("the scene is " + std::to_string(instructions) + " instructions of the generic program; it takes at most " +
+                        std::to_string(kGenericMaxInstructions) + " (each is one iteration of a loop, and lavapipe ends an invocation's loops after 65,535)",
+                    nullptr);
   }
 
   // The instructions of `node_index`'s distance at the point on top; `world`: that point is the
@@ -1239,6 +1276,12 @@ class Generator {
       case NodeCategory::Transform: {
         const TransformChain chain = transform_chain(node_index, world);
         const Similarity& to_local = chain.to_local;
+        const Node& bottom = scene_.nodes[std::size_t(chain.bottom)];
+        const NodeType& bottom_type = *types_.find_node_type(bottom.type);
+        if (bottom_type.category == NodeCategory::Primitive && !bottom_type.custom) {
+          generic_values(bottom, bottom_type, kPush, &chain, world);
+          return;
+        }
         if (chain.translations) {
           generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 0, 2});
           generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
@@ -1265,9 +1308,28 @@ class Generator {
     }
   }
 
-  void generic_values(const Node& node, const NodeType& type, GenericEffect effect) {
-    generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 1 + std::uint32_t(type.params.size())});
+  // A node type's instruction; for a primitive under a chain of transforms, the chain's move of
+  // the point (as PUSH_POINT) and its scale come first, in the same instruction.
+  void generic_values(const Node& node, const NodeType& type, GenericEffect effect, const TransformChain* chain = nullptr,
+                      bool world = false) {
+    const std::size_t at = generic_.size();
+    generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 0});
+    if (chain) {
+      const Similarity& to_local = chain->to_local;
+      if (chain->translations) {
+        generic_[at][2] = kGenericShift;
+        generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
+      } else {
+        generic_[at][2] = kGenericMatrix;
+        const glm::dmat3 m = to_local.scale * to_local.rotation;
+        for (int r = 0; r < 3; ++r)
+          generic_.push_back(float_texel(glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r])));
+        generic_.push_back(float_texel(glm::dvec4(chain->scale, 0, 0, 0)));
+      }
+      if (world) generic_[at][2] |= kGenericFromFrame;
+    }
     for (const ParamValue& v : node.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
+    generic_[at][3] = std::uint32_t(generic_.size() - at);
     if (effect == kPush && ++generic_distances_ > kGenericDistances)
       generic_error("the graph holds more than " + std::to_string(kGenericDistances) +
                         " distances at once here; the generic program's stack holds no more",
@@ -1302,13 +1364,27 @@ class Generator {
     w.line("        int at = pc + 1;");
     w.line("        pc += int(op.w);");
     w.line("        if (op.x >= GENERIC_FIRST_NODE) {");
+    w.line("            vec3 point = q0;  // a primitive's point: its own chain's move of the point on top");
+    w.line("            float scale = 1.0;");
+    w.line("            if (op.z != 0u) {");
+    w.line("                vec3 from = (op.z & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
+    w.line("                vec4 a = generic_vec4(at);");
+    w.line("                if ((op.z & " + code(kGenericShift) + ") != 0u) {");
+    w.line("                    point = from + a.xyz;");
+    w.line("                    at += 1;");
+    w.line("                } else {");
+    w.line("                    point = apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
+    w.line("                    scale = generic_vec4(at + 3).x;");
+    w.line("                    at += 4;");
+    w.line("                }");
+    w.line("            }");
     w.line("            float v = 0.0;");
     w.line("            switch (op.x) {");
     const std::vector<NodeType>& rows = node_types();
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const NodeType& t = rows[r];
       if (t.category != NodeCategory::Primitive && t.category != NodeCategory::Operation) continue;
-      const std::string inputs = t.category == NodeCategory::Primitive ? "q0" : t.max_inputs == 1 ? "s0" : "s1, s0";
+      const std::string inputs = t.category == NodeCategory::Primitive ? "point" : t.max_inputs == 1 ? "s0" : "s1, s0";
       w.line("            case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(" +
              inputs + generic_arguments(t.params) + "); break;  // " + t.name);
     }
@@ -1318,11 +1394,12 @@ class Generator {
     w.line("            } else if (op.y == 2u) {  // the top two become one");
     w.line("                s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
     w.line("            }");
-    w.line("            s0 = v;");
+    w.line("            s0 = scale * v;");
     w.line("        } else if (op.x == GENERIC_OBJECT) {");
     w.line("            vec4 sphere = generic_vec4(at);");
     w.line("            bool enter = (only < 0 || only == int(op.y)) &&");
-    w.line("                         (sphere.w < 0.0 || length(p0 - sphere.xyz) - sphere.w < hit.distance);");
+    w.line("                         (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
+    w.line("                                          : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
     w.line("            if (!enter) {");
     w.line("                pc = int(op.z);");
     w.line("            }");

@@ -108,7 +108,13 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
                          nullptr);
 }
 
-Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize size) {
+Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize bytes) {
+  // A power of two, always: llvmpipe compiles a kernel for whether each bound resource's size is
+  // a power of two, a texel buffer's too. The generic program's block changes length with the
+  // structure, and a warm-up with a block of the other kind left the first real dispatch to
+  // compile the kernel again (4 s in the viewer, where a structural edit should cost nothing).
+  VkDeviceSize size = 16;
+  while (size < bytes) size *= 2;
   Result<Buffer> buffer = vk.create_buffer(
       size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);

@@ -452,8 +452,9 @@ Status Renderer::set_program(PreparedProgram prepared) {
 
 Status Renderer::write_params(const ParamLayout& layout, const ParamBlock& values) {
   Internals& in = *internals_;
+  // The buffer is a power of two (create_param_buffer): a block that fits keeps it.
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(layout.size_bytes(), 16);
-  if (!in.params.buffer.buffer || in.params.buffer.size != params_bytes) {
+  if (!in.params.buffer.buffer || in.params.buffer.size < params_bytes) {
     Result<ParamBuffer> params = create_param_buffer(in.vk, params_bytes);
     if (!params) return params.errors();
     in.params = std::move(params.value());

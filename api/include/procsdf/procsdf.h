@@ -96,6 +96,10 @@ struct RendererOptions {
   // (backend().take_warnings() says so once).
   bool disk_cache = true;
   std::string cache_dir;
+  // The generic program (GeneratorOptions::generic): one kernel for every scene of built-in types,
+  // so set_scene with another structure compiles nothing. Slower per sample than the scene's own
+  // kernel; a scene it cannot take (custom types) fails with the reason.
+  bool generic = false;
 };
 
 // progress(done, total) after each pass; cancelled() asked after each pass (true stops early,
