@@ -1,8 +1,9 @@
 cmake_policy(SET CMP0057 NEW)
 # ctest helper (cmake -P): runs `procsdf bench --quick` and checks the CSV's shape (not its
 # times): the header, seven columns a row, numeric samples/seconds/errors, samples doubling from 1
-# for every scene of the quick suite, the SVG plot written, and the summary with the grid pair's
-# side-by-side cost.
+# for every scene of the quick suite, the SVG plot written, the summary with the grid pair's
+# side-by-side cost, and the edits' CSV: a row per edit, where only the own kernels build a
+# pipeline (a parameter edit and the generic program's structural edit build none).
 execute_process(COMMAND ${PROCSDF} bench --quick --csv ${WORK}/bench.csv --plot ${WORK}/bench.svg
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -45,3 +46,25 @@ string(FIND "${out}" "grid_thousand / grid_ten, side by side" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "no side-by-side cost of the grid pair:\n${out}")
 endif()
+file(STRINGS ${WORK}/edits.csv edit_lines)
+list(LENGTH edit_lines edit_count)
+list(GET edit_lines 0 edit_header)
+if(NOT edit_header STREQUAL "scene,edit,ms,switch_ms,glslang_ms,pipeline_ms,first_dispatch_ms,pipelines_built,device")
+  message(FATAL_ERROR "unexpected edits CSV header: ${edit_header}")
+endif()
+if(NOT edit_count EQUAL 5)
+  message(FATAL_ERROR "expected four edits in edits.csv, got:\n${edit_lines}")
+endif()
+list(REMOVE_AT edit_lines 0)
+foreach(line ${edit_lines})
+  if(NOT line MATCHES "^twenty_nodes,\"([^\"]+)\",${number},${number},${number},${number},${number},([0-9]+),\"[^\"]*\"$")
+    message(FATAL_ERROR "an edits row not of the expected form: ${line}")
+  endif()
+  set(expected_built 1)
+  if(CMAKE_MATCH_1 STREQUAL "parameter" OR CMAKE_MATCH_1 STREQUAL "structure, generic program")
+    set(expected_built 0)
+  endif()
+  if(NOT CMAKE_MATCH_2 EQUAL expected_built)
+    message(FATAL_ERROR "the edit '${CMAKE_MATCH_1}' built ${CMAKE_MATCH_2} pipelines, expected ${expected_built}")
+  endif()
+endforeach()

@@ -43,7 +43,7 @@ std::vector<Scene> builtin_scenes() {
   std::vector<Scene> out;
   for (const char* name : {"primitives", "taj17", "glass_metal", "lights"})
     out.push_back(load_file(std::string("samples/bench/") + name + ".json"));
-  out.push_back(load_file("tests/data/perf/twenty_nodes.json"));
+  out.push_back(load_file("samples/bench/edit/twenty_nodes.json"));
   out.push_back(load_file("samples/scenes/every_node.json"));
   return out;
 }
@@ -228,7 +228,7 @@ TEST_CASE("generic program: renders equal the scene's own kernel within noise") 
 
 TEST_CASE("generic program: a structural edit compiles nothing and renders what a fresh renderer does") {
   auto context = test::make_context();
-  const Scene a = load_file("tests/data/perf/twenty_nodes.json");
+  const Scene a = load_file("samples/bench/edit/twenty_nodes.json");
   const Scene b = load_file("samples/scenes/every_node.json");
   const CompiledScene generic_a = program_of(a, true), generic_b = program_of(b, true);
   REQUIRE(generic_a.layout.size_bytes() != generic_b.layout.size_bytes());

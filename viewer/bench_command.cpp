@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -483,6 +484,124 @@ Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::pat
   return cost;
 }
 
+// The edits of a scene as the viewer makes them, measured in one process: a parameter edit, and
+// one structural edit (the scene's first smooth_union made a union) taken three ways: by the
+// generic program (kept warm, as the viewer keeps it), by the scene's own kernel with its SPIR-V
+// from the disk cache, and by its own kernel through glslang. Each time runs from the edit to the
+// end of one sample of the whole image, the least of three rounds, on a renderer that had the
+// scene before the edit. The driver's compile (lavapipe: LLVM at the first dispatch) is in the
+// own kernels' times; Mesa's shader cache serves it unless --no-cache turned it off.
+bool mesa_cache_off() {
+  const char* v = std::getenv("MESA_SHADER_CACHE_DISABLE");
+  return v && (std::string(v) == "true" || std::string(v) == "1");
+}
+
+struct EditTiming {
+  std::string edit;
+  double ms = INFINITY;     // the edit and one sample
+  double switch_ms = 0;     // the edit alone: the program switch, or the parameter write
+  double glslang_ms = 0, pipeline_ms = 0, first_dispatch_ms = 0;  // of the least round
+  std::size_t pipelines_built = 0;                                // in the least round
+};
+
+Result<std::vector<EditTiming>> measure_edits(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
+                                              const LoadOptions& load_options, const fs::path& cache_dir) {
+  Result<Scene> loaded = load_scene_file(file.string(), load_options);
+  if (!loaded) return loaded.errors();
+  Scene before = std::move(loaded).value();
+  before.render.width = b.width;
+  before.render.height = b.height;
+  Scene after = before;
+  auto smooth = std::find_if(after.nodes.begin(), after.nodes.end(), [](const Node& n) { return n.type == "smooth_union"; });
+  if (smooth == after.nodes.end())
+    return make_error("the edit scene has no smooth_union node to make a union", file.string());
+  smooth->type = "union";
+  smooth->params.clear();
+  Scene nudged = before;  // a parameter edit: the first sphere's radius, 1% larger
+  auto sphere = std::find_if(nudged.nodes.begin(), nudged.nodes.end(), [](const Node& n) { return n.type == "sphere"; });
+  if (sphere == nudged.nodes.end()) return make_error("the edit scene has no sphere to resize", file.string());
+  sphere->params[0].v *= 1.01;
+  for (const Scene* s : {&after, &nudged})
+    if (Diagnostics d = validate_scene(*s); !d.empty()) return d;
+
+  GeneratorOptions generic;
+  generic.generic = true;
+  Result<CompiledScene> own_before = compile_scene(before), own_after = compile_scene(after);
+  Result<CompiledScene> generic_before = compile_scene(before, generic), generic_after = compile_scene(after, generic);
+  for (const auto* r : {&own_before, &own_after, &generic_before, &generic_after})
+    if (!*r) return r->errors();
+
+  auto renderer_with = [&](const CompiledScene& program, bool disk_cache) -> Result<std::unique_ptr<vk::Renderer>> {
+    vk::RendererOptions options;
+    options.disk_cache = disk_cache;
+    options.cache_dir = cache_dir.string();
+    return vk::Renderer::create(context, program, b.width, b.height, options);
+  };
+  // One round: `edit` on `r`, then a sample of every pixel.
+  auto round = [&](vk::Renderer& r, EditTiming& t, const std::function<Status()>& edit) -> Status {
+    const std::size_t pipelines = r.pipelines_created();
+    const auto start = std::chrono::steady_clock::now();
+    if (Status s = edit(); !s) return s;
+    const double switch_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    r.reset_accumulation();
+    if (Status s = r.render(1); !s) return s;
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (ms < t.ms) {
+      const vk::RenderStats st = r.stats();
+      t.ms = ms;
+      t.switch_ms = switch_ms;
+      t.glslang_ms = st.glslang_ms;
+      t.pipeline_ms = st.pipeline_ms;
+      t.first_dispatch_ms = st.first_dispatch_ms;
+      t.pipelines_built = r.pipelines_created() - pipelines;
+    }
+    return Ok{};
+  };
+  constexpr int kRounds = 3;
+  std::vector<EditTiming> out(4);
+  out[0].edit = "parameter";
+  out[1].edit = "structure, generic program";
+  out[2].edit = "structure, own kernel, SPIR-V from the disk cache";
+  out[3].edit = "structure, own kernel, glslang";
+  {
+    Result<std::unique_ptr<vk::Renderer>> r = renderer_with(*own_before, b.disk_cache);
+    if (!r) return r.errors();
+    for (int k = 0; k < kRounds; ++k) {
+      Result<ParamBlock> block = pack_parameters(k % 2 == 0 ? nudged : before, *own_before);
+      if (!block) return block.errors();
+      if (Status s = round(**r, out[0], [&] { return (*r)->update_params(*block); }); !s) return s.errors();
+      out[0].glslang_ms = out[0].pipeline_ms = out[0].first_dispatch_ms = 0;  // of the program, not the edit
+    }
+  }
+  {
+    Result<std::unique_ptr<vk::Renderer>> r = renderer_with(*generic_before, b.disk_cache);
+    if (!r) return r.errors();
+    for (int k = 0; k < kRounds; ++k) {
+      if (Status s = round(**r, out[1], [&] { return (*r)->set_program(*generic_after); }); !s) return s.errors();
+      if (Status s = (*r)->set_program(*generic_before); !s) return s.errors();
+    }
+    out[1].glslang_ms = out[1].pipeline_ms = out[1].first_dispatch_ms = 0;
+  }
+  // The own kernel, each round on a renderer of its own (a renderer keeps the programs it had).
+  for (const bool from_disk : {true, false}) {
+    EditTiming& t = out[from_disk ? 2 : 3];
+    if (from_disk && !b.disk_cache) {
+      t.ms = -1;  // --no-cache: not measured
+      continue;
+    }
+    if (from_disk) {  // fills the disk cache with the edited structure's SPIR-V
+      Result<std::unique_ptr<vk::Renderer>> filler = renderer_with(*own_after, true);
+      if (!filler) return filler.errors();
+    }
+    for (int k = 0; k < kRounds; ++k) {
+      Result<std::unique_ptr<vk::Renderer>> r = renderer_with(*own_before, from_disk);
+      if (!r) return r.errors();
+      if (Status s = round(**r, t, [&] { return (*r)->set_program(*own_after); }); !s) return s.errors();
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 int bench_command(int argc, char** argv) {
@@ -602,6 +721,41 @@ int bench_command(int argc, char** argv) {
     std::printf("footprint threshold's bias (relMSE of its converged image against the fixed threshold's):");
     for (const auto& [scene, bias] : footprint_biases) std::printf(" %s %.2g", scene.c_str(), bias);
     std::printf("\n");
+  }
+  {
+    // The edits of the 20-node graph (edit/ of the suite), with a CSV of their own beside the main one.
+    const fs::path edit_file = dir / "edit" / "twenty_nodes.json";
+    if (fs::exists(edit_file)) {
+      Result<std::vector<EditTiming>> edits =
+          measure_edits(**context, edit_file, b, load_options, cache_dir.empty() ? fs::path("bench-cache") : cache_dir);
+      if (!edits) {
+        for (const Diagnostic& d : edits.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+        ++failures;
+      } else {
+        const fs::path edits_csv = fs::path(csv_file).parent_path() / "edits.csv";
+        std::FILE* f = std::fopen(edits_csv.string().c_str(), "w");
+        if (f) std::fprintf(f, "scene,edit,ms,switch_ms,glslang_ms,pipeline_ms,first_dispatch_ms,pipelines_built,device\n");
+        std::printf("edits of %s, from the edit to the end of one sample of %dx%d (least of 3 rounds%s):\n",
+                    edit_file.stem().string().c_str(), b.width, b.height,
+                    no_cache ? "; no SPIR-V disk cache, no Mesa cache"
+                    : mesa_cache_off() ? "; Mesa's shader cache off (MESA_SHADER_CACHE_DISABLE)"
+                                       : "; Mesa's shader cache on");
+        for (const EditTiming& t : *edits) {
+          if (t.ms < 0) {
+            std::printf("  %-50s not measured (--no-cache)\n", t.edit.c_str());
+            continue;
+          }
+          std::printf("  %-50s %8.1f ms, the switch %.1f of it (glslang %.1f, pipeline %.1f, first dispatch %.1f; "
+                      "%zu pipelines built)\n",
+                      t.edit.c_str(), t.ms, t.switch_ms, t.glslang_ms, t.pipeline_ms, t.first_dispatch_ms, t.pipelines_built);
+          if (f)
+            std::fprintf(f, "%s,\"%s\",%.3f,%.3f,%.3f,%.3f,%.3f,%zu,\"%s\"\n", edit_file.stem().string().c_str(),
+                         t.edit.c_str(), t.ms, t.switch_ms, t.glslang_ms, t.pipeline_ms, t.first_dispatch_ms,
+                         t.pipelines_built, (*context)->device().name.c_str());
+        }
+        if (f) std::fclose(f);
+      }
+    }
   }
   const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
   std::vector<SceneResult> on;

@@ -747,9 +747,11 @@ class Generator {
   }
 
   // The shader's first part: the interface, the parameter block and its private copies.
-  void write_head(CodeWriter& w, std::set<std::string>& written, const std::string& comment) {
+  void write_head(CodeWriter& w, std::set<std::string>& written, const std::string& comment,
+                  const std::vector<std::string>& extensions = {}) {
     w.line("#version 460");
     w.line("#extension GL_GOOGLE_cpp_style_line_directive : require");
+    for (const std::string& e : extensions) w.line("#extension " + e + " : require");
     w.line(comment);
     write_template(w, "interface.glsl", written);
     write_template(w, "common.glsl", written);
@@ -1358,7 +1360,12 @@ class Generator {
     w.line("    // The stacks, top first: distances, and points (chains of transforms).");
     w.line("    float s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0, s6 = 0.0, s7 = 0.0;");
     w.line("    vec3 q0 = p1, q1 = p1, q2 = p1, q3 = p1, q4 = p1, q5 = p1;");
+    w.line("    // Every lane of a subgroup runs the same instruction: lavapipe (and a GPU) runs each case");
+    w.line("    // of the switch that any lane is at, so lanes at different instructions would each pay");
+    w.line("    // for all. An object is skipped only where no lane needs it; a lane that did not, takes");
+    w.line("    // no part in its result (`taking`).");
     w.line("    int pc = int(generic_words(0).w);");
+    w.line("    bool taking = false;");
     w.line("    for (;;) {");
     w.line("        uvec4 op = generic_words(pc);");
     w.line("        int at = pc + 1;");
@@ -1397,15 +1404,15 @@ class Generator {
     w.line("            s0 = scale * v;");
     w.line("        } else if (op.x == GENERIC_OBJECT) {");
     w.line("            vec4 sphere = generic_vec4(at);");
-    w.line("            bool enter = (only < 0 || only == int(op.y)) &&");
-    w.line("                         (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
-    w.line("                                          : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
-    w.line("            if (!enter) {");
+    w.line("            taking = (only < 0 || only == int(op.y)) &&");
+    w.line("                     (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
+    w.line("                                      : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
+    w.line("            if (!subgroupAny(taking)) {");
     w.line("                pc = int(op.z);");
     w.line("            }");
     w.line("            q0 = p1;");
     w.line("        } else if (op.x == GENERIC_CLOSE) {");
-    w.line("            if (s0 < hit.distance) { hit.distance = s0; hit.object = int(op.y); }");
+    w.line("            if (taking && s0 < hit.distance) { hit.distance = s0; hit.object = int(op.y); }");
     w.line("        } else if (op.x == GENERIC_PUSH_POINT) {");
     w.line("            vec3 from = op.y != 0u ? p0 : q0;");
     w.line("            vec4 a = generic_vec4(at);");
@@ -1468,7 +1475,8 @@ class Generator {
   Result<CompiledScene> write_generic() {
     CodeWriter w(kGeneratedName);
     std::set<std::string> written;
-    write_head(w, written, "// The generic program of procsdf: the scene is data, in the block's array generic.");
+    write_head(w, written, "// The generic program of procsdf: the scene is data, in the block's array generic.",
+               {"GL_KHR_shader_subgroup_vote"});
     w.line("#define PROCSDF_GENERIC_BASE " + std::to_string(generic_texel_));
     write_template(w, "generic_scene.glsl", written);
     write_template(w, "nodes/similarity.glsl", written);
