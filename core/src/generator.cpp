@@ -1054,16 +1054,10 @@ class Generator {
 
   // ---- the generic program (GeneratorOptions::generic) ----
   // The data the generic kernel interprets (the tables: glsl_templates/generic_scene.glsl) and
-  // its interpreter, scene_field. The program is every object's distance in scene order, as
-  // instructions of a stack machine: a header texel (x the code, y and z arguments, w the length
-  // in texels) and the values that follow it.
+  // its interpreter, scene_field. The program is every object's distance, in the order
+  // flatten_objects gives the objects, as instructions of a stack machine: a header texel (x the
+  // code and its flags, y and z arguments, w the length in texels) and the values that follow.
   //   END                the program's end.
-  //   OBJECT y z         object y starts, its bounding sphere following (radius kGenericUnbounded
-  //                      or kGenericPlane: none). Unless `only` is -1 or y, and the sphere is
-  //                      nearer than the nearest distance so far (a plane: scene_field is asked
-  //                      for planes), the program goes on at texel z (the next object). The point
-  //                      on top becomes the world point.
-  //   CLOSE y            the distance on top is object y's.
   //   PUSH_POINT y z     a chain of transforms: the point on top (y 0) or the frame-relative
   //                      point p0 (y 1: the chain is at the top of the graph, the frame's origin
   //                      folded in) moved by a shift (z 0) or a 3x4 matrix (z 1), following.
@@ -1074,9 +1068,17 @@ class Generator {
   //                      parameters, one texel each. The chain in the instruction saves two
   //                      iterations of the interpreter's loop for the commonest pattern, a
   //                      placed primitive.
+  // An object's first instruction opens it (kGenericOpens): two texels right after the header
+  // hold its bounding sphere (radius kGenericUnbounded or kGenericPlane: none) and its index and
+  // the texel after its last instruction. Unless `only` is -1 or the object, and the sphere is
+  // nearer than the nearest distance so far (a plane: scene_field is asked for planes), the
+  // program goes on there; else the point on top becomes the world point. Its last instruction
+  // closes it (kGenericCloses): the distance on top is the object's. Each iteration of the loop
+  // costs every case of the switch on lavapipe, which runs both sides of every branch, so the
+  // instructions are as few as the graph allows.
   // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
-  static constexpr std::uint32_t kGenericEnd = 0, kGenericObject = 1, kGenericClose = 2, kGenericPushPoint = 3,
-                                 kGenericPopPoint = 4, kGenericFirstNode = 8;
+  static constexpr std::uint32_t kGenericEnd = 0, kGenericPushPoint = 3, kGenericPopPoint = 4, kGenericFirstNode = 8;
+  static constexpr std::uint32_t kGenericCodeMask = 0xff, kGenericOpens = 0x100, kGenericCloses = 0x200;
   // A primitive's own chain (its header's z): none, a shift, or a 3x4 matrix and a scale;
   // kGenericFromFrame: read from p0 (the chain is at the top of the graph).
   static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
@@ -1217,18 +1219,21 @@ class Generator {
     generic_[4] = {objects_at, lights_at, planes_at, std::uint32_t(plane_count)};
     const std::uint32_t program_at = std::uint32_t(generic_.size());
     for (std::size_t i : order) {
-      const std::size_t object_at = generic_.size();
-      generic_.push_back({kGenericObject, std::uint32_t(i), 0, 2});
-      if (bounds[i]) {
-        const BoundingSphere sphere = frame_sphere(bounds[i]->sphere);
-        generic_.push_back(float_texel(glm::dvec4(sphere.center, sphere.radius)));
-      } else {
-        generic_.push_back(float_texel(glm::dvec4(0, 0, 0, planes[i] ? kGenericPlane : kGenericUnbounded)));
-      }
+      const std::size_t first = generic_.size();
       generic_distances_ = generic_chains_ = 0;
       generic_node(index_of(scene_.objects[i]), true);
-      generic_.push_back({kGenericClose, std::uint32_t(i), 0, 1});
-      generic_[object_at][2] = std::uint32_t(generic_.size());
+      if (generic_.size() == first) continue;  // refused, and reported
+      Texel sphere = float_texel(glm::dvec4(0, 0, 0, planes[i] ? kGenericPlane : kGenericUnbounded));
+      if (bounds[i]) {
+        const BoundingSphere s = frame_sphere(bounds[i]->sphere);
+        sphere = float_texel(glm::dvec4(s.center, s.radius));
+      }
+      generic_.insert(generic_.begin() + std::ptrdiff_t(first + 1), {sphere, Texel{std::uint32_t(i), 0, 0, 0}});
+      if (generic_last_ > first) generic_last_ += 2;
+      generic_[first][0] |= kGenericOpens;
+      generic_[first][3] += 2;
+      generic_[generic_last_][0] |= kGenericCloses;
+      generic_[first + 2][1] = std::uint32_t(generic_.size());
     }
     generic_.push_back({kGenericEnd, 0, 0, 1});
     generic_[0] = {std::uint32_t(n), std::uint32_t(lights.size()), flags, program_at};
@@ -1285,9 +1290,11 @@ class Generator {
           return;
         }
         if (chain.translations) {
+          generic_last_ = generic_.size();
           generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 0, 2});
           generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
         } else {
+          generic_last_ = generic_.size();
           generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 1, 4});
           const glm::dmat3 m = to_local.scale * to_local.rotation;
           for (int r = 0; r < 3; ++r)
@@ -1299,6 +1306,7 @@ class Generator {
                         &node);
         generic_node(chain.bottom, false);
         --generic_chains_;
+        generic_last_ = generic_.size();
         if (chain.translations) {
           generic_.push_back({kGenericPopPoint, 0, 0, 1});
         } else {
@@ -1315,6 +1323,7 @@ class Generator {
   void generic_values(const Node& node, const NodeType& type, GenericEffect effect, const TransformChain* chain = nullptr,
                       bool world = false) {
     const std::size_t at = generic_.size();
+    generic_last_ = at;
     generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 0});
     if (chain) {
       const Similarity& to_local = chain->to_local;
@@ -1349,8 +1358,9 @@ class Generator {
 
   void write_generic_field(CodeWriter& w) {
     auto code = [](std::uint32_t c) { return std::to_string(c) + "u"; };
-    w.line("const uint GENERIC_OBJECT = " + code(kGenericObject) + ";");
-    w.line("const uint GENERIC_CLOSE = " + code(kGenericClose) + ";");
+    w.line("const uint GENERIC_CODE = " + code(kGenericCodeMask) + ";");
+    w.line("const uint GENERIC_OPENS = " + code(kGenericOpens) + ";");
+    w.line("const uint GENERIC_CLOSES = " + code(kGenericCloses) + ";");
     w.line("const uint GENERIC_PUSH_POINT = " + code(kGenericPushPoint) + ";");
     w.line("const uint GENERIC_POP_POINT = " + code(kGenericPopPoint) + ";");
     w.line("const uint GENERIC_FIRST_NODE = " + code(kGenericFirstNode) + ";");
@@ -1366,11 +1376,27 @@ class Generator {
     w.line("    // no part in its result (`taking`).");
     w.line("    int pc = int(generic_words(0).w);");
     w.line("    bool taking = false;");
+    w.line("    int object = -1;");
     w.line("    for (;;) {");
     w.line("        uvec4 op = generic_words(pc);");
     w.line("        int at = pc + 1;");
     w.line("        pc += int(op.w);");
-    w.line("        if (op.x >= GENERIC_FIRST_NODE) {");
+    w.line("        uint code = op.x & GENERIC_CODE;");
+    w.line("        if ((op.x & GENERIC_OPENS) != 0u) {");
+    w.line("            vec4 sphere = generic_vec4(at);");
+    w.line("            uvec4 opened = generic_words(at + 1);");
+    w.line("            at += 2;");
+    w.line("            object = int(opened.x);");
+    w.line("            taking = (only < 0 || only == object) &&");
+    w.line("                     (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
+    w.line("                                      : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
+    w.line("            if (!subgroupAny(taking)) {");
+    w.line("                pc = int(opened.y);");
+    w.line("                continue;");
+    w.line("            }");
+    w.line("            q0 = p1;");
+    w.line("        }");
+    w.line("        if (code >= GENERIC_FIRST_NODE) {");
     w.line("            vec3 point = q0;  // a primitive's point: its own chain's move of the point on top");
     w.line("            float scale = 1.0;");
     w.line("            if (op.z != 0u) {");
@@ -1386,7 +1412,7 @@ class Generator {
     w.line("                }");
     w.line("            }");
     w.line("            float v = 0.0;");
-    w.line("            switch (op.x) {");
+    w.line("            switch (code) {");
     const std::vector<NodeType>& rows = node_types();
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const NodeType& t = rows[r];
@@ -1402,29 +1428,22 @@ class Generator {
     w.line("                s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
     w.line("            }");
     w.line("            s0 = scale * v;");
-    w.line("        } else if (op.x == GENERIC_OBJECT) {");
-    w.line("            vec4 sphere = generic_vec4(at);");
-    w.line("            taking = (only < 0 || only == int(op.y)) &&");
-    w.line("                     (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
-    w.line("                                      : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
-    w.line("            if (!subgroupAny(taking)) {");
-    w.line("                pc = int(op.z);");
-    w.line("            }");
-    w.line("            q0 = p1;");
-    w.line("        } else if (op.x == GENERIC_CLOSE) {");
-    w.line("            if (taking && s0 < hit.distance) { hit.distance = s0; hit.object = int(op.y); }");
-    w.line("        } else if (op.x == GENERIC_PUSH_POINT) {");
+    w.line("        } else if (code == GENERIC_PUSH_POINT) {");
     w.line("            vec3 from = op.y != 0u ? p0 : q0;");
     w.line("            vec4 a = generic_vec4(at);");
     w.line("            vec3 moved = op.z == 0u ? from + a.xyz : apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
     w.line("            q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = moved;");
-    w.line("        } else if (op.x == GENERIC_POP_POINT) {");
+    w.line("        } else if (code == GENERIC_POP_POINT) {");
     w.line("            q0 = q1; q1 = q2; q2 = q3; q3 = q4; q4 = q5;");
     w.line("            if (op.y != 0u) {");
     w.line("                s0 *= generic_vec4(at).x;");
     w.line("            }");
     w.line("        } else {");
     w.line("            break;  // the end");
+    w.line("        }");
+    w.line("        if ((op.x & GENERIC_CLOSES) != 0u && taking && s0 < hit.distance) {");
+    w.line("            hit.distance = s0;");
+    w.line("            hit.object = object;");
     w.line("        }");
     w.line("    }");
     w.line("    return hit;");
@@ -1607,6 +1626,7 @@ class Generator {
   std::vector<Texel> generic_;
   std::size_t generic_texel_ = 0;
   int generic_distances_ = 0, generic_chains_ = 0;
+  std::size_t generic_last_ = 0;  // the header of the last instruction written
   std::set<std::string> generic_errors_;
   glm::dvec3 frame_origin_{0.0};
   Diagnostics errors_;
