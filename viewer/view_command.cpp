@@ -169,6 +169,7 @@ struct LiveScene {
   // the scene's own kernel compiles. `compiled` is it while `shows_generic`.
   bool shows_generic = false;
   bool generic_wanted = true;      // build (or rebuild) it when the worker is free
+  bool generic_broken = false;     // its build failed on this device: never again
   std::uint64_t generic_job = 0;   // the source hash of the worker's generic build, or 0
   std::string generic_refusal;     // why the live scene has no generic program, as last logged
 };
@@ -469,7 +470,10 @@ int view_command(int argc, char** argv) {
     if (std::optional<ProgramWorker::Finished> done = worker.take(); done && done->source_hash == live.generic_job) {
       live.generic_job = 0;
       if (!done->program) {
-        report(done->program.errors(), title_error);
+        // The device cannot build it (it needs subgroup votes): edits compile, as without it.
+        live.generic_broken = true;
+        log_line("the generic program does not build here (" + done->program.errors().front().format() +
+                 "); structural edits compile");
       } else {
         r.keep_warm(std::move(done->program.value()));
         char text[160];
@@ -516,7 +520,7 @@ int view_command(int argc, char** argv) {
       worker.start(live.pending->compiled);
     }
     // The generic program, once the first sample of the image is up (its build holds the queue).
-    if (live.generic_wanted && !live.pending && !worker.busy() && r.samples_done() > 0) {
+    if (live.generic_wanted && !live.generic_broken && !live.pending && !worker.busy() && r.samples_done() > 0) {
       live.generic_wanted = false;
       Result<CompiledScene> generic = compile_scene(live.scene, generic_options());
       if (!generic) {
