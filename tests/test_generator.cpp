@@ -366,8 +366,8 @@ TEST_CASE("generator: a plane object is intersected with culling and marched wit
   CHECK(count(field, "only == 0) && planes) {") == 1);
   CHECK(count(field, "sdf_plane(") == 2);  // the floor, under `planes`; the wall, in its union
   const std::string crossing = function_body(culled->source, "out float t_surface, out int object) {");
-  CHECK(count(crossing, "float slope = ") == 1);
-  CHECK(count(crossing, "object = 0;") == 1);
+  CHECK(count(crossing, "meet_plane(") == 1);  // one plane, object 0's
+  CHECK(count(crossing, "meet_plane(g_plane0, 0, ") == 1);
   // Moving the floor is a value: the same source, another block.
   scene.nodes[1].params[0].v.x = 40;
   const auto turned = compile_scene(scene);
@@ -379,7 +379,7 @@ TEST_CASE("generator: a plane object is intersected with culling and marched wit
   const auto plain = compile_scene(scene);
   REQUIRE(plain.ok());
   CHECK(count(plain->source, "&& planes) {") == 0);
-  CHECK(count(function_body(plain->source, "out float t_surface, out int object) {"), "float slope = ") == 0);
+  CHECK(count(function_body(plain->source, "out float t_surface, out int object) {"), "meet_plane(") == 0);
   scene.render.culling = true;
   const auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe});
   REQUIRE(probe.ok());
