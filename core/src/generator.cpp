@@ -1236,9 +1236,11 @@ class Generator {
       generic_[first + 2][1] = std::uint32_t(generic_.size());
     }
     generic_.push_back({kGenericEnd, 0, 0, 1});
+    generic_.resize(generic_.size() + generic_padding(), Texel{});
     generic_[0] = {std::uint32_t(n), std::uint32_t(lights.size()), flags, program_at};
     std::size_t instructions = 0;
-    for (std::size_t t = program_at; t < generic_.size(); t += generic_[t][3]) ++instructions;
+    for (std::size_t t = program_at; generic_[t][0] != kGenericEnd; t += generic_[t][3]) ++instructions;
+    ++instructions;  // the end
     if (instructions > kGenericMaxInstructions)
       generic_error("the scene is " + std::to_string(instructions) + " instructions of the generic program; it takes at most " +
                         std::to_string(kGenericMaxInstructions) + " (each is one iteration of a loop, and lavapipe ends an invocation's loops after 65,535)",
@@ -1348,12 +1350,32 @@ class Generator {
     if (effect == kCombine) --generic_distances_;
   }
 
-  // A node's or material's parameters as arguments read from the texels that follow `at`.
+  // A node's or material's parameters as arguments: the texels a0, a1, ... read before the switch
+  // (generic_values_read). lavapipe runs every case, so a read in each case's arguments was a read
+  // per case and parameter at every instruction; these are a few per instruction.
   static std::string generic_arguments(const std::vector<ParamSpec>& params) {
     std::string out;
     for (std::size_t k = 0; k < params.size(); ++k)
-      out += ", generic_vec4(at + " + std::to_string(k) + ")" + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
+      out += ", a" + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
     return out;
+  }
+  // The declaration of a0, a1, ... from the texels at `at` on: as many as the built-in type with
+  // the most parameters has (of `rows`).
+  template <typename Rows>
+  static std::string generic_values_read(const Rows& rows) {
+    std::size_t most = 0;
+    for (const auto& row : rows) most = std::max(most, row.params.size());
+    std::string out = "vec4 ";
+    for (std::size_t k = 0; k < most; ++k)
+      out += (k ? ", a" : "a") + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
+    return most == 0 ? "" : out + ";";
+  }
+  // The texels past the program's end that reading a0, a1, ... may touch.
+  static std::size_t generic_padding() {
+    std::size_t most = 0;
+    for (const NodeType& t : node_types()) most = std::max(most, t.params.size());
+    for (const MaterialType& m : material_types()) most = std::max(most, m.params.size());
+    return most;
   }
 
   void write_generic_field(CodeWriter& w) {
@@ -1411,6 +1433,7 @@ class Generator {
     w.line("                    at += 4;");
     w.line("                }");
     w.line("            }");
+    w.line("            " + generic_values_read(node_types()));
     w.line("            float v = 0.0;");
     w.line("            switch (code) {");
     const std::vector<NodeType>& rows = node_types();
@@ -1459,6 +1482,7 @@ class Generator {
       w.line("    }");
       w.line("    uvec4 m = generic_object(object);");
       w.line("    int at = int(m.y);");
+      w.line("    " + generic_values_read(material_types()));
       w.line("    switch (m.x) {");
       const std::vector<MaterialType>& rows = material_types();
       for (std::size_t r = 0; r < rows.size(); ++r)
