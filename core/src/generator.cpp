@@ -1082,9 +1082,11 @@ class Generator {
   // A primitive's own chain (its header's z): none, a shift, or a 3x4 matrix and a scale;
   // kGenericFromFrame: read from p0 (the chain is at the top of the graph).
   static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
-  // An object's sphere radius (OBJECT) when it has no bounds: marched everywhere, or a plane met
-  // by intersection, marched only where scene_field is asked for planes.
+  // An object's sphere radius (its opening texels) when it has no bounds: marched everywhere, or
+  // a plane met by intersection, marched only where scene_field is asked for planes.
   static constexpr double kGenericUnbounded = -1, kGenericPlane = -2;
+  // The flags of the first texel (GENERIC_FLAG_* in generic_scene.glsl).
+  static constexpr std::uint32_t kGenericFlagHitObjectNormals = 1, kGenericFlagSceneBounds = 2;
   // The interpreter's stacks, in registers: distances live at once, and transform chains nested
   // within one another (the world point is the points' bottom).
   static constexpr int kGenericDistances = 8, kGenericNestedChains = 5;
@@ -1092,9 +1094,9 @@ class Generator {
   // its size at each level of sharing.
   static constexpr std::size_t kGenericMaxTexels = 1 << 16;
   // The whole program runs at each evaluation (less the objects culled), one loop iteration an
-  // instruction: 56 for taj17's 17 objects, 23 for the 20-node graph. A few hundred evaluations
-  // a sample then stay within lavapipe's loop limit; larger scenes (many objects: they want the
-  // hierarchy) are the scene's own kernel's.
+  // instruction: 22 for taj17's 17 objects, 15 for the 20-node graph, 35 for the every-node
+  // sample. A few hundred evaluations a sample then stay within lavapipe's loop limit; larger
+  // scenes (many objects: they want the hierarchy) are the scene's own kernel's.
   static constexpr std::size_t kGenericMaxInstructions = 256;
   enum GenericEffect : std::uint32_t { kPush = 0, kReplace = 1, kCombine = 2 };
   using Texel = std::array<std::uint32_t, 4>;
@@ -1156,7 +1158,7 @@ class Generator {
       if (!bounds[i] && !planes[i]) order.push_back(i);
     for (std::size_t i = 0; i < n; ++i)
       if (bounds[i]) order.push_back(i);
-    std::uint32_t flags = culled ? 1u : 0u;  // GENERIC_FLAG_HIT_OBJECT_NORMALS
+    std::uint32_t flags = culled ? kGenericFlagHitObjectNormals : 0u;
     std::vector<std::size_t> bounded;
     for (std::size_t i = 0; i < n; ++i)
       if (bounds[i]) bounded.push_back(i);
@@ -1164,7 +1166,7 @@ class Generator {
     if (!bounded.empty() && bounded.size() + plane_count == n) {
       Bounds all = *bounds[bounded[0]];
       for (std::size_t i : bounded) all = enclose(all, *bounds[i]);
-      flags |= 2u;  // GENERIC_FLAG_SCENE_BOUNDS
+      flags |= kGenericFlagSceneBounds;
       const BoundingSphere sphere = frame_sphere(all.sphere);
       const BoundingBox box = frame_box(all.box);
       generic_[1] = float_texel(glm::dvec4(sphere.center, sphere.radius));
