@@ -1067,7 +1067,8 @@ class Generator {
   //                      kGenericMatrix, kGenericFromFrame), its values first; then its
   //                      parameters, one texel each. The chain in the instruction saves two
   //                      iterations of the interpreter's loop for the commonest pattern, a
-  //                      placed primitive.
+  //                      placed primitive, and an operation that takes a placed primitive
+  //                      (kCombineWith) one more.
   // An object's first instruction opens it (kGenericOpens): two texels right after the header
   // hold its bounding sphere (radius kGenericUnbounded or kGenericPlane: none) and its index and
   // the texel after its last instruction. Unless `only` is -1 or the object, and the sphere is
@@ -1098,7 +1099,10 @@ class Generator {
   // sample. A few hundred evaluations a sample then stay within lavapipe's loop limit; larger
   // scenes (many objects: they want the hierarchy) are the scene's own kernel's.
   static constexpr std::size_t kGenericMaxInstructions = 256;
-  enum GenericEffect : std::uint32_t { kPush = 0, kReplace = 1, kCombine = 2 };
+  // A node instruction's effect on the distances: push its own; replace the top by it (a unary
+  // operation); the top two become one (a binary operation); a primitive's own taken at once by
+  // a binary operation with the top, which it replaces (the pattern union(..., placed primitive)).
+  enum GenericEffect : std::uint32_t { kPush = 0, kReplace = 1, kCombine = 2, kCombineWith = 3 };
   using Texel = std::array<std::uint32_t, 4>;
 
   static std::uint32_t float_bits(double v) {
@@ -1280,19 +1284,15 @@ class Generator {
           return;
         }
         for (std::size_t i = 1; i < node.inputs.size(); ++i) {
+          if (generic_placed_primitive(index_of(node.inputs[i]), world, kCombineWith, &node)) continue;
           generic_node(index_of(node.inputs[i]), world);
           generic_values(node, type, kCombine);
         }
         return;
       case NodeCategory::Transform: {
+        if (generic_placed_primitive(node_index, world, kPush)) return;
         const TransformChain chain = transform_chain(node_index, world);
         const Similarity& to_local = chain.to_local;
-        const Node& bottom = scene_.nodes[std::size_t(chain.bottom)];
-        const NodeType& bottom_type = *types_.find_node_type(bottom.type);
-        if (bottom_type.category == NodeCategory::Primitive && !bottom_type.custom) {
-          generic_values(bottom, bottom_type, kPush, &chain, world);
-          return;
-        }
         if (chain.translations) {
           generic_last_ = generic_.size();
           generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 0, 2});
@@ -1322,20 +1322,49 @@ class Generator {
     }
   }
 
+  // The instruction of a placed primitive (a built-in primitive, alone or under a chain of built-in
+  // transforms) with `effect`; with kCombineWith, `combine` is the binary operation that takes it
+  // at once. False, and nothing written, where `node_index` is no placed primitive.
+  bool generic_placed_primitive(int node_index, bool world, GenericEffect effect, const Node* combine = nullptr) {
+    int bottom = node_index;
+    while (true) {
+      const NodeType& t = *types_.find_node_type(scene_.nodes[std::size_t(bottom)].type);
+      if (!t.is_similarity()) break;
+      bottom = index_of(scene_.nodes[std::size_t(bottom)].inputs[0]);
+    }
+    const Node& node = scene_.nodes[std::size_t(bottom)];
+    const NodeType& type = *types_.find_node_type(node.type);
+    if (type.category != NodeCategory::Primitive || type.custom) return false;
+    if (bottom == node_index) {
+      generic_values(node, type, effect, nullptr, world, combine);
+    } else {
+      const TransformChain chain = transform_chain(node_index, world);
+      generic_values(node, type, effect, &chain, world, combine);
+    }
+    return true;
+  }
+
   // A node type's instruction; for a primitive under a chain of transforms, the chain's move of
-  // the point (as PUSH_POINT) and its scale come first, in the same instruction.
+  // the point (as PUSH_POINT) and its scale come first, in the same instruction; for one that a
+  // binary operation takes at once (kCombineWith), the operation's code is the third byte of x,
+  // and its values follow the primitive's (z's second byte: how far).
   void generic_values(const Node& node, const NodeType& type, GenericEffect effect, const TransformChain* chain = nullptr,
-                      bool world = false) {
+                      bool world = false, const Node* combine = nullptr) {
     const std::size_t at = generic_.size();
     generic_last_ = at;
     generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 0});
+    if (combine) {
+      const NodeType& combine_type = *types_.find_node_type(combine->type);
+      generic_[at][0] |= (kGenericFirstNode + node_row(combine_type)) << 16;
+      generic_[at][2] |= std::uint32_t(type.params.size()) << 8;
+    }
     if (chain) {
       const Similarity& to_local = chain->to_local;
       if (chain->translations) {
-        generic_[at][2] = kGenericShift;
+        generic_[at][2] |= kGenericShift;
         generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
       } else {
-        generic_[at][2] = kGenericMatrix;
+        generic_[at][2] |= kGenericMatrix;
         const glm::dmat3 m = to_local.scale * to_local.rotation;
         for (int r = 0; r < 3; ++r)
           generic_.push_back(float_texel(glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r])));
@@ -1344,6 +1373,8 @@ class Generator {
       if (world) generic_[at][2] |= kGenericFromFrame;
     }
     for (const ParamValue& v : node.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
+    if (combine)
+      for (const ParamValue& v : combine->params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
     generic_[at][3] = std::uint32_t(generic_.size() - at);
     if (effect == kPush && ++generic_distances_ > kGenericDistances)
       generic_error("the graph holds more than " + std::to_string(kGenericDistances) +
@@ -1355,21 +1386,28 @@ class Generator {
   // A node's or material's parameters as arguments: the texels a0, a1, ... read before the switch
   // (generic_values_read). lavapipe runs every case, so a read in each case's arguments was a read
   // per case and parameter at every instruction; these are a few per instruction.
-  static std::string generic_arguments(const std::vector<ParamSpec>& params) {
+  static std::string generic_arguments(const std::vector<ParamSpec>& params, const std::string& name = "a") {
     std::string out;
     for (std::size_t k = 0; k < params.size(); ++k)
-      out += ", a" + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
+      out += ", " + name + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
+    return out;
+  }
+  // The built-in binary operations (those that a placed primitive's instruction may carry).
+  static std::vector<NodeType> binary_operations() {
+    std::vector<NodeType> out;
+    for (const NodeType& t : node_types())
+      if (t.category == NodeCategory::Operation && t.max_inputs != 1) out.push_back(t);
     return out;
   }
   // The declaration of a0, a1, ... from the texels at `at` on: as many as the built-in type with
   // the most parameters has (of `rows`).
   template <typename Rows>
-  static std::string generic_values_read(const Rows& rows) {
+  static std::string generic_values_read(const Rows& rows, const std::string& name = "a") {
     std::size_t most = 0;
     for (const auto& row : rows) most = std::max(most, row.params.size());
     std::string out = "vec4 ";
     for (std::size_t k = 0; k < most; ++k)
-      out += (k ? ", a" : "a") + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
+      out += (k ? ", " : "") + name + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
     return most == 0 ? "" : out + ";";
   }
   // The texels past the program's end that reading a0, a1, ... may touch.
@@ -1423,7 +1461,7 @@ class Generator {
     w.line("        if (code >= GENERIC_FIRST_NODE) {");
     w.line("            vec3 point = q0;  // a primitive's point: its own chain's move of the point on top");
     w.line("            float scale = 1.0;");
-    w.line("            if (op.z != 0u) {");
+    w.line("            if ((op.z & " + code(kGenericShift | kGenericMatrix) + ") != 0u) {");
     w.line("                vec3 from = (op.z & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
     w.line("                vec4 a = generic_vec4(at);");
     w.line("                if ((op.z & " + code(kGenericShift) + ") != 0u) {");
@@ -1447,12 +1485,25 @@ class Generator {
              inputs + generic_arguments(t.params) + "); break;  // " + t.name);
     }
     w.line("            }");
-    w.line("            if (op.y == 0u) {  // push");
+    w.line("            v *= scale;");
+    w.line("            if (op.y == " + code(kCombineWith) + ") {  // a binary operation takes the primitive at once");
+    w.line("                at += int((op.z >> 8) & 255u);");
+    w.line("                " + generic_values_read(binary_operations(), "b"));
+    w.line("                float d = v;");
+    w.line("                switch (op.x >> 16) {");
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const NodeType& t = rows[r];
+      if (t.category != NodeCategory::Operation || t.max_inputs == 1) continue;
+      w.line("                case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(s0, d" +
+             generic_arguments(t.params, "b") + "); break;  // " + t.name);
+    }
+    w.line("                }");
+    w.line("            } else if (op.y == " + code(kPush) + ") {");
     w.line("                s7 = s6; s6 = s5; s5 = s4; s4 = s3; s3 = s2; s2 = s1; s1 = s0;");
-    w.line("            } else if (op.y == 2u) {  // the top two become one");
+    w.line("            } else if (op.y == " + code(kCombine) + ") {  // the top two become one");
     w.line("                s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
     w.line("            }");
-    w.line("            s0 = scale * v;");
+    w.line("            s0 = v;");
     w.line("        } else if (code == GENERIC_PUSH_POINT) {");
     w.line("            vec3 from = op.y != 0u ? p0 : q0;");
     w.line("            vec4 a = generic_vec4(at);");
