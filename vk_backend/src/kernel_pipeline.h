@@ -54,8 +54,8 @@ struct ParamBuffer {
   Buffer buffer;
   UniqueBufferView texels;
 };
-// One of `size` bytes, a multiple of 16.
-Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize size);
+// One of at least `bytes`: the next power of two from 16 (see kernel_pipeline.cpp).
+Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize bytes);
 // Binds `params` (the buffer and its texel view) in `bindings`.
 void bind_params(KernelBindings& bindings, const ParamBuffer& params);
 

@@ -148,6 +148,14 @@ Result<Buffer> create_moments(VulkanContext::Internals& vk, std::int32_t w, std:
                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device);
 }
 
+// A program's block must be as long as its layout says.
+Status check_block_size(const CompiledScene& scene) {
+  if (scene.params.size() == scene.layout.size_bytes()) return Ok{};
+  return make_error("parameter block is " + std::to_string(scene.params.size()) + " bytes; its layout says " +
+                        std::to_string(scene.layout.size_bytes()),
+                    scene.source_name);
+}
+
 }  // namespace
 
 const char* spirv_origin_name(SpirvOrigin origin) {
@@ -273,12 +281,8 @@ Status Renderer::set_program(const CompiledScene& scene) {
       scene.kind == KernelKind::Render) {
     if (scene.layout.size_bytes() == in.program.layout.size_bytes()) return update_params(scene.params);
     // The same kernel with a block of another length: the generic program given another
-    // structure. A new buffer, and nothing for the compiler.
-    if (scene.params.size() != scene.layout.size_bytes()) {
-      return make_error("parameter block is " + std::to_string(scene.params.size()) +
-                            " bytes; its layout says " + std::to_string(scene.layout.size_bytes()),
-                        scene.source_name);
-    }
+    // structure. Its values, in a larger buffer where they need one, and nothing for the compiler.
+    if (Status s = check_block_size(scene); !s) return s.errors();
     if (Status s = write_params(scene.layout, scene.params); !s) return s.errors();
     in.program.layout = scene.layout;
     in.reset_adaptive_sizes();  // another structure, another cost per sample
@@ -296,11 +300,7 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
     return make_error("the renderer needs a render kernel; this is a probe kernel",
                       scene.source_name);
   }
-  if (scene.params.size() != scene.layout.size_bytes()) {
-    return make_error("parameter block is " + std::to_string(scene.params.size()) +
-                          " bytes; its layout says " + std::to_string(scene.layout.size_bytes()),
-                      scene.source_name);
-  }
+  if (Status s = check_block_size(scene); !s) return s.errors();
   // Hand-made scenes may leave source_hash unset; hash them here rather than treat them all alike.
   const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
 
@@ -436,13 +436,7 @@ Status Renderer::set_program(PreparedProgram prepared) {
 
   // Everything that can fail happens before the current program is touched.
   if (Status s = write_params(next.layout, values); !s) return s.errors();
-  if (in.has_program) {
-    std::lock_guard lock(in.retired_mutex);
-    const std::uint64_t old_key = in.program.key;
-    std::erase_if(in.retired, [&](const Internals::Program& p) { return p.key == old_key; });
-    in.retired.push_back(std::move(in.program));
-    if (in.retired.size() > Internals::kRetiredPrograms) in.retired.erase(in.retired.begin());
-  }
+  if (in.has_program) in.retire(std::move(in.program));
   in.program = std::move(next);
   in.has_program = true;
   in.reset_adaptive_sizes();
@@ -463,14 +457,16 @@ Status Renderer::write_params(const ParamLayout& layout, const ParamBlock& value
   return in.vk.write_buffer(in.params.buffer, values.data(), values.size());
 }
 
+void Renderer::Internals::retire(Program retiring) {
+  std::lock_guard lock(retired_mutex);
+  const std::uint64_t key = retiring.key;
+  std::erase_if(retired, [&](const Program& p) { return p.key == key; });
+  retired.push_back(std::move(retiring));
+  if (retired.size() > kRetiredPrograms) retired.erase(retired.begin());
+}
+
 void Renderer::keep_warm(PreparedProgram prepared) {
-  Internals& in = *internals_;
-  if (!prepared.internals_) return;
-  std::lock_guard lock(in.retired_mutex);
-  const std::uint64_t key = prepared.internals_->program.key;
-  std::erase_if(in.retired, [&](const Internals::Program& p) { return p.key == key; });
-  in.retired.push_back(std::move(prepared.internals_->program));
-  if (in.retired.size() > Internals::kRetiredPrograms) in.retired.erase(in.retired.begin());
+  if (prepared.internals_) internals_->retire(std::move(prepared.internals_->program));
 }
 
 bool Renderer::is_warm(const CompiledScene& scene) const {

@@ -74,6 +74,9 @@ struct Renderer::Internals {
   static constexpr std::size_t kRetiredPrograms = 4;
   mutable std::mutex retired_mutex;
   std::vector<Program> retired;
+  // Adds `program` to the retired ones, newest, in place of any of its key, dropping the oldest
+  // past kRetiredPrograms.
+  void retire(Program program);
   std::unique_ptr<SpirvDiskCache> disk_cache;  // null when RendererOptions::disk_cache is off
   struct AtomicCacheStats {
     std::atomic<std::uint32_t> compiled = 0, from_memory = 0, from_disk = 0, disk_writes = 0,
