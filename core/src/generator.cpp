@@ -250,6 +250,13 @@ class Generator {
     bool translations = true;
     Similarity to_local;
     double scale = 1;
+    // to_local as the three rows of a 3x4 matrix, as apply_similarity takes it.
+    std::array<glm::dvec4, 3> rows() const {
+      const glm::dmat3 m = to_local.scale * to_local.rotation;
+      std::array<glm::dvec4, 3> out;
+      for (int r = 0; r < 3; ++r) out[std::size_t(r)] = glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]);
+      return out;
+    }
   };
   TransformChain transform_chain(int top, bool from_frame) {
     TransformChain out;
@@ -305,10 +312,9 @@ class Generator {
       if (translations) {
         f[0] = field(prefix + "_shift", to_local.translation);
       } else {
-        const glm::dmat3 m = to_local.scale * to_local.rotation;
-        for (int r = 0; r < 3; ++r)
-          f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4,
-                       glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r]));
+        const std::array<glm::dvec4, 3> rows = chain.rows();
+        for (std::size_t r = 0; r < 3; ++r)
+          f[r] = field(prefix + "_row" + std::to_string(r), FieldType::Vec4, rows[r]);
         f[3] = field(prefix + "_scale", chain.scale);
       }
       fields = chain_fields_.emplace(std::make_pair(top, from_frame), f).first;
@@ -603,17 +609,21 @@ class Generator {
   }
 
   // ---- materials ----
+  // The index of an object's material, or -1, reported.
+  int material_of(const Node& object) {
+    const auto found = material_indices_.find(object.params[0].text);
+    if (found != material_indices_.end()) return found->second;
+    errors_.push_back(make_error("unknown material '" + object.params[0].text + "'", scene_.source_file, object.line,
+                                 object.name));
+    return -1;
+  }
+
   void add_material_fields() {
     std::map<int, MaterialCalls> call_by_material;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       const Node& object = scene_.nodes[std::size_t(index_of(scene_.objects[i]))];
-      const auto found = material_indices_.find(object.params[0].text);
-      const int m = found == material_indices_.end() ? -1 : found->second;
-      if (m < 0) {
-        errors_.push_back(make_error("unknown material '" + object.params[0].text + "'",
-                                     scene_.source_file, object.line, object.name));
-        continue;
-      }
+      const int m = material_of(object);
+      if (m < 0) continue;
       if (!call_by_material.count(m)) {
         const Material& mat = scene_.materials[std::size_t(m)];
         const MaterialType& type = *types_.find_material_type(mat.type);
@@ -1058,9 +1068,10 @@ class Generator {
   // flatten_objects gives the objects, as instructions of a stack machine: a header texel (x the
   // code and its flags, y and z arguments, w the length in texels) and the values that follow.
   //   END                the program's end.
-  //   PUSH_POINT y z     a chain of transforms: the point on top (y 0) or the frame-relative
-  //                      point p0 (y 1: the chain is at the top of the graph, the frame's origin
-  //                      folded in) moved by a shift (z 0) or a 3x4 matrix (z 1), following.
+  //   PUSH_POINT z       a chain of transforms: the point on top, or the frame-relative point p0
+  //                      (kGenericFromFrame: the chain is at the top of the graph, the frame's
+  //                      origin folded in), moved by a shift or a 3x4 matrix (z: kGenericShift,
+  //                      kGenericMatrix), following, becomes the point on top.
   //   POP_POINT y        back to the point below; y 1: the distance on top times the value following.
   //   a node type        kGenericFirstNode + its row of the node table; y its stack effect
   //                      (GenericEffect), z a primitive's own chain of transforms (kGenericShift,
@@ -1080,8 +1091,9 @@ class Generator {
   // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
   static constexpr std::uint32_t kGenericEnd = 0, kGenericPushPoint = 3, kGenericPopPoint = 4, kGenericFirstNode = 8;
   static constexpr std::uint32_t kGenericCodeMask = 0xff, kGenericOpens = 0x100, kGenericCloses = 0x200;
-  // A primitive's own chain (its header's z): none, a shift, or a 3x4 matrix and a scale;
-  // kGenericFromFrame: read from p0 (the chain is at the top of the graph).
+  // A chain's move of the point (the header's z of PUSH_POINT and of a primitive): none, a shift,
+  // or a 3x4 matrix and its scale; kGenericFromFrame: read from p0 (the chain is at the top of
+  // the graph).
   static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
   // An object's sphere radius (its opening texels) when it has no bounds: marched everywhere, or
   // a plane met by intersection, marched only where scene_field is asked for planes.
@@ -1185,13 +1197,9 @@ class Generator {
       std::map<int, std::uint32_t> values_of;
       for (std::size_t i = 0; i < n; ++i) {
         const Node& object = scene_.nodes[std::size_t(index_of(scene_.objects[i]))];
-        const auto found = material_indices_.find(object.params[0].text);
-        if (found == material_indices_.end()) {
-          errors_.push_back(make_error("unknown material '" + object.params[0].text + "'", scene_.source_file,
-                                       object.line, object.name));
-          continue;
-        }
-        const Material& material = scene_.materials[std::size_t(found->second)];
+        const int m = material_of(object);
+        if (m < 0) continue;
+        const Material& material = scene_.materials[std::size_t(m)];
         const MaterialType& type = *types_.find_material_type(material.type);
         if (type.custom) {
           generic_error("material '" + material.name + "' is of the custom type '" + type.name +
@@ -1199,7 +1207,7 @@ class Generator {
                         &object);
           continue;
         }
-        const auto [values, fresh] = values_of.emplace(found->second, std::uint32_t(generic_.size()));
+        const auto [values, fresh] = values_of.emplace(m, std::uint32_t(generic_.size()));
         if (fresh)
           for (const ParamValue& v : material.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
         std::uint32_t light = std::uint32_t(-1);
@@ -1292,18 +1300,10 @@ class Generator {
       case NodeCategory::Transform: {
         if (generic_placed_primitive(node_index, world, kPush)) return;
         const TransformChain chain = transform_chain(node_index, world);
-        const Similarity& to_local = chain.to_local;
-        if (chain.translations) {
-          generic_last_ = generic_.size();
-          generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 0, 2});
-          generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
-        } else {
-          generic_last_ = generic_.size();
-          generic_.push_back({kGenericPushPoint, world ? 1u : 0u, 1, 4});
-          const glm::dmat3 m = to_local.scale * to_local.rotation;
-          for (int r = 0; r < 3; ++r)
-            generic_.push_back(float_texel(glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r])));
-        }
+        generic_last_ = generic_.size();
+        generic_.push_back({kGenericPushPoint, 0, 0, 0});
+        generic_move(generic_last_, chain, world);
+        generic_[generic_last_][3] = std::uint32_t(generic_.size() - generic_last_);
         if (++generic_chains_ > kGenericNestedChains)
           generic_error("transform chains nest more than " + std::to_string(kGenericNestedChains) +
                             " deep below this node; the generic program's point stack holds no more",
@@ -1344,8 +1344,23 @@ class Generator {
     return true;
   }
 
+  // A chain's move of the point, for the instruction whose header is at `header`: its kind (and
+  // kGenericFromFrame at the top of the graph) in the header's z, and its texels: the shift, or
+  // the matrix's three rows and the chain's scale.
+  void generic_move(std::size_t header, const TransformChain& chain, bool world) {
+    if (chain.translations) {
+      generic_[header][2] |= kGenericShift;
+      generic_.push_back(float_texel(glm::dvec4(chain.to_local.translation, 0)));
+    } else {
+      generic_[header][2] |= kGenericMatrix;
+      for (const glm::dvec4& row : chain.rows()) generic_.push_back(float_texel(row));
+      generic_.push_back(float_texel(glm::dvec4(chain.scale, 0, 0, 0)));
+    }
+    if (world) generic_[header][2] |= kGenericFromFrame;
+  }
+
   // A node type's instruction; for a primitive under a chain of transforms, the chain's move of
-  // the point (as PUSH_POINT) and its scale come first, in the same instruction; for one that a
+  // the point (generic_move) comes first, in the same instruction; for one that a
   // binary operation takes at once (kCombineWith), the operation's code is the third byte of x,
   // and its values follow the primitive's (z's second byte: how far).
   void generic_values(const Node& node, const NodeType& type, GenericEffect effect, const TransformChain* chain = nullptr,
@@ -1358,20 +1373,7 @@ class Generator {
       generic_[at][0] |= (kGenericFirstNode + node_row(combine_type)) << 16;
       generic_[at][2] |= std::uint32_t(type.params.size()) << 8;
     }
-    if (chain) {
-      const Similarity& to_local = chain->to_local;
-      if (chain->translations) {
-        generic_[at][2] |= kGenericShift;
-        generic_.push_back(float_texel(glm::dvec4(to_local.translation, 0)));
-      } else {
-        generic_[at][2] |= kGenericMatrix;
-        const glm::dmat3 m = to_local.scale * to_local.rotation;
-        for (int r = 0; r < 3; ++r)
-          generic_.push_back(float_texel(glm::dvec4(m[0][r], m[1][r], m[2][r], to_local.translation[r])));
-        generic_.push_back(float_texel(glm::dvec4(chain->scale, 0, 0, 0)));
-      }
-      if (world) generic_[at][2] |= kGenericFromFrame;
-    }
+    if (chain) generic_move(at, *chain, world);
     for (const ParamValue& v : node.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
     if (combine)
       for (const ParamValue& v : combine->params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
@@ -1458,21 +1460,22 @@ class Generator {
     w.line("            }");
     w.line("            q0 = p1;");
     w.line("        }");
-    w.line("        if (code >= GENERIC_FIRST_NODE) {");
-    w.line("            vec3 point = q0;  // a primitive's point: its own chain's move of the point on top");
-    w.line("            float scale = 1.0;");
-    w.line("            if ((op.z & " + code(kGenericShift | kGenericMatrix) + ") != 0u) {");
-    w.line("                vec3 from = (op.z & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
-    w.line("                vec4 a = generic_vec4(at);");
-    w.line("                if ((op.z & " + code(kGenericShift) + ") != 0u) {");
-    w.line("                    point = from + a.xyz;");
-    w.line("                    at += 1;");
-    w.line("                } else {");
-    w.line("                    point = apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
-    w.line("                    scale = generic_vec4(at + 3).x;");
-    w.line("                    at += 4;");
-    w.line("                }");
+    w.line("        // The point: the one on top, or a chain's move of it (PUSH_POINT, a placed primitive).");
+    w.line("        vec3 point = q0;");
+    w.line("        float scale = 1.0;");
+    w.line("        if ((op.z & " + code(kGenericShift | kGenericMatrix) + ") != 0u) {");
+    w.line("            vec3 from = (op.z & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
+    w.line("            vec4 a = generic_vec4(at);");
+    w.line("            if ((op.z & " + code(kGenericShift) + ") != 0u) {");
+    w.line("                point = from + a.xyz;");
+    w.line("                at += 1;");
+    w.line("            } else {");
+    w.line("                point = apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
+    w.line("                scale = generic_vec4(at + 3).x;");
+    w.line("                at += 4;");
     w.line("            }");
+    w.line("        }");
+    w.line("        if (code >= GENERIC_FIRST_NODE) {");
     w.line("            " + generic_values_read(node_types()));
     w.line("            float v = 0.0;");
     w.line("            switch (code) {");
@@ -1505,10 +1508,7 @@ class Generator {
     w.line("            }");
     w.line("            s0 = v;");
     w.line("        } else if (code == GENERIC_PUSH_POINT) {");
-    w.line("            vec3 from = op.y != 0u ? p0 : q0;");
-    w.line("            vec4 a = generic_vec4(at);");
-    w.line("            vec3 moved = op.z == 0u ? from + a.xyz : apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
-    w.line("            q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = moved;");
+    w.line("            q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = point;");
     w.line("        } else if (code == GENERIC_POP_POINT) {");
     w.line("            q0 = q1; q1 = q2; q2 = q3; q3 = q4; q4 = q5;");
     w.line("            if (op.y != 0u) {");
