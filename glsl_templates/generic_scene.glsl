@@ -27,7 +27,7 @@
 #endif
 
 const uint GENERIC_FLAG_HIT_OBJECT_NORMALS = 1u;  // culling: a normal is the hit object's gradient
-const uint GENERIC_FLAG_SCENE_BOUNDS = 2u;        // every object is bounded: texels 1-3 hold it
+const uint GENERIC_FLAG_SCENE_BOUNDS = 2u;        // every object bounded (or a plane met by intersection): texels 1-3
 
 uvec4 generic_words(int texel) {
     return texelFetch(param_texels, PROCSDF_GENERIC_BASE + texel);
