@@ -1065,38 +1065,42 @@ class Generator {
   // ---- the generic program (GeneratorOptions::generic) ----
   // The data the generic kernel interprets (the tables: glsl_templates/generic_scene.glsl) and
   // its interpreter, scene_field. The program is every object's distance, in the order
-  // flatten_objects gives the objects, as instructions of a stack machine: a header texel (x the
-  // code and its flags, y and z arguments, w the length in texels) and the values that follow.
-  //   END                the program's end.
-  //   PUSH_POINT z       a chain of transforms: the point on top, or the frame-relative point p0
-  //                      (kGenericFromFrame: the chain is at the top of the graph, the frame's
-  //                      origin folded in), moved by a shift or a 3x4 matrix (z: kGenericShift,
-  //                      kGenericMatrix), following, becomes the point on top.
-  //   POP_POINT y        back to the point below; y 1: the distance on top times the value following.
-  //   a node type        kGenericFirstNode + its row of the node table; y its stack effect
-  //                      (GenericEffect), z a primitive's own chain of transforms (kGenericShift,
-  //                      kGenericMatrix, kGenericFromFrame), its values first; then its
-  //                      parameters, one texel each. The chain in the instruction saves two
-  //                      iterations of the interpreter's loop for the commonest pattern, a
-  //                      placed primitive, and an operation that takes a placed primitive
-  //                      (kCombineWith) one more.
-  // An object's first instruction opens it (kGenericOpens): two texels right after the header
-  // hold its bounding sphere (radius kGenericUnbounded or kGenericPlane: none) and its index and
-  // the texel after its last instruction. Unless `only` is -1 or the object, and the sphere is
-  // nearer than the nearest distance so far (a plane: scene_field is asked for planes), the
-  // program goes on there; else the point on top becomes the world point. Its last instruction
-  // closes it (kGenericCloses): the distance on top is the object's. Each iteration of the loop
-  // costs every case of the switch on lavapipe, which runs both sides of every branch, so the
-  // instructions are as few as the graph allows.
+  // flatten_objects gives the objects: per object a record of two texels (x its index, y the
+  // texel after its last instruction; its bounding sphere, radius kGenericUnbounded or
+  // kGenericPlane: none), then its instructions, for a stack machine. The end is a record whose
+  // x is kGenericEndOfObjects. Unless `only` is -1 or the object, and the sphere is nearer than
+  // the nearest distance so far (a plane: scene_field is asked for planes), the object is
+  // skipped; else its distance is the one on top after its last instruction.
+  // An instruction is a header texel:
+  //   x  its code, and (kCombineWith) the binary operation's code in the third byte
+  //   y  its stack effect (GenericEffect), its chain's move << 2 (kGenericShift, kGenericMatrix,
+  //      kGenericFromFrame), its length in texels << 8
+  //   z  an operation's value (its one parameter), as float bits
+  //   w  the chain's scale, as float bits (1 without one)
+  // then, at fixed places, a primitive's parameters packed into two texels (kGenericPacked floats,
+  // in order), and its chain's move: the shift, or the 3x4 matrix's three rows.
+  //   PUSH_POINT         the point on top, or the frame-relative point p0 (kGenericFromFrame: the
+  //                      chain is at the top of the graph, the frame's origin folded in), moved
+  //                      by the chain, becomes the point on top.
+  //   POP_POINT          back to the point below; the distance on top times the scale.
+  //   a node type        kGenericFirstNode + its row of the node table. A primitive at the point
+  //                      on top, or moved by its own chain of transforms (a placed primitive, the
+  //                      commonest pattern, is one instruction); an operation that takes a placed
+  //                      primitive at once (kCombineWith) is in the primitive's instruction.
+  // lavapipe runs both sides of every branch, and each texel fetch is a call: every iteration of
+  // the loop costs every case of the switch and the same six fetches, so the instructions are as
+  // few as the graph allows, and an object's record is read once, outside its instructions' loop.
   // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
-  static constexpr std::uint32_t kGenericEnd = 0, kGenericPushPoint = 3, kGenericPopPoint = 4, kGenericFirstNode = 8;
-  static constexpr std::uint32_t kGenericCodeMask = 0xff, kGenericOpens = 0x100, kGenericCloses = 0x200;
-  // A chain's move of the point (the header's z of PUSH_POINT and of a primitive): none, a shift,
-  // or a 3x4 matrix and its scale; kGenericFromFrame: read from p0 (the chain is at the top of
-  // the graph).
+  static constexpr std::uint32_t kGenericPushPoint = 3, kGenericPopPoint = 4, kGenericFirstNode = 8;
+  static constexpr std::uint32_t kGenericEndOfObjects = 0xffffffffu;
+  // A chain's move of the point (bits 2-4 of the header's y): a shift, or a 3x4 matrix;
+  // kGenericFromFrame: read from p0 (the chain is at the top of the graph).
   static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
-  // An object's sphere radius (its opening texels) when it has no bounds: marched everywhere, or
-  // a plane met by intersection, marched only where scene_field is asked for planes.
+  // The floats of a primitive's parameters in an instruction, and where its texels are: the
+  // parameters right after the header, the move after them.
+  static constexpr std::size_t kGenericPacked = 8, kGenericParamsAt = 1, kGenericMoveAt = 3;
+  // An object's sphere radius (its record) when it has no bounds: marched everywhere, or a plane
+  // met by intersection, marched only where scene_field is asked for planes.
   static constexpr double kGenericUnbounded = -1, kGenericPlane = -2;
   // The flags of the first texel (GENERIC_FLAG_* in generic_scene.glsl).
   static constexpr std::uint32_t kGenericFlagHitObjectNormals = 1, kGenericFlagSceneBounds = 2;
@@ -1107,8 +1111,7 @@ class Generator {
   // its size at each level of sharing.
   static constexpr std::size_t kGenericMaxTexels = 1 << 16;
   // The whole program runs at each evaluation (less the objects culled), one loop iteration an
-  // instruction: 22 for taj17's 17 objects, 15 for the 20-node graph, 35 for the every-node
-  // sample. A few hundred evaluations a sample then stay within lavapipe's loop limit; larger
+  // object and an instruction. A few hundred evaluations a sample then stay within lavapipe's loop limit; larger
   // scenes (many objects: they want the hierarchy) are the scene's own kernel's.
   static constexpr std::size_t kGenericMaxInstructions = 256;
   // A node instruction's effect on the distances: push its own; replace the top by it (a unary
@@ -1232,32 +1235,33 @@ class Generator {
     }
     generic_[4] = {objects_at, lights_at, planes_at, std::uint32_t(plane_count)};
     const std::uint32_t program_at = std::uint32_t(generic_.size());
+    std::size_t iterations = 1;  // the end
     for (std::size_t i : order) {
       const std::size_t first = generic_.size();
-      generic_distances_ = generic_chains_ = 0;
-      generic_node(index_of(scene_.objects[i]), true);
-      if (generic_.size() == first) continue;  // refused, and reported
       Texel sphere = float_texel(glm::dvec4(0, 0, 0, planes[i] ? kGenericPlane : kGenericUnbounded));
       if (bounds[i]) {
         const BoundingSphere s = frame_sphere(bounds[i]->sphere);
         sphere = float_texel(glm::dvec4(s.center, s.radius));
       }
-      generic_.insert(generic_.begin() + std::ptrdiff_t(first + 1), {sphere, Texel{std::uint32_t(i), 0, 0, 0}});
-      if (generic_last_ > first) generic_last_ += 2;
-      generic_[first][0] |= kGenericOpens;
-      generic_[first][3] += 2;
-      generic_[generic_last_][0] |= kGenericCloses;
-      generic_[first + 2][1] = std::uint32_t(generic_.size());
+      generic_.push_back({std::uint32_t(i), 0, 0, 0});
+      generic_.push_back(sphere);
+      generic_distances_ = generic_chains_ = 0;
+      generic_node(index_of(scene_.objects[i]), true);
+      if (generic_.size() == first + 2) {  // refused, and reported
+        generic_.resize(first);
+        continue;
+      }
+      generic_[first][1] = std::uint32_t(generic_.size());
+      ++iterations;
+      for (std::size_t t = first + 2; t < generic_.size(); t += generic_[t][1] >> 8) ++iterations;
     }
-    generic_.push_back({kGenericEnd, 0, 0, 1});
+    generic_.push_back({kGenericEndOfObjects, 0, 0, 0});
+    generic_.push_back(Texel{});
     generic_.resize(generic_.size() + generic_padding(), Texel{});
     generic_[0] = {std::uint32_t(n), std::uint32_t(lights.size()), flags, program_at};
-    std::size_t instructions = 0;
-    for (std::size_t t = program_at; generic_[t][0] != kGenericEnd; t += generic_[t][3]) ++instructions;
-    ++instructions;  // the end
-    if (instructions > kGenericMaxInstructions)
-      generic_error("the scene is " + std::to_string(instructions) + " instructions of the generic program; it takes at most " +
-                        std::to_string(kGenericMaxInstructions) + " (each is one iteration of a loop, and lavapipe ends an invocation's loops after 65,535)",
+    if (iterations > kGenericMaxInstructions)
+      generic_error("the scene is " + std::to_string(iterations) + " instructions of the generic program; it takes at most " +
+                        std::to_string(kGenericMaxInstructions) + " (each object and instruction is one iteration of a loop, and lavapipe ends an invocation's loops after 65,535)",
                     nullptr);
   }
 
@@ -1300,23 +1304,19 @@ class Generator {
       case NodeCategory::Transform: {
         if (generic_placed_primitive(node_index, world, kPush)) return;
         const TransformChain chain = transform_chain(node_index, world);
-        generic_last_ = generic_.size();
-        generic_.push_back({kGenericPushPoint, 0, 0, 0});
-        generic_move(generic_last_, chain, world);
-        generic_[generic_last_][3] = std::uint32_t(generic_.size() - generic_last_);
+        const std::size_t push = generic_header(kGenericPushPoint, 0);
+        generic_.resize(generic_.size() + kGenericMoveAt - kGenericParamsAt, Texel{});
+        generic_move(push, chain, world);
+        generic_end(push);
         if (++generic_chains_ > kGenericNestedChains)
           generic_error("transform chains nest more than " + std::to_string(kGenericNestedChains) +
                             " deep below this node; the generic program's point stack holds no more",
                         &node);
         generic_node(chain.bottom, false);
         --generic_chains_;
-        generic_last_ = generic_.size();
-        if (chain.translations) {
-          generic_.push_back({kGenericPopPoint, 0, 0, 1});
-        } else {
-          generic_.push_back({kGenericPopPoint, 1, 0, 2});
-          generic_.push_back(float_texel(glm::dvec4(chain.scale, 0, 0, 0)));
-        }
+        const std::size_t pop = generic_header(kGenericPopPoint, 0);
+        generic_[pop][3] = float_bits(chain.scale);
+        generic_end(pop);
         return;
       }
     }
@@ -1344,40 +1344,54 @@ class Generator {
     return true;
   }
 
-  // A chain's move of the point, for the instruction whose header is at `header`: its kind (and
-  // kGenericFromFrame at the top of the graph) in the header's z, and its texels: the shift, or
-  // the matrix's three rows and the chain's scale.
+  // An instruction's header, its code and stack effect, with no move and a scale of 1; its
+  // length is set by generic_end.
+  std::size_t generic_header(std::uint32_t code, std::uint32_t effect) {
+    generic_.push_back({code, effect, 0, float_bits(1.0)});
+    return generic_.size() - 1;
+  }
+  void generic_end(std::size_t header) { generic_[header][1] |= std::uint32_t(generic_.size() - header) << 8; }
+
+  // A chain's move of the point, for the instruction whose header is at `header` and whose move
+  // texels come next: its kind (and kGenericFromFrame at the top of the graph) in the header's
+  // y, its scale in w, and its texels: the shift, or the matrix's three rows.
   void generic_move(std::size_t header, const TransformChain& chain, bool world) {
+    std::uint32_t move = world ? kGenericFromFrame : 0u;
     if (chain.translations) {
-      generic_[header][2] |= kGenericShift;
+      move |= kGenericShift;
       generic_.push_back(float_texel(glm::dvec4(chain.to_local.translation, 0)));
     } else {
-      generic_[header][2] |= kGenericMatrix;
+      move |= kGenericMatrix;
       for (const glm::dvec4& row : chain.rows()) generic_.push_back(float_texel(row));
-      generic_.push_back(float_texel(glm::dvec4(chain.scale, 0, 0, 0)));
+      generic_[header][3] = float_bits(chain.scale);
     }
-    if (world) generic_[header][2] |= kGenericFromFrame;
+    generic_[header][1] |= move << 2;
   }
 
-  // A node type's instruction; for a primitive under a chain of transforms, the chain's move of
-  // the point (generic_move) comes first, in the same instruction; for one that a
-  // binary operation takes at once (kCombineWith), the operation's code is the third byte of x,
-  // and its values follow the primitive's (z's second byte: how far).
+  // A node type's instruction: a primitive's parameters packed into its two texels, and its
+  // chain's move (generic_move) after them; an operation's one value in the header's z. For a
+  // primitive that a binary operation takes at once (kCombineWith), the operation's code is the
+  // third byte of x, and its value is the header's z.
   void generic_values(const Node& node, const NodeType& type, GenericEffect effect, const TransformChain* chain = nullptr,
                       bool world = false, const Node* combine = nullptr) {
-    const std::size_t at = generic_.size();
-    generic_last_ = at;
-    generic_.push_back({kGenericFirstNode + node_row(type), effect, 0, 0});
-    if (combine) {
-      const NodeType& combine_type = *types_.find_node_type(combine->type);
-      generic_[at][0] |= (kGenericFirstNode + node_row(combine_type)) << 16;
-      generic_[at][2] |= std::uint32_t(type.params.size()) << 8;
+    const std::size_t at = generic_header(kGenericFirstNode + node_row(type), effect);
+    const Node* operation = combine ? combine : type.category == NodeCategory::Operation ? &node : nullptr;
+    if (operation && !operation->params.empty()) generic_[at][2] = float_bits(operation->params[0].v.x);
+    if (combine) generic_[at][0] |= (kGenericFirstNode + node_row(*types_.find_node_type(combine->type))) << 16;
+    if (type.category == NodeCategory::Primitive) {
+      std::array<float, kGenericPacked> packed{};
+      std::size_t k = 0;
+      for (std::size_t p = 0; p < node.params.size(); ++p)
+        for (int c = 0; c < (type.params[p].kind == ParamKind::Vec3 ? 3 : 1); ++c)
+          if (k < kGenericPacked) packed[k++] = float(node.params[p].v[c]);
+      for (std::size_t t = 0; t < 2; ++t) {
+        Texel texel;
+        for (std::size_t c = 0; c < 4; ++c) std::memcpy(&texel[c], &packed[4 * t + c], 4);
+        generic_.push_back(texel);
+      }
+      if (chain) generic_move(at, *chain, world);
     }
-    if (chain) generic_move(at, *chain, world);
-    for (const ParamValue& v : node.params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
-    if (combine)
-      for (const ParamValue& v : combine->params) generic_.push_back(float_texel(glm::dvec4(v.v, 0)));
-    generic_[at][3] = std::uint32_t(generic_.size() - at);
+    generic_end(at);
     if (effect == kPush && ++generic_distances_ > kGenericDistances)
       generic_error("the graph holds more than " + std::to_string(kGenericDistances) +
                         " distances at once here; the generic program's stack holds no more",
@@ -1394,13 +1408,6 @@ class Generator {
       out += ", " + name + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
     return out;
   }
-  // The built-in binary operations (those that a placed primitive's instruction may carry).
-  static std::vector<NodeType> binary_operations() {
-    std::vector<NodeType> out;
-    for (const NodeType& t : node_types())
-      if (t.category == NodeCategory::Operation && t.max_inputs != 1) out.push_back(t);
-    return out;
-  }
   // The declaration of a0, a1, ... from the texels at `at` on: as many as the built-in type with
   // the most parameters has (of `rows`).
   template <typename Rows>
@@ -1412,21 +1419,34 @@ class Generator {
       out += (k ? ", " : "") + name + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
     return most == 0 ? "" : out + ";";
   }
-  // The texels past the program's end that reading a0, a1, ... may touch.
+  // The texels past the program's end that a read may touch: an instruction's (a masked lane
+  // reads at the end, too) and a material's values.
   static std::size_t generic_padding() {
-    std::size_t most = 0;
-    for (const NodeType& t : node_types()) most = std::max(most, t.params.size());
+    std::size_t most = kGenericMoveAt + 3;
     for (const MaterialType& m : material_types()) most = std::max(most, m.params.size());
     return most;
   }
 
+  // A primitive's parameters as arguments, from the floats packed into the texels t1 and t2.
+  static std::string generic_packed_arguments(const std::vector<ParamSpec>& params) {
+    static const char* const floats[kGenericPacked] = {"t1.x", "t1.y", "t1.z", "t1.w", "t2.x", "t2.y", "t2.z", "t2.w"};
+    std::string out;
+    std::size_t k = 0;
+    for (const ParamSpec& p : params) {
+      if (p.kind == ParamKind::Vec3) {
+        out += std::string(", vec3(") + floats[k] + ", " + floats[k + 1] + ", " + floats[k + 2] + ")";
+        k += 3;
+      } else {
+        out += std::string(", ") + floats[k++];
+      }
+    }
+    return out;
+  }
+
   void write_generic_field(CodeWriter& w) {
     auto code = [](std::uint32_t c) { return std::to_string(c) + "u"; };
-    w.line("const uint GENERIC_CODE = " + code(kGenericCodeMask) + ";");
-    w.line("const uint GENERIC_OPENS = " + code(kGenericOpens) + ";");
-    w.line("const uint GENERIC_CLOSES = " + code(kGenericCloses) + ";");
+    w.line("const uint GENERIC_END_OF_OBJECTS = " + code(kGenericEndOfObjects) + ";");
     w.line("const uint GENERIC_PUSH_POINT = " + code(kGenericPushPoint) + ";");
-    w.line("const uint GENERIC_POP_POINT = " + code(kGenericPopPoint) + ";");
     w.line("const uint GENERIC_FIRST_NODE = " + code(kGenericFirstNode) + ";");
     w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
@@ -1439,85 +1459,78 @@ class Generator {
     w.line("    // for all. An object is skipped only where no lane needs it; a lane that did not, takes");
     w.line("    // no part in its result (`taking`).");
     w.line("    int pc = int(generic_words(0).w);");
-    w.line("    bool taking = false;");
-    w.line("    int object = -1;");
     w.line("    for (;;) {");
-    w.line("        uvec4 op = generic_words(pc);");
-    w.line("        int at = pc + 1;");
-    w.line("        pc += int(op.w);");
-    w.line("        uint code = op.x & GENERIC_CODE;");
-    w.line("        if ((op.x & GENERIC_OPENS) != 0u) {");
-    w.line("            vec4 sphere = generic_vec4(at);");
-    w.line("            uvec4 opened = generic_words(at + 1);");
-    w.line("            at += 2;");
-    w.line("            object = int(opened.x);");
-    w.line("            taking = (only < 0 || only == object) &&");
-    w.line("                     (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
-    w.line("                                      : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
-    w.line("            if (!subgroupAny(taking)) {");
-    w.line("                pc = int(opened.y);");
-    w.line("                continue;");
-    w.line("            }");
-    w.line("            q0 = p1;");
+    w.line("        uvec4 opened = generic_words(pc);");
+    w.line("        vec4 sphere = generic_vec4(pc + 1);");
+    w.line("        if (opened.x == GENERIC_END_OF_OBJECTS) {");
+    w.line("            break;");
     w.line("        }");
-    w.line("        // The point: the one on top, or a chain's move of it (PUSH_POINT, a placed primitive).");
-    w.line("        vec3 point = q0;");
-    w.line("        float scale = 1.0;");
-    w.line("        if ((op.z & " + code(kGenericShift | kGenericMatrix) + ") != 0u) {");
-    w.line("            vec3 from = (op.z & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
-    w.line("            vec4 a = generic_vec4(at);");
-    w.line("            if ((op.z & " + code(kGenericShift) + ") != 0u) {");
-    w.line("                point = from + a.xyz;");
-    w.line("                at += 1;");
-    w.line("            } else {");
-    w.line("                point = apply_similarity(from, a, generic_vec4(at + 1), generic_vec4(at + 2));");
-    w.line("                scale = generic_vec4(at + 3).x;");
-    w.line("                at += 4;");
-    w.line("            }");
+    w.line("        int object = int(opened.x), end = int(opened.y);");
+    w.line("        bool taking = (only < 0 || only == object) &&");
+    w.line("                      (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < hit.distance");
+    w.line("                                       : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
+    w.line("        pc += 2;");
+    w.line("        if (!subgroupAny(taking)) {");
+    w.line("            pc = end;");
+    w.line("            continue;");
     w.line("        }");
-    w.line("        if (code >= GENERIC_FIRST_NODE) {");
-    w.line("            " + generic_values_read(node_types()));
-    w.line("            float v = 0.0;");
-    w.line("            switch (code) {");
+    w.line("        q0 = p1;");
+    w.line("        for (;;) {");
+    w.line("            uvec4 op = generic_words(pc);");
+    w.line("            vec4 t1 = generic_vec4(pc + 1), t2 = generic_vec4(pc + 2);  // a primitive's parameters");
+    w.line("            vec4 t3 = generic_vec4(pc + 3), t4 = generic_vec4(pc + 4), t5 = generic_vec4(pc + 5);  // a move");
+    w.line("            pc += int(op.y >> 8);");
+    w.line("            uint code = op.x & 255u, effect = op.y & 3u, move = (op.y >> 2) & 7u;");
+    w.line("            float value = uintBitsToFloat(op.z), scale = uintBitsToFloat(op.w);");
+    w.line("            // The point: the one on top, or a chain's move of it (PUSH_POINT, a placed primitive).");
+    w.line("            vec3 from = (move & " + code(kGenericFromFrame) + ") != 0u ? p0 : q0;");
+    w.line("            vec3 point = (move & " + code(kGenericShift) + ") != 0u    ? from + t3.xyz");
+    w.line("                         : (move & " + code(kGenericMatrix) + ") != 0u ? apply_similarity(from, t3, t4, t5)");
+    w.line("                                                  : q0;");
+    w.line("            if (code >= GENERIC_FIRST_NODE) {");
+    w.line("                float v = 0.0;");
+    w.line("                switch (code) {");
     const std::vector<NodeType>& rows = node_types();
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const NodeType& t = rows[r];
-      if (t.category != NodeCategory::Primitive && t.category != NodeCategory::Operation) continue;
-      const std::string inputs = t.category == NodeCategory::Primitive ? "point" : t.max_inputs == 1 ? "s0" : "s1, s0";
-      w.line("            case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(" +
-             inputs + generic_arguments(t.params) + "); break;  // " + t.name);
+      std::string call;
+      if (t.category == NodeCategory::Primitive)
+        call = t.glsl_function + "(point" + generic_packed_arguments(t.params) + ")";
+      else if (t.category == NodeCategory::Operation)
+        call = t.glsl_function + (t.max_inputs == 1 ? "(s0" : "(s1, s0") + (t.params.empty() ? "" : ", value") + ")";
+      else
+        continue;
+      w.line("                case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + call + "; break;  // " + t.name);
     }
-    w.line("            }");
-    w.line("            v *= scale;");
-    w.line("            if (op.y == " + code(kCombineWith) + ") {  // a binary operation takes the primitive at once");
-    w.line("                at += int((op.z >> 8) & 255u);");
-    w.line("                " + generic_values_read(binary_operations(), "b"));
-    w.line("                float d = v;");
-    w.line("                switch (op.x >> 16) {");
+    w.line("                }");
+    w.line("                v *= scale;");
+    w.line("                if (effect == " + code(kCombineWith) + ") {  // a binary operation takes the primitive at once");
+    w.line("                    float d = v;");
+    w.line("                    switch (op.x >> 16) {");
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const NodeType& t = rows[r];
       if (t.category != NodeCategory::Operation || t.max_inputs == 1) continue;
-      w.line("                case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(s0, d" +
-             generic_arguments(t.params, "b") + "); break;  // " + t.name);
+      w.line("                    case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(s0, d" +
+             (t.params.empty() ? "" : ", value") + "); break;  // " + t.name);
     }
+    w.line("                    }");
+    w.line("                } else if (effect == " + code(kPush) + ") {");
+    w.line("                    s7 = s6; s6 = s5; s5 = s4; s4 = s3; s3 = s2; s2 = s1; s1 = s0;");
+    w.line("                } else if (effect == " + code(kCombine) + ") {  // the top two become one");
+    w.line("                    s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
     w.line("                }");
-    w.line("            } else if (op.y == " + code(kPush) + ") {");
-    w.line("                s7 = s6; s6 = s5; s5 = s4; s4 = s3; s3 = s2; s2 = s1; s1 = s0;");
-    w.line("            } else if (op.y == " + code(kCombine) + ") {  // the top two become one");
-    w.line("                s1 = s2; s2 = s3; s3 = s4; s4 = s5; s5 = s6; s6 = s7;");
+    w.line("                s0 = v;");
+    w.line("            } else if (code == GENERIC_PUSH_POINT) {");
+    w.line("                q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = point;");
+    w.line("            } else {  // POP_POINT");
+    w.line("                q0 = q1; q1 = q2; q2 = q3; q3 = q4; q4 = q5;");
+    w.line("                s0 *= scale;");
     w.line("            }");
-    w.line("            s0 = v;");
-    w.line("        } else if (code == GENERIC_PUSH_POINT) {");
-    w.line("            q5 = q4; q4 = q3; q3 = q2; q2 = q1; q1 = q0; q0 = point;");
-    w.line("        } else if (code == GENERIC_POP_POINT) {");
-    w.line("            q0 = q1; q1 = q2; q2 = q3; q3 = q4; q4 = q5;");
-    w.line("            if (op.y != 0u) {");
-    w.line("                s0 *= generic_vec4(at).x;");
+    w.line("            if (pc >= end) {");
+    w.line("                break;");
     w.line("            }");
-    w.line("        } else {");
-    w.line("            break;  // the end");
     w.line("        }");
-    w.line("        if ((op.x & GENERIC_CLOSES) != 0u && taking && s0 < hit.distance) {");
+    w.line("        if (taking && s0 < hit.distance) {");
     w.line("            hit.distance = s0;");
     w.line("            hit.object = object;");
     w.line("        }");
@@ -1703,7 +1716,6 @@ class Generator {
   std::vector<Texel> generic_;
   std::size_t generic_texel_ = 0;
   int generic_distances_ = 0, generic_chains_ = 0;
-  std::size_t generic_last_ = 0;  // the header of the last instruction written
   std::set<std::string> generic_errors_;
   glm::dvec3 frame_origin_{0.0};
   Diagnostics errors_;
