@@ -1088,8 +1088,11 @@ class Generator {
   //                      commonest pattern, is one instruction); an operation that takes a placed
   //                      primitive at once (kCombineWith) is in the primitive's instruction.
   // lavapipe runs both sides of every branch, and each texel fetch is a call: every iteration of
-  // the loop costs every case of the switch and the same six fetches, so the instructions are as
-  // few as the graph allows, and an object's record is read once, outside its instructions' loop.
+  // the instructions' loop costs every case of the switch and the same six fetches, so the
+  // instructions are as few as the graph allows, and an object's record is read once, outside
+  // that loop. A loop's body also runs once more, masked, after its last lane has left it: the
+  // objects skipped are skipped in a loop of their own (generic_next_object), and the objects'
+  // loop tests for more at its end.
   // Shared sub-graphs are written once per use, as the CPU evaluator evaluates them.
   static constexpr std::uint32_t kGenericPushPoint = 3, kGenericPopPoint = 4, kGenericFirstNode = 8;
   static constexpr std::uint32_t kGenericEndOfObjects = 0xffffffffu;
@@ -1377,6 +1380,9 @@ class Generator {
     const std::size_t at = generic_header(kGenericFirstNode + node_row(type), effect);
     const Node* operation = combine ? combine : type.category == NodeCategory::Operation ? &node : nullptr;
     if (operation && !operation->params.empty()) generic_[at][2] = float_bits(operation->params[0].v.x);
+    if (operation && operation->params.size() > 1)
+      generic_error("operation type '" + operation->type + "' has more than one parameter; an instruction of the generic program holds one",
+                    operation);
     if (combine) generic_[at][0] |= (kGenericFirstNode + node_row(*types_.find_node_type(combine->type))) << 16;
     if (type.category == NodeCategory::Primitive) {
       std::array<float, kGenericPacked> packed{};
@@ -1384,6 +1390,9 @@ class Generator {
       for (std::size_t p = 0; p < node.params.size(); ++p)
         for (int c = 0; c < (type.params[p].kind == ParamKind::Vec3 ? 3 : 1); ++c)
           if (k < kGenericPacked) packed[k++] = float(node.params[p].v[c]);
+          else generic_error("node type '" + type.name + "' has more parameters than an instruction of the generic program holds (" +
+                                 std::to_string(kGenericPacked) + " floats)",
+                             &node);
       for (std::size_t t = 0; t < 2; ++t) {
         Texel texel;
         for (std::size_t c = 0; c < 4; ++c) std::memcpy(&texel[c], &packed[4 * t + c], 4);
