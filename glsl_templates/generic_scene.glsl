@@ -25,6 +25,15 @@
 #ifndef PROCSDF_GENERIC_BASE
 #define PROCSDF_GENERIC_BASE 0
 #endif
+// The x of the record after the last object's, and the radius of a plane's sphere in its
+// object's record (met by intersection: marched only where scene_field asks for planes). The
+// generator defines both from its own constants.
+#ifndef PROCSDF_GENERIC_END_OF_OBJECTS
+#define PROCSDF_GENERIC_END_OF_OBJECTS 0xffffffffu
+#endif
+#ifndef PROCSDF_GENERIC_PLANE
+#define PROCSDF_GENERIC_PLANE -2.0
+#endif
 
 const uint GENERIC_FLAG_HIT_OBJECT_NORMALS = 1u;  // culling: a normal is the hit object's gradient
 const uint GENERIC_FLAG_SCENE_BOUNDS = 2u;        // every object bounded (or a plane met by intersection): texels 1-3
@@ -85,4 +94,35 @@ void generic_meet_planes(vec3 origin, vec3 direction, float footprint, float min
         meet_plane(generic_vec4(at), int(generic_words(at + 1).x), origin, direction, footprint, min_distance,
                    t_near, t_surface, object, outside);
     }
+}
+
+// From the object record at `pc` on, the first object that a lane of the subgroup needs: its
+// index, the texel after its last instruction, whether this lane takes it, and `pc` at its first
+// instruction; false at the program's end. A lane takes an object where `only` is -1 or the
+// object, and its bounding sphere is nearer than `nearest` (a plane: where planes are asked
+// for). lavapipe runs a loop's body once more with no lane in it, so the objects skipped are
+// skipped here, where an iteration costs two fetches and a sphere test, and not in the
+// interpreter's loop over instructions, where it costs every case of its switch.
+bool generic_next_object(inout int pc, vec3 p0, bool planes, int only, float nearest, out int object, out int end,
+                         out bool taking) {
+    bool found = false;
+    for (;;) {
+        uvec4 opened = generic_words(pc);
+        vec4 sphere = generic_vec4(pc + 1);
+        object = int(opened.x);
+        end = int(opened.y);
+        taking = false;
+        if (opened.x == PROCSDF_GENERIC_END_OF_OBJECTS) {
+            break;
+        }
+        taking = (only < 0 || only == object) &&
+                 (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < nearest : planes || sphere.w != PROCSDF_GENERIC_PLANE);
+        pc += 2;
+        if (subgroupAny(taking)) {
+            found = true;
+            break;
+        }
+        pc = end;
+    }
+    return found;
 }

@@ -1454,38 +1454,8 @@ class Generator {
 
   void write_generic_field(CodeWriter& w) {
     auto code = [](std::uint32_t c) { return std::to_string(c) + "u"; };
-    w.line("const uint GENERIC_END_OF_OBJECTS = " + code(kGenericEndOfObjects) + ";");
     w.line("const uint GENERIC_PUSH_POINT = " + code(kGenericPushPoint) + ";");
     w.line("const uint GENERIC_FIRST_NODE = " + code(kGenericFirstNode) + ";");
-    w.line("// From the object record at pc on, the first object that a lane of the subgroup needs: its");
-    w.line("// index, the texel after its last instruction, whether this lane takes it, and pc at its");
-    w.line("// first instruction. False at the program's end. lavapipe runs a loop's body once more with");
-    w.line("// no lane in it, so the objects skipped are skipped here, where an iteration costs two");
-    w.line("// fetches, and not in the instructions' loop, where it costs every case of the switch.");
-    w.line("bool generic_next_object(inout int pc, vec3 p0, bool planes, int only, float nearest, out int object,");
-    w.line("                         out int end, out bool taking) {");
-    w.line("    bool found = false;");
-    w.line("    for (;;) {");
-    w.line("        uvec4 opened = generic_words(pc);");
-    w.line("        vec4 sphere = generic_vec4(pc + 1);");
-    w.line("        object = int(opened.x);");
-    w.line("        end = int(opened.y);");
-    w.line("        taking = false;");
-    w.line("        if (opened.x == GENERIC_END_OF_OBJECTS) {");
-    w.line("            break;");
-    w.line("        }");
-    w.line("        taking = (only < 0 || only == object) &&");
-    w.line("                 (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < nearest");
-    w.line("                                  : planes || sphere.w != " + float_literal(kGenericPlane) + ");");
-    w.line("        pc += 2;");
-    w.line("        if (subgroupAny(taking)) {");
-    w.line("            found = true;");
-    w.line("            break;");
-    w.line("        }");
-    w.line("        pc = end;");
-    w.line("    }");
-    w.line("    return found;");
-    w.line("}");
     w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");
     w.line("    SceneHit hit = SceneHit(INFINITY, -1);");
     w.line("    vec3 p1 = p0 + g_frame_origin;");
@@ -1617,6 +1587,8 @@ class Generator {
     write_head(w, written, "// The generic program of procsdf: the scene is data, in the block's array generic.",
                {"GL_KHR_shader_subgroup_vote"});
     w.line("#define PROCSDF_GENERIC_BASE " + std::to_string(generic_texel_));
+    w.line("#define PROCSDF_GENERIC_END_OF_OBJECTS " + std::to_string(kGenericEndOfObjects) + "u");
+    w.line("#define PROCSDF_GENERIC_PLANE " + float_literal(kGenericPlane));
     write_template(w, "generic_scene.glsl", written);
     write_template(w, "nodes/similarity.glsl", written);
     for (const NodeType& t : node_types())
