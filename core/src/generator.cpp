@@ -1290,7 +1290,7 @@ class Generator {
         generic_node(index_of(node.inputs[0]), world);
         return;
       case NodeCategory::Primitive:
-        generic_values(node, type, kPush);
+        generic_values(node, type, kPush, generic_carried_, generic_carried_world_);
         return;
       case NodeCategory::Operation:
         generic_node(index_of(node.inputs[0]), world);
@@ -1307,6 +1307,15 @@ class Generator {
       case NodeCategory::Transform: {
         if (generic_placed_primitive(node_index, world, kPush)) return;
         const TransformChain chain = transform_chain(node_index, world);
+        if (!generic_carried_ && generic_carries(chain.bottom, chain.scale == 1.0)) {
+          // Each primitive below moves the point by this chain in its own instruction: no
+          // PUSH_POINT and POP_POINT around them.
+          generic_carried_ = &chain;
+          generic_carried_world_ = world;
+          generic_node(chain.bottom, false);
+          generic_carried_ = nullptr;
+          return;
+        }
         const std::size_t push = generic_header(kGenericPushPoint, 0);
         generic_.resize(generic_.size() + kGenericMoveAt - kGenericParamsAt, Texel{});
         generic_move(push, chain, world);
@@ -1339,11 +1348,28 @@ class Generator {
     const NodeType& type = *types_.find_node_type(node.type);
     if (type.category != NodeCategory::Primitive || type.custom) return false;
     if (bottom == node_index) {
-      generic_values(node, type, effect, nullptr, world, combine);
+      generic_values(node, type, effect, generic_carried_, generic_carried_ ? generic_carried_world_ : world, combine);
     } else {
       const TransformChain chain = transform_chain(node_index, world);
       generic_values(node, type, effect, &chain, world, combine);
     }
+    return true;
+  }
+
+  // Whether a chain of transforms above `node_index` can be carried down to its primitives, each
+  // moving the point by the chain in its own instruction, with the arithmetic of a moved point
+  // shared by all: where nothing below is a transform (whose chain would have to be composed
+  // with it), and, unless the chain's scale is 1, every operation below is sharp (a scaled min or
+  // max is the min or max of the scaled distances, to the bit; a smooth or unary one is not).
+  bool generic_carries(int node_index, bool unit_scale) const {
+    const Node& node = scene_.nodes[std::size_t(node_index)];
+    const NodeType& type = *types_.find_node_type(node.type);
+    if (type.custom) return false;
+    if (type.category == NodeCategory::Primitive) return true;
+    if (type.category != NodeCategory::Operation) return false;
+    if (!unit_scale && type.name != "union" && type.name != "intersection" && type.name != "subtraction") return false;
+    for (const std::string& input : node.inputs)
+      if (!generic_carries(index_of(input), unit_scale)) return false;
     return true;
   }
 
@@ -1717,6 +1743,10 @@ class Generator {
   // object is written, and the causes already reported.
   std::vector<Texel> generic_;
   std::size_t generic_texel_ = 0;
+  // A chain of transforms carried down to the primitives below it (generic_carries), and whether
+  // it is at the top of its object.
+  const TransformChain* generic_carried_ = nullptr;
+  bool generic_carried_world_ = false;
   int generic_distances_ = 0, generic_chains_ = 0;
   std::set<std::string> generic_errors_;
   glm::dvec3 frame_origin_{0.0};
