@@ -1101,7 +1101,7 @@ class Generator {
   static constexpr std::uint32_t kGenericShift = 1, kGenericMatrix = 2, kGenericFromFrame = 4;
   // The floats of a primitive's parameters in an instruction, and where its texels are: the
   // parameters right after the header, the move after them.
-  static constexpr std::size_t kGenericPacked = 8, kGenericParamsAt = 1, kGenericMoveAt = 3;
+  static constexpr std::size_t kGenericParamsAt = 1, kGenericMoveAt = 3, kGenericPacked = 4 * (kGenericMoveAt - kGenericParamsAt);
   // An object's sphere radius (its record) when it has no bounds: marched everywhere, or a plane
   // met by intersection, marched only where scene_field is asked for planes.
   static constexpr double kGenericUnbounded = -1, kGenericPlane = -2;
@@ -1419,7 +1419,7 @@ class Generator {
           else generic_error("node type '" + type.name + "' has more parameters than an instruction of the generic program holds (" +
                                  std::to_string(kGenericPacked) + " floats)",
                              &node);
-      for (std::size_t t = 0; t < 2; ++t) {
+      for (std::size_t t = 0; t < kGenericMoveAt - kGenericParamsAt; ++t) {
         Texel texel;
         for (std::size_t c = 0; c < 4; ++c) std::memcpy(&texel[c], &packed[4 * t + c], 4);
         generic_.push_back(texel);
@@ -1434,24 +1434,22 @@ class Generator {
     if (effect == kCombine) --generic_distances_;
   }
 
-  // A node's or material's parameters as arguments: the texels a0, a1, ... read before the switch
-  // (generic_values_read). lavapipe runs every case, so a read in each case's arguments was a read
-  // per case and parameter at every instruction; these are a few per instruction.
-  static std::string generic_arguments(const std::vector<ParamSpec>& params, const std::string& name = "a") {
+  // A material's parameters as arguments: the texels a0, a1, ... read before the switch over the
+  // materials (generic_material_values_read). lavapipe runs every case, so a read in each case's
+  // arguments would be a read per case and parameter.
+  static std::string generic_arguments(const std::vector<ParamSpec>& params) {
     std::string out;
-    for (std::size_t k = 0; k < params.size(); ++k)
-      out += ", " + name + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
+    for (std::size_t k = 0; k < params.size(); ++k) out += ", a" + std::to_string(k) + (params[k].kind == ParamKind::Vec3 ? ".xyz" : ".x");
     return out;
   }
-  // The declaration of a0, a1, ... from the texels at `at` on: as many as the built-in type with
-  // the most parameters has (of `rows`).
-  template <typename Rows>
-  static std::string generic_values_read(const Rows& rows, const std::string& name = "a") {
+  // The declaration of a0, a1, ... from the texels at `at` on: as many as the built-in material
+  // with the most parameters has.
+  static std::string generic_material_values_read() {
     std::size_t most = 0;
-    for (const auto& row : rows) most = std::max(most, row.params.size());
+    for (const MaterialType& m : material_types()) most = std::max(most, m.params.size());
     std::string out = "vec4 ";
     for (std::size_t k = 0; k < most; ++k)
-      out += (k ? ", " : "") + name + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
+      out += (k ? ", a" : "a") + std::to_string(k) + " = generic_vec4(at + " + std::to_string(k) + ")";
     return most == 0 ? "" : out + ";";
   }
   // The texels past the program's end that a read may touch: an instruction's (a masked lane
@@ -1468,6 +1466,7 @@ class Generator {
     std::string out;
     std::size_t k = 0;
     for (const ParamSpec& p : params) {
+      if (k + (p.kind == ParamKind::Vec3 ? 3 : 1) > kGenericPacked) break;  // refused by generic_values
       if (p.kind == ParamKind::Vec3) {
         out += std::string(", vec3(") + floats[k] + ", " + floats[k + 1] + ", " + floats[k + 2] + ")";
         k += 3;
@@ -1574,7 +1573,7 @@ class Generator {
       w.line("    }");
       w.line("    uvec4 m = generic_object(object);");
       w.line("    int at = int(m.y);");
-      w.line("    " + generic_values_read(material_types()));
+      w.line("    " + generic_material_values_read());
       w.line("    switch (m.x) {");
       const std::vector<MaterialType>& rows = material_types();
       for (std::size_t r = 0; r < rows.size(); ++r)
