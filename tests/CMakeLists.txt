@@ -139,10 +139,10 @@ add_test(NAME "procsdf check exits non-zero on a NaN"
 set_tests_properties("procsdf check exits non-zero on a NaN" PROPERTIES WILL_FAIL TRUE)
 add_test(NAME "procsdf convert writes a scene and its custom code"
          COMMAND procsdf convert ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/test_checkbox_octahedron.procsdf
-                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.json)
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted_checkbox.json)
 add_test(NAME "procsdf render takes the converted scene"
-         COMMAND procsdf render ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.json
-                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted/checkbox.png --width 32 --height 24 --samples 2 --quiet)
+         COMMAND procsdf render ${CMAKE_CURRENT_BINARY_DIR}/converted_checkbox.json
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/converted_checkbox.png --width 32 --height 24 --samples 2 --quiet)
 set_tests_properties("procsdf render takes the converted scene" PROPERTIES
   DEPENDS "procsdf convert writes a scene and its custom code")
 add_test(NAME "procsdf render of a project missing its custom code names the file"
@@ -159,7 +159,7 @@ set_tests_properties("procsdf render --no-custom-code refuses a scene with custo
   PASS_REGULAR_EXPRESSION "custom_showcase.json:[0-9]+: custom file 'mandelbulb.glsl' is refused: custom nodes and materials are GLSL")
 add_test(NAME "procsdf convert --no-custom-code refuses a project that embeds custom code"
          COMMAND procsdf convert ${CMAKE_CURRENT_SOURCE_DIR}/data/procsdf-v1/test_checkbox_octahedron.procsdf
-                 -o ${CMAKE_CURRENT_BINARY_DIR}/refused/checkbox.json --no-custom-code)
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/refused_checkbox.json --no-custom-code)
 set_tests_properties("procsdf convert --no-custom-code refuses a project that embeds custom code" PROPERTIES
   PASS_REGULAR_EXPRESSION "test_checkbox_octahedron.procsdf:[0-9]+: embedded custom code '[a-z_]+.glsl' is refused")
 add_test(NAME "procsdf check --no-custom-code refuses to run the file"
@@ -215,3 +215,12 @@ add_test(NAME "procsdf render: a second process takes the SPIR-V from the disk c
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/spirv_cache_test.cmake)
 set_tests_properties("procsdf render: a second process takes the SPIR-V from the disk cache" PROPERTIES
   TIMEOUT 240 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+
+# A user's files (issue 19): outputs over inputs for every command, checks before the work, a
+# full disk; and the signals: a double SIGINT always leaves the image, Ctrl-C during a long
+# compile ends the command at once.
+add_test(NAME "procsdf never writes over its inputs and reports failed writes"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:procsdf>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/file_safety)
+set_tests_properties("procsdf never writes over its inputs and reports failed writes" PROPERTIES
+  TIMEOUT 300 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")

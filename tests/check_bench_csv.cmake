@@ -4,6 +4,8 @@ cmake_policy(SET CMP0057 NEW)
 # for every scene of the quick suite, the SVG plot written, the summary with the grid pair's
 # side-by-side cost, and the edits' CSV: a row per edit, where only the own kernels build a
 # pipeline (a parameter edit and the generic program's structural edit build none).
+# The folder is the caller's to make: bench makes none for its outputs.
+file(MAKE_DIRECTORY ${WORK})
 execute_process(COMMAND ${PROCSDF} bench --quick --csv ${WORK}/bench.csv --plot ${WORK}/bench.svg
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -280,7 +280,14 @@ TEST_CASE("api: tiles and crops rendered apart equal the full render bit for bit
     CHECK(same_pixels(full, *rect, part));
     const std::string path = (dir / ("part" + std::to_string(i) + ".png")).string();
     REQUIRE(r.save(path).ok());
-    REQUIRE(write_part_sidecar(path, {scene.render.width, scene.render.height, *rect}).ok());
+    PartPlacement placement;
+    placement.image_width = scene.render.width;
+    placement.image_height = scene.render.height;
+    placement.rect = *rect;
+    placement.scene_hash = scene_hash(r.scene());
+    placement.samples = placement.samples_done = 6;
+    placement.device = r.device_name();
+    REQUIRE(write_part_sidecar(path, placement).ok());
     parts.push_back(path);
     check_clean(r);
   }

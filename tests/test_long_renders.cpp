@@ -14,7 +14,6 @@
 #include <string>
 
 #include "interrupt.h"
-#include "png_text.h"
 #include "procsdf/image.h"
 #include "procsdf/procsdf.h"
 #include "test_support.h"
@@ -246,21 +245,22 @@ TEST_CASE("long renders: an image that would not fit device memory is refused wi
   CHECK_FALSE(vk::check_image_fits(0, 10, 16, limits, "test device", "image").ok());
 }
 
-TEST_CASE("long renders: the interrupt handler only records the first signal and is one-shot") {
+TEST_CASE("long renders: the interrupt handler only records the first signal and stays installed") {
   cli::install_interrupt_handlers();
   CHECK(cli::interrupt_signal() == 0);
   std::raise(SIGINT);  // handled: the process goes on
+  std::raise(SIGTERM);  // within a second of the first: the same request, and the first stays
   CHECK(cli::interrupt_signal() == SIGINT);
   CHECK(cli::interrupted_exit_status() == 130);
-  // The handler has reverted to the default action, so a second Ctrl-C ends the process at once.
+  // The handlers stay, so a second signal is the handler's to judge (test_file_output.cpp).
   struct sigaction now {};
   REQUIRE(sigaction(SIGINT, nullptr, &now) == 0);
-  const bool reverted = now.sa_handler == SIG_DFL;
-  CHECK(reverted);
-  // SIGTERM's handler is still there, but the first signal stays the one recorded.
+  const bool int_installed = now.sa_handler != SIG_DFL;
+  CHECK(int_installed);
   REQUIRE(sigaction(SIGTERM, nullptr, &now) == 0);
-  const bool still_installed = now.sa_handler != SIG_DFL;
-  CHECK(still_installed);
+  const bool term_installed = now.sa_handler != SIG_DFL;
+  CHECK(term_installed);
+  signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
 }
 
@@ -275,7 +275,9 @@ TEST_CASE("long renders: PNG text metadata is added after the header with a vali
   const std::string path = (dir / "a.png").string();
   REQUIRE(save_image(image, path, OutputSettings{}).ok());
   const std::string before = file_bytes(path);
-  Status added = cli::add_png_text(path, "procsdf samples", "12 of 100 (interrupted)");
+  OutputSettings with_text;
+  with_text.png_text.push_back({"procsdf samples", "12 of 100 (interrupted)"});
+  Status added = save_image(image, path, with_text);
   INFO(added.error_text());
   REQUIRE(added.ok());
   const std::string after = file_bytes(path);
@@ -296,10 +298,16 @@ TEST_CASE("long renders: PNG text metadata is added after the header with a vali
   const auto* stored = reinterpret_cast<const unsigned char*>(after.data() + 33 + 4 + body.size());
   CHECK(((std::uint32_t(stored[0]) << 24) | (stored[1] << 16) | (stored[2] << 8) | stored[3]) == crc);
 
-  CHECK_FALSE(cli::add_png_text(path, " leading space", "x").ok());
-  const std::string not_png = (dir / "b.png").string();
-  std::ofstream(not_png) << "not a png";
-  CHECK_FALSE(cli::add_png_text(not_png, "k", "x").ok());
+  std::string png = before;
+  CHECK_FALSE(insert_png_text(png, " leading space", "x").ok());
+  CHECK(png == before);
+  std::string not_png = "not a png";
+  CHECK_FALSE(insert_png_text(not_png, "k", "x").ok());
+  // A bad keyword fails the save, and the file already there stays as it was.
+  OutputSettings bad;
+  bad.png_text.push_back({"", "x"});
+  CHECK_FALSE(save_image(image, path, bad).ok());
+  CHECK(file_bytes(path) == after);
 }
 
 // lavapipe ends every loop of an invocation once its loops have run 65,535 iterations in all

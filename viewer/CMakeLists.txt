@@ -4,7 +4,7 @@
 # commands' interrupt handling and PNG text are a library of their own, so the tests can link
 # them without GLFW.
 add_library(procsdf_viewer_support STATIC orbit_camera.cpp scene_watcher.cpp program_worker.cpp interrupt.cpp
-            png_text.cpp)
+)
 target_include_directories(procsdf_viewer_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(procsdf_viewer_support PUBLIC procsdf_vk procsdf_core Threads::Threads)
 

@@ -5,10 +5,12 @@
 // threshold, Msamples/s, steps per ray, field evaluations per sample, compile times), and an SVG
 // plot of error against time.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -21,6 +23,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "load_flags.h"
+#include "procsdf/file_output.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
 #include "procsdf/scene_io.h"
@@ -155,11 +158,14 @@ bool read_cached(const fs::path& path, ImageRGBA32F& image) {
 }
 
 void write_cached(const fs::path& path, const ImageRGBA32F& image) {
-  fs::create_directories(path.parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(&image.width), sizeof image.width);
-  out.write(reinterpret_cast<const char*>(&image.height), sizeof image.height);
-  out.write(reinterpret_cast<const char*>(image.pixels.data()), std::streamsize(image.pixels.size() * sizeof(float)));
+  // The cache is ours: its folder is made here. A failed write only costs a later run a render.
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  std::string bytes(sizeof image.width + sizeof image.height + image.pixels.size() * sizeof(float), '\0');
+  std::memcpy(bytes.data(), &image.width, sizeof image.width);
+  std::memcpy(bytes.data() + sizeof image.width, &image.height, sizeof image.height);
+  std::memcpy(bytes.data() + sizeof image.width + sizeof image.height, image.pixels.data(), image.pixels.size() * sizeof(float));
+  (void)write_file_atomically(path.string(), bytes, "a cached reference");
 }
 
 // Seconds at which relMSE first falls to the threshold, interpolated in log-log between points.
@@ -339,7 +345,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
 }
 
 // Error against time on log-log axes, one polyline per scene.
-void write_plot(const std::vector<SceneResult>& results, const std::string& path, double threshold) {
+Status write_plot(const std::vector<SceneResult>& results, const std::string& path, double threshold) {
   double t0 = 1e30, t1 = 0, e0 = 1e30, e1 = 0;
   for (const SceneResult& r : results)
     for (const Point& p : r.points) {
@@ -349,12 +355,12 @@ void write_plot(const std::vector<SceneResult>& results, const std::string& path
       e0 = std::min(e0, p.relmse);
       e1 = std::max(e1, p.relmse);
     }
-  if (t1 <= t0 || e1 <= e0) return;
+  if (t1 <= t0 || e1 <= e0) return Ok{};  // nothing to draw
   e0 = std::min(e0, threshold);
   const double w = 720, h = 480, left = 70, right = 200, top = 20, bottom = 50;
   auto x = [&](double t) { return left + (std::log10(t) - std::log10(t0)) / (std::log10(t1) - std::log10(t0)) * (w - left - right); };
   auto y = [&](double e) { return top + (std::log10(e1) - std::log10(e)) / (std::log10(e1) - std::log10(e0)) * (h - top - bottom); };
-  std::ofstream svg(path);
+  std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n"
       << "<rect width='100%' height='100%' fill='white'/>\n"
       << "<text x='" << left << "' y='" << h - 12 << "'>device seconds (log)</text>\n"
@@ -373,6 +379,7 @@ void write_plot(const std::vector<SceneResult>& results, const std::string& path
         << results[k].name << "</text>\n";
   }
   svg << "</svg>\n";
+  return write_file_atomically(path, svg.str(), "the plot");
 }
 
 const SceneResult* find_result(const std::vector<SceneResult>& results, const std::string& scene,
@@ -619,6 +626,20 @@ int bench_command(int argc, char** argv) {
                          "                     [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
+  // The outputs, checked before any work (and no folder is made for them).
+  {
+    const std::string csv_file = csv_path.value_or("bench.csv");
+    const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
+    Status s = check_output_path(csv_file, {".csv"}, "the CSV");
+    if (s) s = check_output_path(plot, {".svg"}, "the plot");
+    if (s) s = check_outputs_apart({{csv_file, "the CSV"}, {plot, "the plot"},
+                                    {(fs::path(csv_file).parent_path() / "edits.csv").string(), "the edits' CSV"}},
+                                   {});
+    if (!s) {
+      for (const Diagnostic& d : s.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      return 2;
+    }
+  }
   const fs::path dir = suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR));
   // The built-in suite is ours: its Mandelbulb takes the custom node from samples/custom/.
   if (!suite) load_options.allow_custom_outside = true;
@@ -648,10 +669,12 @@ int bench_command(int argc, char** argv) {
     return 1;
   }
   const std::string csv_file = csv_path.value_or("bench.csv");
-  if (fs::path(csv_file).has_parent_path()) fs::create_directories(fs::path(csv_file).parent_path(), ec);
-  std::FILE* csv = std::fopen(csv_file.c_str(), "w");
+  // The CSV is gathered in memory and written whole at the end, through a temporary file.
+  char* csv_bytes = nullptr;
+  std::size_t csv_size = 0;
+  std::FILE* csv = open_memstream(&csv_bytes, &csv_size);
   if (!csv) {
-    std::fprintf(stderr, "%s: cannot write the CSV\n", csv_file.c_str());
+    std::fprintf(stderr, "procsdf bench: cannot buffer the CSV: %s\n", std::strerror(errno));
     return 1;
   }
   std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
@@ -686,6 +709,14 @@ int bench_command(int argc, char** argv) {
     if (footprint_bias >= 0) footprint_biases.emplace_back(f.stem().string(), footprint_bias);
   }
   std::fclose(csv);
+  {
+    Status written = write_file_atomically(csv_file, std::string_view(csv_bytes, csv_size), "the CSV");
+    std::free(csv_bytes);
+    if (!written) {
+      for (const Diagnostic& d : written.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      return 1;
+    }
+  }
 
   std::printf("device: %s; %s; threshold relMSE %g\n", (*context)->device().name.c_str(), settings_text.c_str(),
               b.threshold_relmse);
@@ -733,7 +764,9 @@ int bench_command(int argc, char** argv) {
         ++failures;
       } else {
         const fs::path edits_csv = fs::path(csv_file).parent_path() / "edits.csv";
-        std::FILE* f = std::fopen(edits_csv.string().c_str(), "w");
+        char* edits_bytes = nullptr;
+        std::size_t edits_size = 0;
+        std::FILE* f = open_memstream(&edits_bytes, &edits_size);
         if (f) std::fprintf(f, "scene,edit,ms,switch_ms,glslang_ms,pipeline_ms,first_dispatch_ms,pipelines_built,device\n");
         std::printf("edits of %s, from the edit to the end of one sample of %dx%d (least of 3 rounds%s):\n",
                     edit_file.stem().string().c_str(), b.width, b.height,
@@ -753,7 +786,15 @@ int bench_command(int argc, char** argv) {
                          t.edit.c_str(), t.ms, t.switch_ms, t.glslang_ms, t.pipeline_ms, t.first_dispatch_ms,
                          t.pipelines_built, (*context)->device().name.c_str());
         }
-        if (f) std::fclose(f);
+        if (f) {
+          std::fclose(f);
+          Status written = write_file_atomically(edits_csv.string(), std::string_view(edits_bytes, edits_size), "the edits' CSV");
+          std::free(edits_bytes);
+          if (!written) {
+            for (const Diagnostic& d : written.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+            ++failures;
+          }
+        }
       }
     }
   }
@@ -761,7 +802,10 @@ int bench_command(int argc, char** argv) {
   std::vector<SceneResult> on;
   for (const SceneResult& r : results)
     if (r.switches == "on") on.push_back(r);
-  write_plot(on, plot.empty() ? "bench.svg" : plot, b.threshold_relmse);
+  if (Status written = write_plot(on, plot.empty() ? "bench.svg" : plot, b.threshold_relmse); !written) {
+    for (const Diagnostic& d : written.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+    ++failures;
+  }
   std::printf("CSV: %s; plot: %s\n", csv_file.c_str(), plot.c_str());
   return failures == 0 ? 0 : 1;
 }

@@ -6,6 +6,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "load_flags.h"
+#include "procsdf/file_output.h"
 #include "procsdf/scene_io.h"
 
 namespace procsdf::cli {
@@ -20,6 +21,16 @@ int convert_command(int argc, char** argv) {
   }
   if (args.rest().size() != 1 || !out) {
     std::fprintf(stderr, "usage: procsdf convert IN.procsdf -o OUT.json [--no-custom-code] [--allow-custom-outside]\n");
+    return 2;
+  }
+  if (Status s = check_output_path(*out, {".json"}, "the converted scene"); !s) {
+    std::fprintf(stderr, "%s\n", s.error_text().c_str());
+    return 2;
+  }
+  // An output over the input is refused here by name, before the project is even read (the
+  // library refuses it again, with the custom files, before writing anything).
+  if (Status s = check_outputs_apart({{*out, "the converted scene"}}, {{args.rest()[0], "the input"}}); !s) {
+    std::fprintf(stderr, "%s\n", s.error_text().c_str());
     return 2;
   }
   Result<Scene> scene = load_scene_file(args.rest()[0], load_options);

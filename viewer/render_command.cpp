@@ -1,7 +1,7 @@
 // procsdf render / devices / nodes: load a scene, generate its shader, render it progressively on
 // a Vulkan device and write the image, with a progress line on a terminal. Ctrl-C (or SIGTERM)
 // stops the render after the current submission and still writes the image so far, exiting 130
-// (143); a second Ctrl-C exits at once.
+// (143); a second Ctrl-C a second later ends it at once (interrupt.h).
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,14 +9,15 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
-#include <fstream>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "cli_args.h"
 #include "commands.h"
 #include "interrupt.h"
-#include "png_text.h"
 #include "load_flags.h"
+#include "procsdf/file_output.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
 #include "procsdf/node_table.h"
@@ -27,6 +28,9 @@
 
 namespace procsdf::cli {
 namespace {
+
+// The debug views of --view, in the kernel's order (Renderer::set_view).
+constexpr const char* kViews[] = {"beauty", "normals", "depth", "steps", "albedo"};
 
 void print_errors(const Diagnostics& errors) {
   for (const Diagnostic& d : errors) std::fprintf(stderr, "%s\n", d.format().c_str());
@@ -89,14 +93,13 @@ int render_command(int argc, char** argv) {
 
   std::uint32_t view = 0;
   if (view_name) {
-    const char* views[] = {"beauty", "normals", "depth", "steps", "albedo"};
-    auto found = std::find(std::begin(views), std::end(views), *view_name);
-    if (found == std::end(views)) {
+    auto found = std::find(std::begin(kViews), std::end(kViews), *view_name);
+    if (found == std::end(kViews)) {
       std::fprintf(stderr, "procsdf render: unknown view '%s'; expected beauty, normals, depth, steps or albedo\n",
                    view_name->c_str());
       return 2;
     }
-    view = std::uint32_t(found - std::begin(views));
+    view = std::uint32_t(found - std::begin(kViews));
   }
   if (tonemap && *tonemap != "clamp" && *tonemap != "filmic") {
     std::fprintf(stderr, "procsdf render: --tonemap expects clamp or filmic, got '%s'\n", tonemap->c_str());
@@ -112,13 +115,50 @@ int render_command(int argc, char** argv) {
     }
   }
 
-  Result<Scene> loaded = load_scene_file(args.rest()[0], load_options);
-  if (!loaded) {
-    print_errors(loaded.errors());
+  // The outputs, checked before any work: a known image format, folders that exist and take
+  // files; then, once the scene is read, that none of them is one of its files.
+  std::vector<NamedPath> outputs;
+  if (out_path) {
+    for (int frame = split->render_first; frame <= split->render_last; ++frame) {
+      const std::string image = split->frames ? frame_path(*out_path, frame) : *out_path;
+      outputs.push_back({image, split->frames ? "frame " + std::to_string(frame) + "'s image" : "the image"});
+      if (split->is_part()) outputs.push_back({part_sidecar_path(image), "the part's sidecar"});
+    }
+    if (Status s = check_output_path(outputs.front().path, image_extensions(), "the image"); !s) {
+      print_errors(s.errors());
+      return 2;
+    }
+  }
+  if (dump) {
+    outputs.push_back({*dump, "the shader (--dump-shader)"});
+    if (Status s = check_output_path(*dump, {}, "the shader (--dump-shader)"); !s) {
+      print_errors(s.errors());
+      return 2;
+    }
+  }
+
+  // From here on, Ctrl-C means "stop and write what there is". Loading, generating and compiling
+  // run on a thread of their own, so an interrupt ends the command within a moment even inside
+  // a pipeline compile that takes a minute; it writes nothing then, as there is nothing yet.
+  install_interrupt_handlers();
+  auto interrupted_before_first_sample = [] {
+    std::fprintf(stderr, "interrupted before the first sample; nothing written\n");
+    std::fflush(stderr);
+    die_of_interrupt();
+  };
+  std::optional<Result<Scene>> loaded;
+  if (!run_until_interrupted([&] { loaded.emplace(load_scene_file(args.rest()[0], load_options)); }))
+    interrupted_before_first_sample();
+  if (!*loaded) {
+    print_errors(loaded->errors());
     return 1;
   }
-  Scene scene = std::move(loaded).value();
+  Scene scene = std::move(*loaded).value();
   print_errors(scene.warnings);  // what an import had to change (a clamped IOR, ...)
+  if (Status apart = check_outputs_apart(outputs, scene_input_files(scene)); !apart) {
+    print_errors(apart.errors());
+    return 2;
+  }
   if (width) scene.render.width = *width;
   if (height) scene.render.height = *height;
   if (samples) scene.render.samples = *samples;
@@ -129,18 +169,19 @@ int render_command(int argc, char** argv) {
   const auto generate_start = std::chrono::steady_clock::now();
   GeneratorOptions generator_options;
   generator_options.generic = generic;
-  Result<CompiledScene> compiled = compile_scene(scene, generator_options);
+  std::optional<Result<CompiledScene>> compiled;
+  if (!run_until_interrupted([&] { compiled.emplace(compile_scene(scene, generator_options)); }))
+    interrupted_before_first_sample();
   const double generator_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - generate_start).count();
-  if (!compiled) {
-    print_errors(compiled.errors());
+  if (!*compiled) {
+    print_errors(compiled->errors());
     return 1;
   }
   if (dump) {
-    std::ofstream f(*dump, std::ios::binary);
-    f << compiled->source;
-    if (!f) {
-      std::fprintf(stderr, "%s: cannot write the shader\n", dump->c_str());
+    WritingFiles writing;
+    if (Status s = write_file_atomically(*dump, (*compiled)->source, "the shader"); !s) {
+      print_errors(s.errors());
       return 1;
     }
     if (!out_path) return 0;
@@ -159,25 +200,21 @@ int render_command(int argc, char** argv) {
   options.crop = *part;
   options.disk_cache = !no_cache;
   options.generic = generic;
-  // From here on, Ctrl-C means "stop and write what there is"; during the compile in create(),
-  // it stops before the first sample.
-  install_interrupt_handlers();
-  Result<Renderer> api = Renderer::create(scene, options);
-  if (!api) {
-    print_errors(api.errors());
+  std::optional<Result<Renderer>> api;
+  if (!run_until_interrupted([&] { api.emplace(Renderer::create(scene, options)); }))
+    interrupted_before_first_sample();
+  if (!*api) {
+    print_errors(api->errors());
     return 1;
   }
-  vk::Renderer* renderer = &api->backend();
-  vk::VulkanContext* context = &api->context();
+  vk::Renderer* renderer = &(*api)->backend();
+  vk::VulkanContext* context = &(*api)->context();
   renderer->set_view(view);
   auto print_warnings = [&] {
     for (const std::string& w : renderer->take_warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   };
   print_warnings();
-  if (interrupt_signal() != 0) {
-    std::fprintf(stderr, "interrupted before the first sample; nothing written\n");
-    return interrupted_exit_status();
-  }
+  if (interrupt_signal() != 0) interrupted_before_first_sample();
 
   const bool on_terminal = isatty(fileno(stderr));
   const bool show_progress = !quiet && (on_terminal || progress_lines);
@@ -201,12 +238,12 @@ int render_command(int argc, char** argv) {
   std::string written;
   double seconds = 0;
   for (int frame = split->render_first; frame <= split->render_last; ++frame) {
-    if (Status s = apply_tracks(*api, split->tracks, frame, split->first_frame, split->last_frame); !s) {
+    if (Status s = apply_tracks(**api, split->tracks, frame, split->first_frame, split->last_frame); !s) {
       print_errors(s.errors());
       return 1;
     }
     start = std::chrono::steady_clock::now();
-    Status rendered = api->render(std::uint32_t(scene.render.samples), callbacks);
+    Status rendered = (*api)->render(std::uint32_t(scene.render.samples), callbacks);
     if (show_progress && on_terminal) std::fprintf(stderr, "\n");
     if (!rendered) {
       print_errors(rendered.errors());
@@ -214,23 +251,39 @@ int render_command(int argc, char** argv) {
     }
     seconds = elapsed();
     written = split->frames ? frame_path(*out_path, frame) : *out_path;
-    Status saved = api->save(written);
-    if (saved && split->is_part())
-      saved = write_part_sidecar(written, {scene.render.width, scene.render.height, *part});
-    if (!saved) {
-      print_errors(saved.errors());
-      return 1;
-    }
-    if (interrupt_signal() != 0) {
-      // samples_done counts whole passes; the tiles a cut pass finished hold one pass more.
-      const std::uint32_t done = renderer->samples_done();
-      const std::uint32_t total = std::uint32_t(scene.render.samples);
-      const bool png = written.size() >= 4 && written.compare(written.size() - 4, 4, ".png") == 0;
-      if (png) {
-        Status text = add_png_text(written, "procsdf samples",
-                                   std::to_string(done) + " of " + std::to_string(total) + " (interrupted)");
-        if (!text) print_errors(text.errors());
+    // samples_done counts whole passes; the tiles a cut pass finished hold one pass more.
+    const std::uint32_t done = renderer->samples_done();
+    const std::uint32_t total = std::uint32_t(scene.render.samples);
+    const bool interrupted = interrupt_signal() != 0;
+    if (interrupted && done == 0) interrupted_before_first_sample();
+    std::vector<PngText> text;
+    if (interrupted)
+      text.push_back({"procsdf samples", std::to_string(done) + " of " + std::to_string(total) + " (interrupted)"});
+    {
+      WritingFiles writing;  // a later signal waits until the image and its sidecar are whole
+      Status saved = (*api)->save(written, text);
+      if (saved && split->is_part()) {
+        PartPlacement placement;
+        placement.image_width = scene.render.width;
+        placement.image_height = scene.render.height;
+        placement.rect = *part;
+        placement.scene_hash = scene_hash((*api)->scene());  // with this frame's --animate values
+        placement.seed = std::uint32_t(scene.render.seed);
+        placement.samples = total;
+        placement.samples_done = done;
+        placement.frame = split->frames ? frame : -1;
+        placement.exposure = (*api)->scene().render.exposure;
+        placement.tonemap = (*api)->scene().render.tonemap;
+        placement.view = kViews[view];
+        placement.device = context->device().name;
+        saved = write_part_sidecar(written, placement);
       }
+      if (!saved) {
+        print_errors(saved.errors());
+        return 1;
+      }
+    }
+    if (interrupted) {
       std::fprintf(stderr, "interrupted after %u of %u samples, wrote %s\n", done, total, written.c_str());
       print_warnings();
       return interrupted_exit_status();

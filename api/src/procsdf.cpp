@@ -216,10 +216,12 @@ Result<ImageSRGB8> Renderer::read_srgb8() {
   return out;
 }
 
-Status Renderer::save(const std::string& path) {
+Status Renderer::save(const std::string& path, const std::vector<PngText>& png_text) {
   Result<ImageRGBA32F> linear = read_linear();
   if (!linear) return linear.errors();
-  return save_image(*linear, path, output_settings());
+  OutputSettings settings = output_settings();
+  settings.png_text = png_text;
+  return save_image(*linear, path, settings);
 }
 
 const Scene& Renderer::scene() const { return state_->scene; }

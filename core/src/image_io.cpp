@@ -1,5 +1,7 @@
-// PNG and HDR output through stb_image_write.
+// PNG and HDR output through stb_image_write, encoded in memory and written atomically.
 #include "procsdf/image.h"
+
+#include "procsdf/file_output.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,26 +39,46 @@ unsigned char encode_srgb8(float linear, const OutputSettings& settings) {
   return static_cast<unsigned char>(std::lround(linear_to_srgb(v) * 255.0f));
 }
 
-Status save_image(const ImageRGBA32F& image, const std::string& path,
-                  const OutputSettings& settings) {
-  if (image.width <= 0 || image.height <= 0)
-    return make_error("cannot write an empty image", path);
+const std::vector<std::string>& image_extensions() {
+  static const std::vector<std::string> extensions = {".png", ".hdr"};
+  return extensions;
+}
+
+Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& path,
+                                 const OutputSettings& settings) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * 4)
+    return make_error("cannot write an empty or malformed image", path);
+  std::string bytes;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+  };
+  const std::size_t pixels = std::size_t(image.width) * image.height;
   int ok = 0;
   if (ends_with(path, ".hdr")) {
-    std::vector<float> rgb(std::size_t(image.width) * image.height * 3);
-    for (std::size_t i = 0; i < std::size_t(image.width) * image.height; ++i)
+    std::vector<float> rgb(pixels * 3);
+    for (std::size_t i = 0; i < pixels; ++i)
       for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.pixels[i * 4 + c];
-    ok = stbi_write_hdr(path.c_str(), image.width, image.height, 3, rgb.data());
+    ok = stbi_write_hdr_to_func(append, &bytes, image.width, image.height, 3, rgb.data());
   } else if (ends_with(path, ".png")) {
-    std::vector<unsigned char> rgb(std::size_t(image.width) * image.height * 3);
-    for (std::size_t i = 0; i < std::size_t(image.width) * image.height; ++i)
+    std::vector<unsigned char> rgb(pixels * 3);
+    for (std::size_t i = 0; i < pixels; ++i)
       for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = encode_srgb8(image.pixels[i * 4 + c], settings);
-    ok = stbi_write_png(path.c_str(), image.width, image.height, 3, rgb.data(), image.width * 3);
+    ok = stbi_write_png_to_func(append, &bytes, image.width, image.height, 3, rgb.data(), image.width * 3);
+    for (const PngText& t : settings.png_text)
+      if (ok)
+        if (Status s = insert_png_text(bytes, t.keyword, t.text); !s) return make_error(s.errors().front().message, path);
   } else {
     return make_error("unknown image format; expected a path ending in .png or .hdr", path);
   }
-  if (!ok) return make_error("could not write the image file", path);
-  return Ok{};
+  if (!ok) return make_error("could not encode the image", path);
+  return bytes;
+}
+
+Status save_image(const ImageRGBA32F& image, const std::string& path, const OutputSettings& settings) {
+  Result<std::string> bytes = encode_image(image, path, settings);
+  if (!bytes) return bytes.errors();
+  return write_file_atomically(path, *bytes, "the image");
 }
 
 }  // namespace procsdf

@@ -1,7 +1,13 @@
-// Crop and tile rectangles, part sidecars (JSON) and the merge of PNG parts (stb_image).
+// Crop and tile rectangles, part sidecars (JSON) and the merge of PNG or HDR parts (stb_image).
 #include "procsdf/image_parts.h"
 
+#include "procsdf/file_output.h"
+#include "procsdf/limits.h"
+
+#include <cerrno>
 #include <charconv>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -9,8 +15,7 @@
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
-#define STBI_NO_HDR
-#define STBI_NO_LINEAR
+#define STBI_ONLY_HDR
 #include <stb_image.h>
 #include <stb_image_write.h>
 
@@ -60,90 +65,191 @@ Result<PixelRect> parse_crop(const std::string& text) {
 
 std::string part_sidecar_path(const std::string& image_path) { return image_path + ".json"; }
 
-Status write_part_sidecar(const std::string& image_path, const PartPlacement& placement) {
-  const nlohmann::json j = {
-      {"image_size", {placement.image_width, placement.image_height}},
-      {"crop", {placement.rect.x0, placement.rect.y0, placement.rect.x1, placement.rect.y1}}};
-  const std::string path = part_sidecar_path(image_path);
-  std::ofstream f(path, std::ios::binary);
-  f << j.dump() << "\n";
-  if (!f) return make_error("cannot write the part's placement", path);
-  return Ok{};
+Status write_part_sidecar(const std::string& image_path, const PartPlacement& p) {
+  nlohmann::json j = {{"image_size", {p.image_width, p.image_height}},
+                      {"crop", {p.rect.x0, p.rect.y0, p.rect.x1, p.rect.y1}},
+                      {"scene_hash", p.scene_hash},
+                      {"seed", p.seed},
+                      {"samples", p.samples},
+                      {"samples_done", p.samples_done},
+                      {"exposure", p.exposure},
+                      {"tonemap", p.tonemap},
+                      {"view", p.view},
+                      {"device", p.device}};
+  j["frame"] = p.frame >= 0 ? nlohmann::json(p.frame) : nlohmann::json(nullptr);
+  return write_file_atomically(part_sidecar_path(image_path), j.dump() + "\n", "the part's sidecar");
 }
 
 Result<PartPlacement> read_part_sidecar(const std::string& image_path) {
   const std::string path = part_sidecar_path(image_path);
-  std::ifstream f(path, std::ios::binary);
+  // A sidecar is a few hundred bytes; anything much larger is not one.
+  constexpr std::streamoff kMaxSidecarBytes = 64 * 1024;
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f)
-    return make_error("no placement file beside the part (written by render --crop or --tile)", path);
-  std::stringstream text;
-  text << f.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
-  auto ints = [&](const char* key, std::size_t n) {
-    if (!j.is_object() || !j.contains(key) || !j[key].is_array() || j[key].size() != n) return false;
+    return make_error("no sidecar beside the part (written by render --crop or --tile): cannot open it: " +
+                          std::string(std::strerror(errno)),
+                      path);
+  const std::streamoff size = f.tellg();
+  if (size < 0 || size > kMaxSidecarBytes)
+    return make_error("the sidecar is " + std::to_string(size) + " bytes; expected at most " +
+                          std::to_string(kMaxSidecarBytes),
+                      path);
+  std::string text(std::size_t(size), '\0');
+  f.seekg(0);
+  f.read(text.data(), size);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  const char* expected =
+      "expected {\"image_size\": [W, H], \"crop\": [x0, y0, x1, y1], \"scene_hash\", \"seed\", \"samples\", "
+      "\"samples_done\", \"frame\", \"exposure\", \"tonemap\", \"view\", \"device\"} as render --crop or --tile "
+      "writes it";
+  if (!j.is_object()) return make_error(std::string("the sidecar is not a JSON object; ") + expected, path);
+  // Integers within [lo, hi], checked as JSON numbers before any conversion.
+  auto ints = [&](const char* key, std::size_t n, long long lo, long long hi) {
+    if (!j.contains(key) || !j[key].is_array() || j[key].size() != n) return false;
     for (const auto& v : j[key])
-      if (!v.is_number_integer()) return false;
+      if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi) return false;
     return true;
   };
-  if (!ints("image_size", 2) || !ints("crop", 4))
-    return make_error("expected {\"image_size\": [W, H], \"crop\": [x0, y0, x1, y1]}", path);
+  auto uint_at = [&](const char* key) {
+    return j.contains(key) && j[key].is_number_unsigned() && j[key].get<unsigned long long>() <= 0xffffffffull;
+  };
+  auto string_at = [&](const char* key) { return j.contains(key) && j[key].is_string() && j[key].get_ref<const std::string&>().size() <= 1024; };
+  const long long side = limits::kMaxImageSide;
+  if (!ints("image_size", 2, 1, side))
+    return make_error("\"image_size\" must be two integers in [1, " + std::to_string(side) + "]; " + expected, path);
+  if (!ints("crop", 4, 0, side)) return make_error(std::string("\"crop\" must be four integers in the image; ") + expected, path);
+  if (!string_at("scene_hash") || !uint_at("seed") || !uint_at("samples") || !uint_at("samples_done") ||
+      !j.contains("frame") || !(j["frame"].is_null() || (j["frame"].is_number_integer() && j["frame"].get<long long>() >= 0 &&
+                                                          j["frame"].get<long long>() <= 1'000'000'000)) ||
+      !j.contains("exposure") || !j["exposure"].is_number() || !string_at("tonemap") || !string_at("view") ||
+      !string_at("device"))
+    return make_error(std::string("a field is missing or of the wrong kind (a sidecar of an older procsdf? render the part again); ") +
+                          expected,
+                      path);
   PartPlacement p;
-  p.image_width = j["image_size"][0];
-  p.image_height = j["image_size"][1];
-  p.rect = {j["crop"][0], j["crop"][1], j["crop"][2], j["crop"][3]};
+  p.image_width = j["image_size"][0].get<int>();
+  p.image_height = j["image_size"][1].get<int>();
+  p.rect = {j["crop"][0].get<int>(), j["crop"][1].get<int>(), j["crop"][2].get<int>(), j["crop"][3].get<int>()};
+  p.scene_hash = j["scene_hash"].get<std::string>();
+  p.seed = j["seed"].get<std::uint32_t>();
+  p.samples = j["samples"].get<std::uint32_t>();
+  p.samples_done = j["samples_done"].get<std::uint32_t>();
+  p.frame = j["frame"].is_null() ? -1 : j["frame"].get<int>();
+  p.exposure = j["exposure"].get<double>();
+  p.tonemap = j["tonemap"].get<std::string>();
+  p.view = j["view"].get<std::string>();
+  p.device = j["device"].get<std::string>();
   if (Status s = check_crop(p.rect, p.image_width, p.image_height); !s)
     return make_error(s.errors().front().message, path);
   return p;
 }
 
-Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path) {
+namespace {
+
+// What must agree between the parts of one render, as "what: this part's value, the first's".
+std::string disagreement(const PartPlacement& a, const PartPlacement& first, bool allow_mixed_devices) {
+  auto size = [](const PartPlacement& p) { return std::to_string(p.image_width) + "x" + std::to_string(p.image_height); };
+  auto frame = [](const PartPlacement& p) { return p.frame < 0 ? std::string("none") : std::to_string(p.frame); };
+  auto num = [](double v) { char b[32]; std::snprintf(b, sizeof b, "%g", v); return std::string(b); };
+  std::string out;
+  auto differ = [&](const char* what, const std::string& mine, const std::string& theirs) {
+    if (mine != theirs) out += std::string(out.empty() ? "" : "; ") + what + " " + mine + ", the first part's " + theirs;
+  };
+  differ("a part of a", size(a), size(first));
+  differ("scene (hash)", a.scene_hash, first.scene_hash);
+  differ("frame", frame(a), frame(first));
+  differ("seed", std::to_string(a.seed), std::to_string(first.seed));
+  differ("samples", std::to_string(a.samples), std::to_string(first.samples));
+  differ("exposure", num(a.exposure), num(first.exposure));
+  differ("tone map", a.tonemap, first.tonemap);
+  differ("view", a.view, first.view);
+  if (!allow_mixed_devices) differ("device", "'" + a.device + "'", "'" + first.device + "'");
+  return out;
+}
+
+void append_bytes(void* context, void* data, int size) {
+  static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+}
+
+}  // namespace
+
+Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path,
+                   const MergeOptions& options) {
   if (part_paths.empty()) return make_error("no parts to merge");
-  int width = 0, height = 0;
-  std::vector<unsigned char> rgb;
-  std::vector<int> owner;  // part index per pixel, -1 where none yet
-  Diagnostics errors;
+  const std::string format = lower_extension(output_path);
+  if (format != ".png" && format != ".hdr")
+    return make_error("cannot write the merged image as '" + format + "'; expected a path ending in .png or .hdr",
+                      output_path);
+  const bool linear = format == ".hdr";
+  // No output over a part or its sidecar, checked before anything is read.
+  std::vector<NamedPath> inputs;
   for (std::size_t i = 0; i < part_paths.size(); ++i) {
-    const std::string& path = part_paths[i];
+    inputs.push_back({part_paths[i], "part " + std::to_string(i + 1)});
+    inputs.push_back({part_sidecar_path(part_paths[i]), "the sidecar of part " + std::to_string(i + 1)});
+  }
+  if (Status apart = check_outputs_apart({{output_path, "the merged image"}}, inputs); !apart) return apart;
+
+  Diagnostics errors;
+  std::vector<PartPlacement> placements;
+  for (const std::string& path : part_paths) {
     Result<PartPlacement> placement = read_part_sidecar(path);
     if (!placement) {
       errors.insert(errors.end(), placement.errors().begin(), placement.errors().end());
       continue;
     }
-    if (i == 0 || width == 0) {
-      width = placement->image_width;
-      height = placement->image_height;
-      rgb.assign(std::size_t(width) * height * 3, 0);
-      owner.assign(std::size_t(width) * height, -1);
-    } else if (placement->image_width != width || placement->image_height != height) {
-      errors.push_back(make_error("a part of a " + std::to_string(placement->image_width) + "x" +
-                                      std::to_string(placement->image_height) + " image; the first part's is " +
-                                      std::to_string(width) + "x" + std::to_string(height),
+    if (lower_extension(path) != format)
+      errors.push_back(make_error("the part is a '" + lower_extension(path) + "' file; a '" + format +
+                                      "' merges from '" + format + "' parts only (render the parts as " + format +
+                                      ": converting would not give the full render's bytes)",
                                   path));
-      continue;
-    }
-    const PixelRect& r = placement->rect;
+    if (placement->samples_done != placement->samples)
+      errors.push_back(make_error("the part was interrupted after " + std::to_string(placement->samples_done) + " of " +
+                                      std::to_string(placement->samples) + " samples; render it again",
+                                  path));
+    if (!placements.empty())
+      if (std::string d = disagreement(*placement, placements.front(), options.allow_mixed_devices); !d.empty())
+        errors.push_back(make_error("the part does not belong with the first (" + part_paths.front() + "): " + d, path));
+    placements.push_back(std::move(placement).value());
+  }
+  if (!errors.empty()) return errors;
+
+  const int width = placements.front().image_width, height = placements.front().image_height;
+  const std::size_t channel_bytes = linear ? sizeof(float) : 1;
+  std::vector<unsigned char> pixels(std::size_t(width) * height * 3 * channel_bytes, 0);
+  std::vector<int> owner(std::size_t(width) * height, -1);  // part index per pixel, -1 where none yet
+  for (std::size_t i = 0; i < part_paths.size(); ++i) {
+    const std::string& path = part_paths[i];
+    const PixelRect& r = placements[i].rect;
     int w = 0, h = 0, channels = 0;
-    unsigned char* pixels = stbi_load(path.c_str(), &w, &h, &channels, 3);
-    if (!pixels) {
-      errors.push_back(make_error(std::string("cannot read the part as a PNG: ") + stbi_failure_reason(), path));
+    // The image's size is read first, so a damaged part cannot make the decoder allocate more
+    // than its sidecar's (bounded) crop.
+    if (!stbi_info(path.c_str(), &w, &h, &channels)) {
+      errors.push_back(make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path));
       continue;
     }
     if (w != r.width() || h != r.height()) {
       errors.push_back(make_error("the part is " + std::to_string(w) + "x" + std::to_string(h) +
-                                      "; its placement says crop " + rect_text(r),
+                                      "; its sidecar says crop " + rect_text(r),
                                   path));
-      stbi_image_free(pixels);
       continue;
     }
+    void* data = linear ? static_cast<void*>(stbi_loadf(path.c_str(), &w, &h, &channels, 3))
+                        : static_cast<void*>(stbi_load(path.c_str(), &w, &h, &channels, 3));
+    if (!data) {
+      errors.push_back(make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path));
+      continue;
+    }
+    const auto* bytes = static_cast<const unsigned char*>(data);
     int overlaps = 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const std::size_t at = std::size_t(r.y0 + y) * width + (r.x0 + x);
         if (owner[at] >= 0) ++overlaps;
         owner[at] = int(i);
-        std::copy_n(pixels + (std::size_t(y) * w + x) * 3, 3, rgb.data() + at * 3);
+        std::copy_n(bytes + (std::size_t(y) * w + x) * 3 * channel_bytes, 3 * channel_bytes,
+                    pixels.data() + at * 3 * channel_bytes);
       }
-    stbi_image_free(pixels);
+    stbi_image_free(data);
     if (overlaps > 0)
       errors.push_back(make_error(std::to_string(overlaps) + " of its pixels are also in an earlier part", path));
   }
@@ -155,9 +261,13 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
     return make_error(std::to_string(missing) + " pixels are in no part (the first at x " +
                       std::to_string(first_missing % width) + ", y " + std::to_string(first_missing / width) + ")",
                       output_path);
-  if (!stbi_write_png(output_path.c_str(), width, height, 3, rgb.data(), width * 3))
-    return make_error("could not write the image file", output_path);
-  return Ok{};
+  std::string encoded;
+  // Radiance HDR: each part's RGBE pixels decode to floats that encode back to the same bytes.
+  const int ok = linear ? stbi_write_hdr_to_func(append_bytes, &encoded, width, height, 3,
+                                                 reinterpret_cast<const float*>(pixels.data()))
+                        : stbi_write_png_to_func(append_bytes, &encoded, width, height, 3, pixels.data(), width * 3);
+  if (!ok) return make_error("could not encode the merged image", output_path);
+  return write_file_atomically(output_path, encoded, "the merged image");
 }
 
 }  // namespace procsdf

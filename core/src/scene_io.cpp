@@ -4,13 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
 #include "located_json.h"
+#include "procsdf/compiled_scene.h"
 #include "procsdf/custom_types.h"
+#include "procsdf/file_output.h"
 #include "procsdf/limits.h"
 #include "procsdf/procsdf_import.h"
 #include "scene_checks.h"
@@ -781,11 +784,28 @@ std::string save_scene_to_string(const Scene& scene) {
 }
 
 Status save_scene_file(const Scene& scene, const std::string& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error("cannot write the scene file", path);
-  out << save_scene_to_string(scene);
-  if (!out) return make_error("error while writing the scene file", path);
-  return Ok{};
+  return write_file_atomically(path, save_scene_to_string(scene), "the scene file");
+}
+
+std::string scene_hash(const Scene& scene) {
+  std::string text = save_scene_to_string(scene);
+  for (const NodeType& t : scene.registry().node_types())
+    if (t.custom) text += "\ncustom node " + t.name + "\n" + t.custom->text;
+  for (const MaterialType& t : scene.registry().material_types())
+    if (t.custom) text += "\ncustom material " + t.name + "\n" + t.custom->text;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a_64(text)));
+  return hex;
+}
+
+std::vector<NamedPath> scene_input_files(const Scene& scene) {
+  std::vector<NamedPath> inputs;
+  if (scene.source_file.empty()) return inputs;
+  inputs.push_back({scene.source_file, "the scene"});
+  const std::filesystem::path folder = std::filesystem::path(scene.source_file).parent_path();
+  for (const std::string& entry : scene.custom)
+    inputs.push_back({(folder / entry).string(), "the custom file"});
+  return inputs;
 }
 
 Result<std::vector<std::string>> save_scene_with_custom_code(const Scene& scene, const std::string& path) {
@@ -800,20 +820,24 @@ Result<std::vector<std::string>> save_scene_with_custom_code(const Scene& scene,
     if (t.custom) codes.push_back(&*t.custom), names.push_back(t.name);
   Scene out = scene;
   out.custom.clear();
-  std::vector<std::string> written;
+  // Every file this writes, checked against the files the scene was read from before any is written.
+  std::vector<NamedPath> planned;
+  for (const std::string& name : names) {
+    const std::string relative = folder + "/" + name + ".glsl";
+    out.custom.push_back(relative);
+    planned.push_back({(json_path.parent_path() / relative).string(), "the custom code of '" + name + "'"});
+  }
+  planned.push_back({path, "the converted scene"});
+  if (Status apart = check_outputs_apart(planned, scene_input_files(scene)); !apart) return apart.errors();
   if (!codes.empty()) {
     std::error_code ec;
     fs::create_directories(json_path.parent_path() / folder, ec);
     if (ec) return make_error("cannot create the folder for custom code: " + ec.message(), (json_path.parent_path() / folder).string());
   }
+  std::vector<std::string> written;
   for (std::size_t i = 0; i < codes.size(); ++i) {
-    const std::string relative = folder + "/" + names[i] + ".glsl";
-    const fs::path file = json_path.parent_path() / relative;
-    std::ofstream f(file, std::ios::binary);
-    f << codes[i]->text;
-    if (!f) return make_error("cannot write custom code", file.string());
-    out.custom.push_back(relative);
-    written.push_back(file.string());
+    if (Status s = write_file_atomically(planned[i].path, codes[i]->text, "custom code"); !s) return s.errors();
+    written.push_back(planned[i].path);
   }
   if (Status s = save_scene_file(out, path); !s) return s.errors();
   written.push_back(path);

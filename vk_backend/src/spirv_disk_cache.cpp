@@ -6,6 +6,8 @@
 // The key is compiler_identity() + '\n' + source; the file name is its hash in hex.
 #include "procsdf/vk/spirv_disk_cache.h"
 
+#include "procsdf/file_output.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -125,7 +127,8 @@ void SpirvDiskCache::trim() {
     const fs::path& p = it->path();
     const fs::file_time_type time = fs::last_write_time(p, ec);
     if (ec) continue;
-    if (p.filename().string().find(".tmp-") != std::string::npos) {
+    const std::string name = p.filename().string();
+    if (name.find(".procsdf-") != std::string::npos || name.find(".tmp-") != std::string::npos) {
       if (time < stale) fs::remove(p, ec);  // left by a writer that died before its rename
       continue;
     }
@@ -159,33 +162,18 @@ bool SpirvDiskCache::store(const std::string& source, const std::vector<std::uin
   h.payload_hash = fnv1a(spirv.data(), h.payload_bytes, kBasis);
 
   const fs::path final_path = fs::path(folder_) / (hex(h.key_hash) + ".spv");
-  // Unique per process and per call: writers of the same key (two processes, or a worker thread)
-  // each rename a complete file of their own, and the last rename wins with identical bytes.
-  static std::atomic<unsigned> counter = 0;
-  const fs::path temp_path = fs::path(folder_) / (hex(h.key_hash) + ".tmp-" +
-                                                  std::to_string(::getpid()) + "-" +
-                                                  std::to_string(counter++));
+  // write_file_atomically: writers of the same key (two processes, or a worker thread) each
+  // rename a complete file of their own, and the last rename wins with identical bytes.
+  std::string bytes(sizeof h + h.payload_bytes, '\0');
+  std::memcpy(bytes.data(), &h, sizeof h);
+  std::memcpy(bytes.data() + sizeof h, spirv.data(), h.payload_bytes);
   std::string failure;
   std::error_code ec;
   fs::create_directories(folder_, ec);
   if (ec) {
     failure = "cannot create the folder: " + ec.message();
-  } else {
-    {
-      std::ofstream out(temp_path, std::ios::binary | std::ios::trunc);
-      if (out) {
-        out.write(reinterpret_cast<const char*>(&h), sizeof h);
-        out.write(reinterpret_cast<const char*>(spirv.data()),
-                  static_cast<std::streamsize>(h.payload_bytes));
-        out.close();
-      }
-      if (!out) failure = "cannot write " + temp_path.filename().string();
-    }
-    if (failure.empty()) {
-      fs::rename(temp_path, final_path, ec);
-      if (ec) failure = "cannot rename into place: " + ec.message();
-    }
-    if (!failure.empty()) fs::remove(temp_path, ec);
+  } else if (Status written = write_file_atomically(final_path.string(), bytes, "a cached shader"); !written) {
+    failure = written.errors().front().message;
   }
   if (failure.empty()) {
     trim();

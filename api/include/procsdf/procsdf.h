@@ -137,8 +137,9 @@ class Renderer {
   Result<ImageRGBA32F> read_linear();
   // The image so far as 8-bit sRGB, as a PNG would hold it.
   Result<ImageSRGB8> read_srgb8();
-  // Writes the image so far: .png (sRGB, the scene's exposure and tone map) or .hdr (linear).
-  Status save(const std::string& path);
+  // Writes the image so far: .png (sRGB, the scene's exposure and tone map, and `png_text`) or
+  // .hdr (linear), through a temporary file and a rename; a failed write says why.
+  Status save(const std::string& path, const std::vector<PngText>& png_text = {});
 
   const Scene& scene() const;
   std::uint32_t samples_done() const;

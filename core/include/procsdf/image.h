@@ -19,15 +19,34 @@ struct ImageRGBA32F {
 
 enum class ToneMap { Clamp, Filmic };
 
+// A PNG text chunk (tEXt): a keyword of 1-79 printable Latin-1 characters and its text, which
+// any PNG reader shows (`identify -verbose`, exiftool) or skips.
+struct PngText {
+  std::string keyword;
+  std::string text;
+};
+
 struct OutputSettings {
   double exposure = 0;  // stops; applies to 8-bit outputs only
   ToneMap tonemap = ToneMap::Clamp;
+  std::vector<PngText> png_text;  // written after a PNG's header; ignored by HDR
 };
+
+// The file formats save_image writes, by extension: {".png", ".hdr"}.
+const std::vector<std::string>& image_extensions();
 
 // Linear value -> 8-bit sRGB, after exposure and tone mapping.
 unsigned char encode_srgb8(float linear, const OutputSettings& settings);
 
-// Writes a PNG (sRGB, 8-bit) or, for a path ending in ".hdr", linear Radiance HDR.
+// The bytes of a PNG (sRGB, 8-bit, with settings.png_text) or, for a path ending in ".hdr", of a
+// linear Radiance HDR file. The path only chooses the format; an unknown extension is an error.
+Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& path,
+                                 const OutputSettings& settings);
+
+// encode_image, written to `path` through a temporary file and a rename (procsdf/file_output.h).
 Status save_image(const ImageRGBA32F& image, const std::string& path, const OutputSettings& settings);
+
+// Inserts keyword = text as a tEXt chunk right after the header of the PNG in `png`.
+Status insert_png_text(std::string& png, const std::string& keyword, const std::string& text);
 
 }  // namespace procsdf

@@ -5,6 +5,7 @@
 // render of the same scene and seed.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,20 +33,41 @@ Result<PixelRect> tile_rect(int index, int count, int width, int height);
 // "x0,y0,x1,y1" -> PixelRect (not yet checked against an image size).
 Result<PixelRect> parse_crop(const std::string& text);
 
-// Where a part belongs: written beside the part's image as "<image>.json".
+// Where a part belongs and what it is a part of: written beside the part's image as
+// "<image>.json". Parts merge only when everything but the rectangle agrees, so parts of another
+// scene, frame, seed, sample count, output setting or device are refused by name.
 struct PartPlacement {
   int image_width = 0;   // the full image
   int image_height = 0;
   PixelRect rect;        // the part's pixels in it
+  std::string scene_hash;          // scene_hash() of the scene as rendered (structure and values)
+  std::uint32_t seed = 0;
+  std::uint32_t samples = 0;       // samples per pixel asked for
+  std::uint32_t samples_done = 0;  // fewer when the part's render was interrupted
+  int frame = -1;                  // the frame of --frames, -1 for a single image
+  double exposure = 0;             // stops, and the tone map: what 8-bit parts were encoded with
+  std::string tonemap = "clamp";
+  std::string view = "beauty";
+  std::string device;              // the Vulkan device's name: devices may differ in the last bits
 };
 
 std::string part_sidecar_path(const std::string& image_path);
 Status write_part_sidecar(const std::string& image_path, const PartPlacement& placement);
+// Reads and checks a sidecar: its size and every number are bounded before anything is allocated
+// for them (sides within limits::kMaxImageSide, the crop inside the image).
 Result<PartPlacement> read_part_sidecar(const std::string& image_path);
 
-// Assembles parts (8-bit PNGs, each with its sidecar) into one PNG at `output_path`, byte for byte.
-// Every part must come from the same full image size, and the parts must cover every pixel
-// exactly once; the errors name the part and the pixels that overlap or are missing.
-Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path);
+struct MergeOptions {
+  bool allow_mixed_devices = false;  // parts from different devices (a farm of unlike GPUs)
+};
+
+// Assembles parts, each with its sidecar, into one image at `output_path`, byte for byte: 8-bit
+// PNG parts into a .png, linear .hdr parts into a .hdr (the format the output names; parts of
+// the other format are refused, since converting would not give the full render's bytes). Every
+// part must belong to the same render (PartPlacement) and have all its samples, and the parts
+// must cover every pixel exactly once; the errors name the part and what disagrees, overlaps or
+// is missing. The output may be none of the parts or their sidecars.
+Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path,
+                   const MergeOptions& options = {});
 
 }  // namespace procsdf

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "procsdf/custom_types.h"
+#include "procsdf/file_output.h"
 #include "procsdf/load_options.h"
 #include "procsdf/scene.h"
 
@@ -29,11 +30,22 @@ Result<Scene> load_scene_file(const std::string& path, const LoadOptions& option
 
 // Writes every field (defaults made explicit) in a stable order; load(save(s)) == s.
 std::string save_scene_to_string(const Scene& scene);
+// Written through a temporary file and a rename (procsdf/file_output.h).
 Status save_scene_file(const Scene& scene, const std::string& path);
+
+// A hash of everything that decides a scene's pixels: its saved JSON (structure, values, camera,
+// render block) and the code of its custom types, as 16 hex digits. Parts of one render carry it
+// in their sidecars, so merge can refuse parts of another scene.
+std::string scene_hash(const Scene& scene);
+
+// The files a loaded scene was read from: its own file and its custom files (none for a scene
+// built in code), for commands that must not write over them (check_outputs_apart).
+std::vector<NamedPath> scene_input_files(const Scene& scene);
 
 // Saves a scene together with the GLSL of its custom types (an imported .procsdf embeds it): each
 // custom type's text goes to <stem>_custom/<type>.glsl beside `path`, and the saved "custom" list
-// names those files, so the JSON loads back with the same types. Returns the files written.
+// names those files, so the JSON loads back with the same types. Nothing is written when one of
+// those files, or `path`, is a file the scene was read from. Returns the files written.
 Result<std::vector<std::string>> save_scene_with_custom_code(const Scene& scene, const std::string& path);
 
 // The camera as the scene file's block, on one line: `"camera": {"position": [...], ...}`, ready

@@ -1,15 +1,13 @@
-// add_png_text: one tEXt chunk spliced in after IHDR, with its CRC-32 (PNG spec, section 5.3).
-#include "png_text.h"
+// insert_png_text: one tEXt chunk spliced in after IHDR, with its CRC-32 (PNG spec, section 5.3).
+#include "procsdf/image.h"
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <vector>
 
-namespace procsdf::cli {
+namespace procsdf {
 namespace {
 
 std::uint32_t crc32(const unsigned char* data, std::size_t size) {
@@ -42,20 +40,15 @@ bool valid_keyword(const std::string& k) {
 
 }  // namespace
 
-Status add_png_text(const std::string& path, const std::string& keyword, const std::string& text) {
-  if (!valid_keyword(keyword)) return make_error("'" + keyword + "' is not a PNG text keyword", path);
-  std::vector<unsigned char> png;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return make_error("cannot read the PNG to add text to it", path);
-    png.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+Status insert_png_text(std::string& png, const std::string& keyword, const std::string& text) {
+  if (!valid_keyword(keyword)) return make_error("'" + keyword + "' is not a PNG text keyword");
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   // The signature, then IHDR: length 13, "IHDR", 13 bytes, CRC. Nothing may come before IHDR.
   constexpr std::size_t kAfterHeader = 8 + 4 + 4 + 13 + 4;
-  if (png.size() < kAfterHeader || !std::equal(signature, signature + 8, png.begin()) ||
-      png[12] != 'I' || png[13] != 'H' || png[14] != 'D' || png[15] != 'R') {
-    return make_error("not a PNG file", path);
+  if (png.size() < kAfterHeader || !std::equal(signature, signature + 8, png.begin(),
+                                               [](unsigned char a, char b) { return a == static_cast<unsigned char>(b); }) ||
+      png.compare(12, 4, "IHDR") != 0) {
+    return make_error("not a PNG file");
   }
   std::vector<unsigned char> chunk;
   put_u32(chunk, static_cast<std::uint32_t>(keyword.size() + 1 + text.size()));
@@ -65,22 +58,7 @@ Status add_png_text(const std::string& path, const std::string& keyword, const s
   for (char c : text) chunk.push_back(static_cast<unsigned char>(c));
   put_u32(chunk, crc32(chunk.data() + type_at, chunk.size() - type_at));
   png.insert(png.begin() + kAfterHeader, chunk.begin(), chunk.end());
-
-  const std::string temp = path + ".text-tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-    out.close();
-    if (!out) {
-      std::remove(temp.c_str());
-      return make_error("cannot write the PNG with its text", path);
-    }
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return make_error("cannot replace the PNG with its text", path);
-  }
   return Ok{};
 }
 
-}  // namespace procsdf::cli
+}  // namespace procsdf

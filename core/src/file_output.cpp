@@ -1,0 +1,188 @@
+// write_file_atomically and the checks commands make of their outputs before any work (see
+// procsdf/file_output.h). POSIX calls throughout: the standard library's streams report neither
+// why a write failed nor whether the data reached the file system.
+#include "procsdf/file_output.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+namespace procsdf {
+namespace fs = std::filesystem;
+namespace {
+
+std::string reason(int error) { return std::strerror(error); }
+
+std::string folder_of(const fs::path& path) {
+  const fs::path parent = path.parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+// Writes all of `bytes` to `fd`, through partial writes and interrupted calls; 0 or errno.
+int write_all(int fd, std::string_view bytes) {
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    p += n;
+    left -= std::size_t(n);
+  }
+  return 0;
+}
+
+// The process's umask, read without changing it (umask() itself sets it, which races with other
+// threads creating files).
+mode_t current_umask() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("Umask:", 0) == 0) return mode_t(std::strtoul(line.c_str() + 6, nullptr, 8));
+  return 022;
+}
+
+// A file in `folder` made and removed again: whether the folder takes new files, or why not.
+int probe_folder(const std::string& folder) {
+  std::string name = folder + "/.procsdf-probe-XXXXXX";
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) return errno;
+  ::close(fd);
+  ::unlink(name.c_str());
+  return 0;
+}
+
+}  // namespace
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+Status write_file_atomically(const std::string& path, std::string_view bytes, std::string_view what) {
+  const std::string label(what);
+  if (path.empty()) return make_error("cannot write " + label + ": the path is empty");
+  struct stat target {};
+  const bool exists = ::stat(path.c_str(), &target) == 0;  // follows links
+  if (exists && S_ISDIR(target.st_mode)) return make_error("cannot write " + label + ": it is a folder", path);
+
+  if (exists && !S_ISREG(target.st_mode)) {
+    // A device or a pipe: written where it is (a rename would replace /dev/null with a file).
+    const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) return make_error("cannot write " + label + ": " + reason(errno), path);
+    int error = write_all(fd, bytes);
+    if (::close(fd) != 0 && error == 0) error = errno;
+    if (error != 0) return make_error("cannot write " + label + ": " + reason(error), path);
+    return Ok{};
+  }
+
+  // A link to a regular file: replace the file it leads to, and keep the link.
+  std::error_code ec;
+  fs::path final_path = path;
+  if (exists && fs::is_symlink(fs::symlink_status(final_path, ec))) {
+    fs::path resolved = fs::canonical(final_path, ec);
+    if (!ec) final_path = resolved;
+  }
+  std::string temp = (fs::path(folder_of(final_path)) / ("." + final_path.filename().string() + ".procsdf-XXXXXX")).string();
+  const int fd = ::mkstemp(temp.data());
+  if (fd < 0) return make_error("cannot write " + label + ": " + reason(errno), path);
+  // mkstemp makes the file private; give it what a new file gets (or the old file's mode).
+  ::fchmod(fd, exists ? (target.st_mode & 07777) : (0666 & ~current_umask()));
+  int error = write_all(fd, bytes);
+  if (error == 0 && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) error = errno;
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error == 0 && ::rename(temp.c_str(), final_path.c_str()) != 0) error = errno;
+  if (error != 0) {
+    ::unlink(temp.c_str());
+    return make_error("cannot write " + label + ": " + reason(error), path);
+  }
+  return Ok{};
+}
+
+Status check_output_path(const std::string& path, const std::vector<std::string>& extensions,
+                         std::string_view what) {
+  const std::string label(what);
+  if (path.empty()) return make_error(label + ": the output path is empty");
+  if (!extensions.empty()) {
+    const std::string ext = lower_extension(path);
+    if (std::find(extensions.begin(), extensions.end(), ext) == extensions.end()) {
+      std::string known;
+      for (std::size_t i = 0; i < extensions.size(); ++i)
+        known += (i == 0 ? "" : i + 1 == extensions.size() ? " or " : ", ") + extensions[i];
+      return make_error("cannot write " + label + " as '" + (ext.empty() ? "(no extension)" : ext) +
+                            "'; expected a path ending in " + known,
+                        path);
+    }
+  }
+  struct stat target {};
+  if (::stat(path.c_str(), &target) == 0) {
+    if (S_ISDIR(target.st_mode)) return make_error("cannot write " + label + ": it is a folder", path);
+    if (!S_ISREG(target.st_mode)) {
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
+      if (fd < 0 && errno != ENXIO) return make_error("cannot write " + label + ": " + reason(errno), path);
+      if (fd >= 0) ::close(fd);
+      return Ok{};
+    }
+  }
+  fs::path final_path = path;
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(final_path, ec))) {
+    fs::path resolved = fs::weakly_canonical(final_path, ec);
+    if (!ec) final_path = resolved;
+  }
+  const std::string folder = folder_of(final_path);
+  struct stat folder_stat {};
+  if (::stat(folder.c_str(), &folder_stat) != 0)
+    return make_error("cannot write " + label + ": its folder '" + folder + "' " +
+                          (errno == ENOENT ? std::string("does not exist") : "cannot be read: " + reason(errno)),
+                      path);
+  if (!S_ISDIR(folder_stat.st_mode))
+    return make_error("cannot write " + label + ": '" + folder + "' is not a folder", path);
+  if (const int error = probe_folder(folder); error != 0)
+    return make_error("cannot write " + label + " in '" + folder + "': " + reason(error), path);
+  return Ok{};
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  struct stat sa {}, sb {};
+  const bool a_exists = ::stat(a.c_str(), &sa) == 0;
+  const bool b_exists = ::stat(b.c_str(), &sb) == 0;
+  if (a_exists && b_exists) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  if (a_exists != b_exists) return false;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ec), ec);
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b, ec), ec);
+  return ca == cb;
+}
+
+Status check_outputs_apart(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
+  Diagnostics errors;
+  std::error_code ec;
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const NamedPath& out = outputs[i];
+    for (const NamedPath& in : inputs)
+      if (!in.path.empty() && fs::exists(in.path, ec) && same_file(out.path, in.path))
+        errors.push_back(make_error(out.what + " would replace " + in.what + " '" + in.path +
+                                        "'; choose another output path (procsdf never writes over its inputs)",
+                                    out.path));
+    for (std::size_t j = 0; j < i; ++j)
+      if (same_file(out.path, outputs[j].path))
+        errors.push_back(make_error(out.what + " and " + outputs[j].what + " are the same file; give each its own path",
+                                    out.path));
+  }
+  if (!errors.empty()) return errors;
+  return Ok{};
+}
+
+}  // namespace procsdf
