@@ -224,3 +224,8 @@ add_test(NAME "procsdf never writes over its inputs and reports failed writes"
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/file_safety)
 set_tests_properties("procsdf never writes over its inputs and reports failed writes" PROPERTIES
   TIMEOUT 300 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+add_test(NAME "procsdf render keeps its image through a double SIGINT and stops a compile at once"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal_test.sh $<TARGET_FILE:procsdf>
+                 ${PROJECT_SOURCE_DIR}/samples/scenes/default.json ${CMAKE_CURRENT_BINARY_DIR}/signals)
+set_tests_properties("procsdf render keeps its image through a double SIGINT and stops a compile at once" PROPERTIES
+  TIMEOUT 400 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")

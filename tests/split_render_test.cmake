@@ -24,6 +24,35 @@ if(differ)
   message(FATAL_ERROR "the merged tiles differ from the full render (${WORK}/merged.png vs full.png)")
 endif()
 
+# Linear parts: HDR tiles merge into the full render's HDR file byte for byte.
+run(${PROCSDF} render ${common} -o ${WORK}/full.hdr)
+set(hdr_parts)
+foreach(i 0 1 2)
+  run(${PROCSDF} render ${common} --tile ${i}/3 -o ${WORK}/part${i}.hdr)
+  list(APPEND hdr_parts ${WORK}/part${i}.hdr)
+endforeach()
+run(${PROCSDF} merge -o ${WORK}/merged.hdr ${hdr_parts})
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/full.hdr ${WORK}/merged.hdr RESULT_VARIABLE differ)
+if(differ)
+  message(FATAL_ERROR "the merged HDR tiles differ from the full HDR render")
+endif()
+
+# Parts of another render do not merge: another seed, or another frame of a sequence.
+run(${PROCSDF} render ${common} --seed 9 --tile 1/4 -o ${WORK}/other_seed.png)
+execute_process(COMMAND ${PROCSDF} merge -o ${WORK}/mixed.png ${WORK}/part0.png ${WORK}/other_seed.png
+                        ${WORK}/part2.png ${WORK}/part3.png
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "does not belong with the first .*seed 9, the first part's 1")
+  message(FATAL_ERROR "merge took a part of another seed (${rc}): ${err}")
+endif()
+run(${PROCSDF} render ${common} --frames 1:2 --frame 1 --animate ball.radius=0.3:0.6 --tile 0/2 -o "${WORK}/seq-#.png")
+run(${PROCSDF} render ${common} --frames 1:2 --frame 2 --animate ball.radius=0.3:0.6 --tile 1/2 -o "${WORK}/seq-#.png")
+execute_process(COMMAND ${PROCSDF} merge -o ${WORK}/frames.png ${WORK}/seq-1.png ${WORK}/seq-2.png
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "frame 2, the first part's 1")
+  message(FATAL_ERROR "merge took parts of two frames (${rc}): ${err}")
+endif()
+
 # Two crops that split the image into left and right halves merge to the same image.
 run(${PROCSDF} render ${common} --crop 0,0,17,30 -o ${WORK}/left.png)
 run(${PROCSDF} render ${common} --crop 17,0,40,30 -o ${WORK}/right.png)
