@@ -208,9 +208,28 @@ sleep 0.3
 kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer died after the fix"
 echo "fixed: recovered"
 
+# 5. Quit while a large structural edit compiles (2,000 spheres: past the generic program's
+# reach, so the worker compiles the scene's own kernel, for far longer than this waits): the
+# viewer ends within a second or two instead of waiting for the compile.
+{
+  sed -n '1,/"floor":/{/"floor":/!p}' "$work/structural.json"
+  names=""
+  for i in $(seq 0 1999); do
+    printf '    "s%d": { "type": "sphere", "radius": 0.05 },\n' $i
+    printf '    "t%d": { "type": "translate", "input": "s%d", "offset": [%d, %d, %d] },\n' $i $i $((i % 20 - 10)) $((i / 20 % 10)) $((-(i / 200)))
+    names="$names${names:+, }\"t$i\""
+  done
+  printf '    "all": { "type": "union", "inputs": [%s] },\n' "$names"
+  printf '    "all_obj": { "type": "object", "input": "all", "material": "clay" },\n'
+  sed -n '/"floor":/,$p' "$work/structural.json" | sed 's/"objects": \[/"objects": ["all_obj", /'
+} >"$work/edit.json"
+mv "$work/edit.json" "$scene"
+wait_for "structure changed; compiling in the background" 1 20
+sleep 1
+compiled_before=$(count 'recompiled in')
 kill -TERM "$viewer_pid"
 status=""
-for _ in $(seq 100); do
+for _ in $(seq 30); do
   if ! kill -0 "$viewer_pid" 2>/dev/null; then
     wait "$viewer_pid"
     status=$?
@@ -218,7 +237,13 @@ for _ in $(seq 100); do
   fi
   sleep 0.1
 done
-[ -n "$status" ] || fail "the viewer did not stop within 10 s of SIGTERM"
+[ -n "$status" ] || fail "the viewer did not stop within 3 s of SIGTERM while a structure compiled"
 viewer_pid=""
 [ "$status" -eq 0 ] || fail "the viewer exited with $status (validation errors?)"
+if [ "$compiled_before" -eq 1 ]; then
+  grep -q "quit while a program compiles" "$log" || fail "the viewer did not say it quit during the compile"
+  echo "quit during a compile: ended at once"
+else
+  echo "quit during a compile: the 2,000-sphere structure compiled within a second here; nothing to cut short"
+fi
 echo "PASS in $(elapsed_ms) ms"

@@ -705,11 +705,21 @@ int view_command(int argc, char** argv) {
     }
   }
 
+  int status = 0;
   if ((*context)->validation_error_count() > 0) {
     for (const std::string& e : (*context)->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
-    return 1;
+    status = 1;
   }
-  return 0;
+  if (worker.busy()) {
+    // A pipeline compile cannot be cut short and the worker holds the renderer, so destroying it
+    // would wait for the compile (a minute for a large structure on lavapipe). Quit without it:
+    // the window, the device's memory and the thread go with the process.
+    log_line("quit while a program compiles; not waiting for it");
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(status);
+  }
+  return status;
 }
 
 }  // namespace procsdf::cli
