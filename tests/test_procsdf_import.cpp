@@ -342,6 +342,74 @@ TEST_CASE("procsdf import: render and debug settings map to ours") {
   CHECK_FALSE(off.render.debug_steps_color);
 }
 
+TEST_CASE("procsdf import: a stored value that is not a number is an error at its place") {
+  const std::string object = R"("10": {"nodeName": "Object node", "inputIDs": [11], "outputIDS": [12], "materialID": "0"})";
+  for (const std::string& bad : {std::string(R"(["NaN"])"), std::string("[null]"), std::string(R"(["1.5"])"),
+                                 std::string("[true]")}) {
+    CAPTURE(bad);
+    const std::string nodes = R"("1": {"nodeName": "Sphere", "outputIDS": [2], "inputFloat": )" + bad + "},\n    " + object;
+    Result<Scene> s = import_procsdf(project(nodes, "10, 1", "[12, 1001], [2, 11]"), "test.procsdf");
+    REQUIRE_FALSE(s.ok());
+    CHECK(s.error_text().find("test.procsdf:2: node '1 (Sphere)': node value inputFloat[0] is " + bad.substr(1, bad.size() - 2) +
+                              "; expected a finite number") != std::string::npos);
+  }
+  const std::string box = R"("1": {"nodeName": "Box", "outputIDS": [2], "inputFloat3": [[1, "NaN", 1]]},
+    )" + object;
+  Result<Scene> b = import_procsdf(project(box, "10, 1", "[12, 1001], [2, 11]"), "test.procsdf");
+  REQUIRE_FALSE(b.ok());
+  CHECK(b.error_text().find("node value inputFloat3[0] is [1,\"NaN\",1]; expected 3 finite numbers") != std::string::npos);
+  // A material's value too.
+  const std::string sphere = R"("1": {"nodeName": "Sphere", "outputIDS": [2], "inputFloat": [1]},
+    )" + object;
+  Result<Scene> m = import_procsdf(
+      project(sphere, "10, 1", "[12, 1001], [2, 11]",
+              R"("0": {"color": [1, 0, 0], "materialType": "Metal", "inputFloat": ["NaN"]}, "materialID": [0])"),
+      "test.procsdf");
+  REQUIRE_FALSE(m.ok());
+  CHECK(m.error_text().find("material value inputFloat[0] is \"NaN\"") != std::string::npos);
+}
+
+TEST_CASE("procsdf import: every render value it changes gets a warning") {
+  const std::string nodes = R"("1": {"nodeName": "Sphere", "outputIDS": [2], "inputFloat": [1]},
+    "10": {"nodeName": "Object node", "inputIDs": [11], "outputIDS": [12], "materialID": "0"})";
+  auto warnings_of = [&](const std::string& render, const std::string& world = R"("cameraOrigin": [0, 0, 5], "focalLength": 1.0)") {
+    Scene s = import_text(project(nodes, "10, 1", "[12, 1001], [2, 11]",
+                                  R"("0": {"color": [1, 0, 0], "materialType": "Diffuse"}, "materialID": [0])", world, render));
+    std::string all;
+    for (const Diagnostic& w : s.warnings) all += w.format() + "\n";
+    return std::make_pair(s, all);
+  };
+  auto [huge, huge_text] = warnings_of(R"("renderValues": [1e9, 1e9, 1e9, 1e20])");
+  CHECK(huge.render.max_bounces == 1024);
+  CHECK(huge.render.samples == 1 << 24);
+  CHECK(huge.render.max_distance == 1e12);
+  for (const char* w : {"renderValues[0] (Max Depth) 1000000000 is outside [1, 1025]; clamped to 1025",
+                        "renderValues[1] (Samples) 1000000000 is outside [1, 16777216]; clamped to 16777216",
+                        "renderValues[2] (Number of steps) 1000000000 is outside [1, 1048576]; clamped to 1048576",
+                        "renderValues[3] (Maximum Trace Distance) 1e+20 is outside [0.001, 1000000000000]; clamped to 1000000000000"})
+    CHECK_MESSAGE(huge_text.find(w) != std::string::npos, huge_text);
+  auto [negative, negative_text] = warnings_of(R"("renderValues": [-1, -1, 2.5, -1])");
+  CHECK(negative.render.samples == 1);
+  for (const char* w : {"renderValues[0] (Max Depth) -1 is outside [1, 1025]; clamped to 1",
+                        "renderValues[1] (Samples) -1 is outside [1, 16777216]; clamped to 1",
+                        "renderValues[2] (Number of steps) 2.5 is not a whole number; rounded to 3",
+                        "renderValues[3] (Maximum Trace Distance) -1 is outside [0.001, 1000000000000]; clamped to 0.001"})
+    CHECK_MESSAGE(negative_text.find(w) != std::string::npos, negative_text);
+  auto [fine, fine_text] = warnings_of(R"("renderValues": [16, 10, 16, 1000])");
+  CHECK(fine_text.empty());
+  auto [sky, sky_text] = warnings_of(R"("renderValues": [16, 10, 16, 1000])",
+                                     R"("cameraOrigin": [0, 0, 5], "focalLength": 1.0, "horizonTopColor": [-1, 0.5, 2e6])");
+  CHECK(sky.world.sky_top == dvec3(0, 0.5, 1e6));
+  CHECK(sky_text.find("horizonTopColor [-1, 0.5, 2000000] is outside [0, 1e+06]; clamped to [0, 0.5, 1000000]") != std::string::npos);
+  Result<Scene> text = import_procsdf(project(nodes, "10, 1", "[12, 1001], [2, 11]",
+                                              R"("0": {"color": [1, 0, 0], "materialType": "Diffuse"}, "materialID": [0])",
+                                              R"("cameraOrigin": [0, 0, 5], "focalLength": 1.0)",
+                                              R"("renderValues": [16, "NaN", 16, 1000])"),
+                                      "test.procsdf");
+  REQUIRE_FALSE(text.ok());
+  CHECK(text.error_text().find("renderValues[1] (Samples) is \"NaN\"; expected a finite number") != std::string::npos);
+}
+
 TEST_CASE("procsdf import: embedded custom nodes and materials become custom types of the scene") {
   Result<Scene> s = load_scene_file(project_path("test_checkbox_octahedron.procsdf"));
   INFO(s.error_text());

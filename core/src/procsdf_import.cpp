@@ -146,6 +146,15 @@ class ProcsdfImporter {
     }
     return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.z);
   }
+  // A colour as the renderer takes it, in [0, 1e6] per channel, with a warning when that changes it.
+  glm::dvec3 colour(const glm::dvec3& stored, const std::string& ptr, const std::string& what) {
+    const glm::dvec3 taken = glm::clamp(stored, 0.0, 1e6);
+    if (taken != stored)
+      warning(ptr, "", what + " [" + number_text(stored.x) + ", " + number_text(stored.y) + ", " + number_text(stored.z) +
+                           "] is outside [0, 1e+06]; clamped to [" + number_text(taken.x) + ", " + number_text(taken.y) +
+                           ", " + number_text(taken.z) + "]");
+    return taken;
+  }
   glm::dvec3 vec3(const Json& obj, const char* key, glm::dvec3 fallback, const std::string& ptr) {
     if (!obj.contains(key)) return fallback;
     glm::dvec3 v;
@@ -188,8 +197,9 @@ class ProcsdfImporter {
       c.fov_y = 0.01;
     }
     // ProcSDF's sky: lerp(bottom, top, 0.5 (dir.y + 1)), which is ours.
-    scene_.world.sky_top = glm::clamp(vec3(w, "horizonTopColor", glm::dvec3(1), "/worldSettings"), 0.0, 1e6);
-    scene_.world.sky_bottom = glm::clamp(vec3(w, "horizonBottomColor", glm::dvec3(0.5, 0.7, 1.0), "/worldSettings"), 0.0, 1e6);
+    scene_.world.sky_top = colour(vec3(w, "horizonTopColor", glm::dvec3(1), "/worldSettings"), "/worldSettings/horizonTopColor", "horizonTopColor");
+    scene_.world.sky_bottom = colour(vec3(w, "horizonBottomColor", glm::dvec3(0.5, 0.7, 1.0), "/worldSettings"),
+                                     "/worldSettings/horizonBottomColor", "horizonBottomColor");
     scene_.world.sky_strength = 1;
   }
 
@@ -198,20 +208,37 @@ class ProcsdfImporter {
     const std::string ptr = "/renderSettings/renderValues";
     if (r.contains("renderValues")) {
       const Json& v = r["renderValues"];
-      auto value = [&](std::size_t i, double fallback) {
-        return v.is_array() && i < v.size() && v[i].is_number() ? v[i].get<double>() : fallback;
+      const char* names[4] = {"Max Depth", "Samples", "Number of steps", "Maximum Trace Distance"};
+      // Each value as stored, or an error where it is not a finite number; then clamped to what
+      // the renderer takes (rounded where it counts), with a warning whenever that changes it.
+      auto value = [&](std::size_t i, double fallback, double lo, double hi, bool whole) {
+        if (!v.is_array() || i >= v.size()) return fallback;
+        if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) {
+          error(ptr, "", std::string("renderValues[") + std::to_string(i) + "] (" + names[i] + ") is " + v[i].dump() +
+                             "; expected a finite number");
+          return fallback;
+        }
+        const double stored = v[i].get<double>();
+        const double taken = std::clamp(whole ? std::round(stored) : stored, lo, hi);
+        if (taken != stored)
+          warning(ptr, "", std::string("renderValues[") + std::to_string(i) + "] (" + names[i] + ") " + number_text(stored) +
+                               (whole && std::round(stored) != stored && std::round(stored) >= lo && std::round(stored) <= hi
+                                    ? " is not a whole number; rounded to "
+                                    : " is outside [" + number_text(lo) + ", " + number_text(hi) + "]; clamped to ") +
+                               number_text(taken));
+        return taken;
       };
       if (!v.is_array() || v.size() != 4) error(ptr, "", "renderValues must be 4 numbers: Max Depth, Samples, Number of steps, Maximum Trace Distance");
-      const double depth = std::clamp(std::round(value(0, 25)), 1.0, 1025.0);
-      const double samples = std::clamp(std::round(value(1, 10)), 1.0, double(1 << 24));
-      const double steps = std::clamp(std::round(value(2, 256)), 1.0, double(1 << 20));
+      const double depth = value(0, 25, 1.0, 1025.0, true);
+      const double samples = value(1, 10, 1.0, double(1 << 24), true);
+      const double steps = value(2, 256, 1.0, double(1 << 20), true);
       // Max Depth counts the segments of a path: ProcSDF traced `depth` rays, so depth - 1 bounces.
       s.max_bounces = int(depth) - 1;
       s.samples = int(samples);
       // ProcSDF's march, out of steps, went on along the same ray with one depth less, so a ray
       // could take up to steps x depth steps in all; that is the budget a ray gets here.
       s.max_steps = int(std::clamp(steps * depth, steps, std::max(steps, 4096.0)));
-      s.max_distance = std::clamp(value(3, 1000), 1e-3, 1e12);
+      s.max_distance = value(3, 1000, 1e-3, 1e12, false);
     }
     if (r.contains("renderDebugValues") && r["renderDebugValues"].is_array()) {
       const Json& flags = r["renderDebugValues"];
@@ -222,9 +249,10 @@ class ProcsdfImporter {
           if (!as_vec3(r["renderDebugColor"][i], colors[i]))
             error("/renderSettings/renderDebugColor", "", "renderDebugColor must be 3 colours [r, g, b]");
       if (flag(0)) {  // DEBUG is the master switch of the other three
-        if (flag(1)) s.debug_bounces_color = glm::clamp(colors[0], 0.0, 1e6);
-        if (flag(2)) s.debug_distance_color = glm::clamp(colors[1], 0.0, 1e6);
-        if (flag(3)) s.debug_steps_color = glm::clamp(colors[2], 0.0, 1e6);
+        const std::string at = "/renderSettings/renderDebugColor";
+        if (flag(1)) s.debug_bounces_color = colour(colors[0], at, "renderDebugColor[0]");
+        if (flag(2)) s.debug_distance_color = colour(colors[1], at, "renderDebugColor[1]");
+        if (flag(3)) s.debug_steps_color = colour(colors[2], at, "renderDebugColor[2]");
       }
     }
   }
@@ -298,18 +326,33 @@ class ProcsdfImporter {
     }
   }
 
-  std::vector<double> floats_of(const Json& obj) {
+  // A stored value that is not a finite number ("NaN" as text, null, a huge exponent) is an error
+  // at its place: taking it as 0 would turn a damaged radius into a silently missing shape.
+  std::vector<double> floats_of(const Json& obj, const std::string& ptr, const std::string& who, const char* subject) {
     std::vector<double> out;
     if (obj.contains("inputFloat") && obj["inputFloat"].is_array())
-      for (const Json& x : obj["inputFloat"]) out.push_back(x.is_number() ? x.get<double>() : 0.0);
+      for (std::size_t i = 0; i < obj["inputFloat"].size(); ++i) {
+        const Json& x = obj["inputFloat"][i];
+        if (!x.is_number() || !std::isfinite(x.get<double>())) {
+          error(ptr + "/inputFloat/" + std::to_string(i), who,
+                std::string(subject) + " value inputFloat[" + std::to_string(i) + "] is " + x.dump() +
+                    "; expected a finite number");
+          out.push_back(0.0);
+          continue;
+        }
+        out.push_back(x.get<double>());
+      }
     return out;
   }
-  std::vector<glm::dvec3> vec3s_of(const Json& obj) {
+  std::vector<glm::dvec3> vec3s_of(const Json& obj, const std::string& ptr, const std::string& who, const char* subject) {
     std::vector<glm::dvec3> out;
     if (obj.contains("inputFloat3") && obj["inputFloat3"].is_array())
-      for (const Json& x : obj["inputFloat3"]) {
+      for (std::size_t i = 0; i < obj["inputFloat3"].size(); ++i) {
         glm::dvec3 v(0.0);
-        as_vec3(x, v);
+        if (!as_vec3(obj["inputFloat3"][i], v))
+          error(ptr + "/inputFloat3/" + std::to_string(i), who,
+                std::string(subject) + " value inputFloat3[" + std::to_string(i) + "] is " +
+                    obj["inputFloat3"][i].dump() + "; expected 3 finite numbers");
         out.push_back(v);
       }
     return out;
@@ -345,7 +388,7 @@ class ProcsdfImporter {
       const std::string kind = m.contains("materialType") && m["materialType"].is_string() ? m["materialType"].get<std::string>() : "";
       glm::dvec3 color = glm::dvec3(0.8);
       if (m.contains("color") && !as_vec3(m["color"], color)) error(ptr + "/color", name, "color must be 3 numbers");
-      std::vector<double> f = floats_of(m);
+      std::vector<double> f = floats_of(m, ptr, name, "material");
       Material mat;
       mat.name = name;
       mat.line = line(ptr);
@@ -390,7 +433,7 @@ class ProcsdfImporter {
         mat.type = custom;
         std::size_t vec3_count = 0, float_count = 0;
         for (std::size_t i = 1; i < t->params.size(); ++i) (t->params[i].kind == ParamKind::Vec3 ? vec3_count : float_count)++;
-        std::vector<glm::dvec3> v = vec3s_of(m);
+        std::vector<glm::dvec3> v = vec3s_of(m, ptr, name, "material");
         fit_count(v, vec3_count, glm::dvec3(0), ptr, name, "vec3", "material");
         fit_count(f, float_count, 0.0, ptr, name, "float", "material");
         mat.params = {vv(color)};
@@ -521,8 +564,8 @@ class ProcsdfImporter {
       if (const Json* input = find(graph_members_, from[0]); !input || !input->is_object()) continue;
       node.inputs.push_back(import_node(g, from[0], sources, depth + 1));
     }
-    std::vector<double> f = floats_of(n);
-    std::vector<glm::dvec3> v = vec3s_of(n);
+    std::vector<double> f = floats_of(n, ptr, who(id), "node");
+    std::vector<glm::dvec3> v = vec3s_of(n, ptr, who(id), "node");
     if (proc_name == "Object node") {
       node.type = "object";
       const std::string material = n.contains("materialID") && n["materialID"].is_string() ? n["materialID"].get<std::string>()
