@@ -229,3 +229,26 @@ add_test(NAME "procsdf render keeps its image through a double SIGINT and stops 
                  ${PROJECT_SOURCE_DIR}/samples/scenes/default.json ${CMAKE_CURRENT_BINARY_DIR}/signals)
 set_tests_properties("procsdf render keeps its image through a double SIGINT and stops a compile at once" PROPERTIES
   TIMEOUT 400 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+
+# Help, versions and messages (issue 19): every command's --help exits 0 with its usage;
+# --version names the Vulkan device's driver; messages give their reasons.
+foreach(command render view merge devices nodes convert check bench)
+  add_test(NAME "procsdf ${command} --help prints its usage" COMMAND procsdf ${command} --help)
+  set_tests_properties("procsdf ${command} --help prints its usage" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^usage: procsdf ${command}")
+endforeach()
+add_test(NAME "procsdf --version prints the version and the device's driver" COMMAND procsdf --version)
+set_tests_properties("procsdf --version prints the version and the device's driver" PROPERTIES
+  PASS_REGULAR_EXPRESSION "^procsdf [0-9]+[.][0-9]+[.][0-9]+\nVulkan device: .*driver ")
+add_test(NAME "procsdf render names a flag given twice"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json -o x.png --width 8 --width 9)
+set_tests_properties("procsdf render names a flag given twice" PROPERTIES
+  PASS_REGULAR_EXPRESSION "--width is given more than once")
+add_test(NAME "procsdf render names PROCSDF_DEVICE when it matches no device"
+         COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json -o ${CMAKE_CURRENT_BINARY_DIR}/nodevice.png)
+set_tests_properties("procsdf render names PROCSDF_DEVICE when it matches no device" PROPERTIES
+  ENVIRONMENT "PROCSDF_DEVICE=no-such-device" PASS_REGULAR_EXPRESSION "PROCSDF_DEVICE='no-such-device' [(]the environment[)]: no Vulkan device")
+add_test(NAME "procsdf render says why it cannot open the scene"
+         COMMAND procsdf render ${CMAKE_CURRENT_BINARY_DIR}/no-such-scene.json -o ${CMAKE_CURRENT_BINARY_DIR}/x.png)
+set_tests_properties("procsdf render says why it cannot open the scene" PROPERTIES
+  PASS_REGULAR_EXPRESSION "no-such-scene.json: cannot open the scene file: No such file or directory")

@@ -43,7 +43,7 @@ int check_command(int argc, char** argv) {
   const auto points = args.take_int<int>("--points", 4, 256);
   const auto device = args.take("--device");
   std::vector<std::string> param_texts;
-  while (auto p = args.take("--param")) param_texts.push_back(*p);
+  while (auto p = args.take_next("--param")) param_texts.push_back(*p);
   // The scene-loading flags, taken so that one set of flags works for every command: check runs
   // the custom code it is given, so --no-custom-code refuses that outright.
   const LoadOptions load_options = take_load_flags(args);

@@ -52,7 +52,7 @@ Result<SplitFlags> take_split_flags(Args& args) {
     flags.render_first = flags.render_last = *frame;
   }
   if (!args.error().empty()) return make_error(args.error());
-  while (auto track = args.take("--animate")) {
+  while (auto track = args.take_next("--animate")) {
     Result<ParameterTrack> parsed = parse_parameter_track(*track);
     if (!parsed) return parsed.errors();
     flags.tracks.push_back(std::move(parsed.value()));

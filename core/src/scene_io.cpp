@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -41,7 +43,7 @@ std::string read_limited(const fs::path& path, std::size_t limit, std::string& o
   if (!ec && size > limit)
     return "is " + std::to_string(size) + " bytes; expected at most " + std::to_string(limit) + limit_text();
   std::ifstream in(path, std::ios::binary);
-  if (!in) return "cannot be opened";
+  if (!in) return std::string("cannot be opened: ") + std::strerror(errno);
   out.clear();
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
@@ -436,7 +438,7 @@ class SceneReader {
       std::string text;
       if (std::string problem = read_limited(resolved, limits::kMaxCustomFileBytes, text); !problem.empty()) {
         value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + ")" +
-                                 (problem == "cannot be opened" ? std::string() : ": it " + problem));
+                                 (problem.rfind("cannot be opened", 0) == 0 ? ": " + problem.substr(18) : ": it " + problem));
         continue;
       }
       total_bytes += text.size();
@@ -726,7 +728,9 @@ Result<Scene> load_scene_from_string(const std::string& text, const std::string&
 Result<Scene> load_scene_file(const std::string& path, const LoadOptions& options) {
   std::string text;
   if (std::string problem = read_limited(path, limits::kMaxSceneFileBytes, text); !problem.empty())
-    return make_error(problem == "cannot be opened" ? "cannot open the scene file" : "the scene file " + problem, path);
+    return make_error(problem.rfind("cannot be opened", 0) == 0 ? "cannot open the scene file: " + problem.substr(18)
+                                                                 : "the scene file " + problem,
+                      path);
   if (is_procsdf_project(path, text)) return import_procsdf(text, path, options);
   return load_scene_from_string(text, path, {}, options);
 }

@@ -344,11 +344,18 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
     types.push_back(props.deviceType);
   }
   std::string wanted = options.device;
+  bool from_environment = false;
   if (wanted.empty()) {
-    if (const char* env = std::getenv("PROCSDF_DEVICE")) wanted = env;
+    if (const char* env = std::getenv("PROCSDF_DEVICE")) wanted = env, from_environment = true;
   }
   Result<std::uint32_t> chosen = choose_device(infos, reasons, types, wanted);
-  if (!chosen) return chosen.errors();
+  if (!chosen) {
+    if (!from_environment) return chosen.errors();
+    // The user may not know the variable is set: say where the request came from.
+    Diagnostics errors = chosen.errors();
+    for (Diagnostic& d : errors) d.message = "PROCSDF_DEVICE='" + wanted + "' (the environment): " + d.message;
+    return errors;
+  }
 
   in->physical_device = devices[*chosen];
   in->info = infos[*chosen];
