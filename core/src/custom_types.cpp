@@ -235,6 +235,15 @@ class Parser {
         error(1, "missing `// type primitive|operation|transform` (a material needs no type line, but a function " +
                      a_.name + "_scatter)");
     }
+    // The code's own containment (directives, extensions, sizes): reported with the header's
+    // errors, so one pass shows every problem.
+    CustomCodeScan scan = scan_custom_code(text_, file_);
+    for (Diagnostic& d : scan.errors) {
+      d.node = a_.name;
+      d.subject = kind == "material" ? "material" : "node";
+      errors_.push_back(std::move(d));
+    }
+    macros_ = std::move(scan.macros);
     if (!errors_.empty() || a_.name.empty()) return finish(out);
 
     check_annotations_fit(kind);
@@ -326,10 +335,18 @@ class Parser {
         error(line, "`// name` must be followed by one GLSL identifier (letters, digits, _), got '" + join(args, " ") + "'");
         return;
       }
+      if (std::string why = custom_name_reservation(args[0]); !why.empty()) {
+        has_error_at_name_ = true;
+        error(line, "`// name " + args[0] + "`: " + why + "; rename the type and its function");
+        return;
+      }
       a_.name = args[0];
     } else if (key == "input_pins") {
       if (!once(a_.pins_line)) return;
       if (args.empty()) error(line, "`// input_pins` needs at least one pin name");
+      for (const std::string& p : args)
+        if (std::string why = custom_name_reservation(p); !why.empty())
+          error(line, "input pin '" + p + "': " + why + "; rename it");
       a_.pins = args;
     } else if (key == "float_params" || key == "vec3_params") {
       for (const std::string& p : args) {
@@ -343,6 +360,10 @@ class Parser {
         }
         if (p == "type" || p == "input" || p == "inputs" || p == "color") {
           error(line, "parameter label '" + p + "' is a reserved key of a scene's node or material; rename it");
+          continue;
+        }
+        if (std::string why = custom_name_reservation(p); !why.empty()) {
+          error(line, "parameter label '" + p + "': " + why + "; rename it");
           continue;
         }
         a_.param_lines[p] = line;
@@ -528,6 +549,9 @@ class Parser {
   void check_signature(const GlslFunction& f, const std::string& ret, const std::vector<std::string>& leading_types_list,
                        const std::string& leading_text, std::vector<ParamSpec>& params, std::size_t skip) {
     const std::string expected = expected_signature(ret, f.name, leading_text, params, skip);
+    for (const GlslParam& p : f.params)
+      if (std::string why = custom_name_reservation(p.name); !p.name.empty() && !why.empty())
+        error(f.line, "function " + f.name + ": parameter '" + p.name + "': " + why + "; rename it");
     if (f.return_type != ret || !leading_types(f, leading_types_list) ||
         !match_params(f, leading_types_list.size(), params, skip)) {
       error(f.line, "function " + f.name + " is `" + signature_text(f) + "`, which does not match its annotations; expected `" +
@@ -561,7 +585,7 @@ class Parser {
     if (!errors_.empty()) return;
     t.params = params;
     t.glsl_function = a_.name;
-    t.custom = CustomGlsl{file_, text_, a_.name_line};
+    t.custom = CustomGlsl{file_, text_, a_.name_line, macros_};
     t.lipschitz = a_.lipschitz.value_or(1.0);
     t.bounds = a_.bounds;
     t.exact_distance = a_.exact;
@@ -601,7 +625,7 @@ class Parser {
     if (!errors_.empty()) return;
     m.params = params;
     m.glsl_function = scatter;
-    m.custom = CustomGlsl{file_, text_, a_.name_line};
+    m.custom = CustomGlsl{file_, text_, a_.name_line, macros_};
     m.scattered_ray_is_target = a_.scattered_ray_is_target.value_or(true);
     m.doc = a_.doc.empty() ? "Custom material from " + file_ + "." : a_.doc;
     out.material = std::move(m);
@@ -611,6 +635,7 @@ class Parser {
   std::string file_;
   Annotated a_;
   Diagnostics errors_;
+  std::vector<std::string> macros_;
   bool has_error_at_name_ = false;
   bool has_error_at_type_ = false;
   bool is_material_hint_ = false;

@@ -812,6 +812,8 @@ class Generator {
       std::string users;
       for (const std::string& n : u.users) users += (users.empty() ? "" : ", ") + n;
       w.template_text(u.code->file, u.code->text, users);
+      // Its macros end with it: a `#define length(x) 0.0` must not rewrite the code after it.
+      for (const std::string& m : u.code->macros) w.line("#undef " + m);
     }
     write_procsdf_wrappers(w);
     write_frame_accessors(w);

@@ -38,6 +38,15 @@ inline constexpr std::size_t kMaxCustomPathBytes = 4096;
 inline constexpr std::size_t kMaxCustomFileBytes = std::size_t(16) << 20;
 inline constexpr std::size_t kMaxCustomBytesTotal = std::size_t(64) << 20;
 
+// The code of a custom file, checked by the parser before anything is compiled (glslang recurses
+// along an expression and crashes on a 20,000-term sum; the driver allocates private arrays in
+// full). Tokens between two of `;`, `{`, `}`, a #define's expansion counted in full; brackets
+// ( [ { open at once; scalars of one array of a custom file (literal sizes in the text, every
+// array of a function's, private or shared variable in the SPIR-V).
+inline constexpr std::size_t kMaxCustomStatementTokens = 4096;
+inline constexpr std::size_t kMaxCustomNesting = 256;
+inline constexpr std::uint64_t kMaxCustomArrayScalars = 16384;
+
 // The image: pixels per side and samples per pixel. A device may allow less per side
 // (maxImageDimension2D); the Vulkan backend checks that against the device it runs on.
 inline constexpr int kMaxImageSide = 16384;

@@ -68,6 +68,7 @@ struct CustomGlsl {
   std::string file;  // as the user named it (the scene's "custom" entry, or an embedded name)
   std::string text;
   int name_line = 0;  // the line of its `// name` annotation, for messages about the type
+  std::vector<std::string> macros;  // what it #defines: the generator #undefs them after it
   bool operator==(const CustomGlsl&) const = default;
 };
 
