@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "procsdf/shader_interface.h"
+#include "procsdf/vk/spirv_containment.h"
 
 namespace procsdf::vk {
 
@@ -139,6 +140,8 @@ void bind_params(KernelBindings& bindings, const ParamBuffer& params) {
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
                                                const std::vector<std::uint32_t>& spirv,
                                                const VkSpecializationInfo* specialization) {
+  // The last gate before the driver, for modules that skip check_reflection (the display pass).
+  if (Status contained = check_spirv_containment(spirv); !contained) return contained.errors();
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   module_info.codeSize = spirv.size() * sizeof(std::uint32_t);
   module_info.pCode = spirv.data();

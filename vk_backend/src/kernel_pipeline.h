@@ -62,7 +62,7 @@ void bind_params(KernelBindings& bindings, const ParamBuffer& params);
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& bindings);
 
-// A compute pipeline for SPIR-V that check_reflection has accepted, with `specialization` (may
+// A compute pipeline for SPIR-V that check_reflection has accepted (and check_spirv_containment, which it runs again), with `specialization` (may
 // be null) for its specialization constants.
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,
                                                const std::vector<std::uint32_t>& spirv,

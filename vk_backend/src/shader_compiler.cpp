@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "procsdf/shader_interface.h"
+#include "procsdf/vk/spirv_containment.h"
 
 namespace procsdf::vk {
 namespace {
@@ -320,6 +321,9 @@ std::string compiler_identity() {
 }
 
 Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledScene& scene) {
+  // First what the module may do at all: every module the renderer and the probes run passes
+  // here, compiled or from a cache, so custom code cannot get past it.
+  if (Status contained = check_spirv_containment(spirv, scene.source_name); !contained) return contained;
   Diagnostics errors;
   // SPIRV-Cross reports malformed input by throwing; keep that inside this function.
   try {
