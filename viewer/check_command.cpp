@@ -100,7 +100,13 @@ int check_command(int argc, char** argv) {
   }
   Result<FieldCheckReport> report = check_custom_primitive(
       {path, text.str()}, options,
-      [&](const CompiledScene& kernel, const std::vector<std::array<float, 3>>& p) { return vk::probe_distances(**context, kernel, p); });
+      [&](const CompiledScene& kernel, const std::vector<std::array<float, 3>>& p) -> Result<ProbeResult> {
+        ProbeResult out;
+        Result<std::vector<float>> d = vk::probe_distances(**context, kernel, p, &out.loop_limited);
+        if (!d) return d.errors();
+        out.distances = std::move(*d);
+        return out;
+      });
   if (!report) {
     std::fprintf(stderr, "%s\n", report.error_text().c_str());
     return 2;

@@ -28,6 +28,7 @@ void usage(std::FILE* out) {
       "      --quiet               no progress line\n"
       "      --progress            a progress line per pass even when stderr is not a terminal\n"
       "      --timings             print compile, first-dispatch and device times\n"
+      "      --accept-loop-limit   exit 0 even when the device's loop limit cut work short (else 1)\n"
       "      --no-cache            compile with glslang even if the SPIR-V disk cache has the shader\n"
       "      --generic             render with the generic program: the one kernel for every scene of\n"
       "                            built-in types, which takes the graph as data (a preview's kernel)\n"

@@ -68,6 +68,7 @@ int render_command(int argc, char** argv) {
   const bool no_cache = args.flag("--no-cache");           // no SPIR-V disk cache
   const bool generic = args.flag("--generic");             // the generic program (generator.h)
   const bool progress_lines = args.flag("--progress");     // progress even when not on a terminal
+  const bool accept_loop_limit = args.flag("--accept-loop-limit");  // exit 0 though loops were cut short
   const auto view_name = args.take("--view");
   const auto exposure = args.take("--exposure");
   const auto tonemap = args.take("--tonemap");
@@ -263,18 +264,22 @@ int render_command(int argc, char** argv) {
                  stats.counters[shader_interface::kCounterBouncesExhausted],
                  stats.counters[shader_interface::kCounterAdaptiveSkipped]);
   }
-  if (const auto cut = stats.counters[shader_interface::kCounterLoopLimited]; cut > 0)
+  // Any invocation cut short computed its pixel's samples wrong (a march stopped early is sky or a
+  // hole), so the render failed unless the user accepts that; the image is written either way.
+  const auto loop_limited = stats.counters[shader_interface::kCounterLoopLimited];
+  if (loop_limited > 0)
     std::fprintf(stderr,
-                 "warning: the device's loop limit cut %u invocations' work short: the image may have holes and "
-                 "missing samples\n",
-                 cut);
+                 "%s: the device's loop limit cut %u invocations' work short: their pixels' samples are wrong "
+                 "(holes, sky, missing samples; docs/RENDERING.md, \"lavapipe's loop limit\")%s\n",
+                 accept_loop_limit ? "warning" : "error", loop_limited,
+                 accept_loop_limit ? "" : "; the image is written, but the render failed (--accept-loop-limit accepts it)");
   if (const auto nan = stats.counters[shader_interface::kCounterNanDropped]; nan > 0)
     std::fprintf(stderr, "warning: %u samples were NaN or infinite and were dropped\n", nan);
   if (context->validation_error_count() > 0) {
     for (const std::string& e : context->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
     return 1;
   }
-  return 0;
+  return loop_limited > 0 && !accept_loop_limit ? 1 : 0;
 }
 
 int devices_command(int argc, char** argv) {

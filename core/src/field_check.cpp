@@ -45,6 +45,7 @@ std::string FieldCheckReport::text() const {
        (lipschitz_declared ? ", declared " + num(*lipschitz_declared) : std::string(", none declared (the tracer assumes 1)")) + "\n";
   t += "  gradient norm near the surface (" + std::to_string(near_surface) + " samples, as traced): " + num(gradient_min) +
        " .. " + num(gradient_max) + ", 95% within " + num(gradient_p95_deviation) + " of 1\n";
+  if (loop_limited) t += "  probes cut short by the device's loop limit: " + std::to_string(loop_limited) + "\n";
   t += "  distance: " + classification + (declared_exact ? " (declared exact)" : "") + "\n";
   if (has_inside)
     t += "  interior within " + vec_text(inside_min) + " .. " + vec_text(inside_max) +
@@ -129,10 +130,11 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
         const glm::dvec3 offsets[7] = {{0, 0, 0}, {h, 0, 0}, {-h, 0, 0}, {0, h, 0}, {0, -h, 0}, {0, 0, h}, {0, 0, -h}};
         for (const glm::dvec3& o : offsets) points.push_back({float(p.x + o.x), float(p.y + o.y), float(p.z + o.z)});
       }
-  Result<std::vector<float>> probed = probe(*kernel, points);
+  Result<ProbeResult> probed = probe(*kernel, points);
   if (!probed) return probed.errors();
-  const std::vector<float>& d = *probed;
+  const std::vector<float>& d = probed->distances;
   r.probes = d.size();
+  r.loop_limited = probed->loop_limited;
   for (std::size_t i = 0; i < d.size(); ++i) {
     const glm::dvec3 at(points[i][0], points[i][1], points[i][2]);
     if (std::isnan(d[i]) && r.nan_count++ == 0) r.first_nan_at = at;
@@ -176,7 +178,10 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
   } else {
     std::sort(deviations.begin(), deviations.end());
     r.gradient_p95_deviation = deviations[deviations.size() * 95 / 100];
-    if (traced_l <= kLipschitzTolerance && r.gradient_p95_deviation <= kExactTolerance) r.classification = "exact distance";
+    // A probe cut short by the loop limit returned whatever its loop had reached: no verdict on
+    // the field as written can rest on such values.
+    if (r.loop_limited) r.classification = "unknown (the device's loop limit cut probes short)";
+    else if (traced_l <= kLipschitzTolerance && r.gradient_p95_deviation <= kExactTolerance) r.classification = "exact distance";
     else if (traced_l <= kLipschitzTolerance) r.classification = "bound (Lipschitz <= 1, gradient below 1 near the surface)";
     else r.classification = "neither (the traced field changes faster than distance: the tracer oversteps)";
   }
@@ -185,6 +190,10 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
                               glm::any(glm::greaterThan(r.inside_max, r.region_max - 0.5 * cell));
   }
 
+  if (r.loop_limited)
+    r.faults.push_back("the device's loop limit cut " + std::to_string(r.loop_limited) + " of " + std::to_string(r.probes) +
+                       " probes short: the field loops too long (or for ever) at those points, and its values there "
+                       "are wrong (docs/RENDERING.md, \"lavapipe's loop limit\")");
   if (r.nan_count) r.faults.push_back(std::to_string(r.nan_count) + " NaN values (first at " + vec_text(*r.first_nan_at) + ")");
   if (r.inf_count)
     r.faults.push_back(std::to_string(r.inf_count) + " NaN or infinite values (first at " + vec_text(*r.first_inf_at) + ")");

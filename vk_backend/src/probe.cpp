@@ -17,7 +17,8 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
                                                             const CompiledScene& kernel,
                                                             std::vector<std::array<float, 4>> buffer,
                                                             std::uint32_t invocations,
-                                                            std::uint32_t view) {
+                                                            std::uint32_t view,
+                                                            std::uint32_t* loop_limited) {
   if (kernel.kind == KernelKind::Render) {
     return make_error("run_buffer_kernel needs a probe or material-test kernel; this is a render kernel",
                       kernel.source_name);
@@ -43,8 +44,10 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
   Result<StorageImage> image = vk.create_storage_image(1, 1, VK_FORMAT_R32G32B32A32_SFLOAT);
   if (!image) return image.errors();
   const VkDeviceSize stats_bytes = si::kCounterCount * sizeof(std::uint32_t);
-  Result<Buffer> stats = vk.create_buffer(stats_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                          MemoryUse::Device);
+  // Host-visible, read back for its loop-limit count; zeroed by a fill, hence TRANSFER_DST.
+  Result<Buffer> stats = vk.create_buffer(stats_bytes,
+                                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                          MemoryUse::Host);
   if (!stats) return stats.errors();
   const VkDeviceSize params_bytes = std::max<VkDeviceSize>(kernel.layout.size_bytes(), 16);
   Result<ParamBuffer> params = create_param_buffer(vk, params_bytes);
@@ -90,11 +93,17 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
   });
   if (!ran) return ran.errors();
   std::memcpy(buffer.data(), probe->mapped, buffer_bytes);
+  if (loop_limited) {
+    std::uint32_t counters[si::kCounterCount];
+    std::memcpy(counters, stats->mapped, sizeof counters);
+    *loop_limited = counters[si::kCounterLoopLimited];
+  }
   return buffer;
 }
 
 Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
-                                           const std::vector<std::array<float, 3>>& points) {
+                                           const std::vector<std::array<float, 3>>& points,
+                                           std::uint32_t* loop_limited) {
   if (probe_kernel.kind != KernelKind::Probe) {
     return make_error("probe_distances needs a probe kernel; this is a render kernel",
                       probe_kernel.source_name);
@@ -102,9 +111,17 @@ Result<std::vector<float>> probe_distances(VulkanContext& context, const Compile
   std::vector<std::array<float, 4>> buffer(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     buffer[i] = {points[i][0], points[i][1], points[i][2], 0.0f};
+  std::uint32_t cut = 0;
   auto out = run_buffer_kernel(context, probe_kernel, std::move(buffer),
-                               static_cast<std::uint32_t>(points.size()), 0);
+                               static_cast<std::uint32_t>(points.size()), 0, &cut);
   if (!out) return out.errors();
+  if (loop_limited) {
+    *loop_limited = cut;
+  } else if (cut > 0) {
+    return make_error("the device's loop limit cut " + std::to_string(cut) + " of " + std::to_string(points.size()) +
+                          " probes short: their distances are wrong (docs/RENDERING.md, \"lavapipe's loop limit\")",
+                      probe_kernel.source_name);
+  }
   std::vector<float> distances(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) distances[i] = (*out)[i][3];
   return distances;

@@ -107,6 +107,17 @@ Status check_spirv_containment(const std::vector<std::uint32_t>& spirv, const st
   std::map<std::uint32_t, std::uint32_t> pointee;
   std::set<std::uint32_t> unknown_lengths;  // arrays whose length is a computed specialization constant
   std::set<std::uint32_t> capabilities_seen, storage_seen;
+  // Control flow, for loops that never end: label positions, loop headers and merges, branch
+  // targets and the positions of returns.
+  struct Loop {
+    std::size_t header;
+    std::uint32_t merge;
+  };
+  std::vector<Loop> loops;
+  std::map<std::uint32_t, std::size_t> label_at;
+  std::set<std::uint32_t> targets;
+  std::vector<std::size_t> leaves;
+  std::size_t block = 0;
   const std::uint64_t cap = std::uint64_t(1) << 62;
   auto scalars_of = [&](std::uint32_t id) {
     auto it = scalars.find(id);
@@ -201,9 +212,33 @@ Status check_spirv_containment(const std::vector<std::uint32_t>& spirv, const st
         }
         break;
       }
+      case spv::OpLabel: label_at[operand(1)] = at; block = at; break;
+      case spv::OpLoopMerge: loops.push_back({block, operand(1)}); break;
+      case spv::OpBranch: targets.insert(operand(1)); break;
+      case spv::OpBranchConditional: targets.insert(operand(2)), targets.insert(operand(3)); break;
+      case spv::OpSwitch:  // 32-bit selectors (GLSL's int and uint): literal, label pairs
+        for (std::uint32_t k = 2; k < count; k += 2) targets.insert(w[k]);
+        break;
+      case spv::OpReturn:
+      case spv::OpReturnValue:
+      case spv::OpKill:
+      case spv::OpTerminateInvocation: leaves.push_back(at); break;
       default: break;
     }
     at += count;
+  }
+  // A loop that no branch leaves and that holds no return runs until the device stops it; the
+  // code after it is unreachable, so the driver may drop it and what it would have counted (the
+  // loop-limit counter included) with it: `for (;;) {}` rendered sky, silently. glslang writes a
+  // structured loop's blocks between its header and its merge block.
+  for (const Loop& loop : loops) {
+    if (targets.count(loop.merge)) continue;
+    auto merge = label_at.find(loop.merge);
+    const std::size_t end = merge == label_at.end() ? spirv.size() : merge->second;
+    const bool returns = std::any_of(leaves.begin(), leaves.end(), [&](std::size_t a) { return a > loop.header && a < end; });
+    if (!returns)
+      refuse("the shader has a loop that nothing leaves (no break, no return, no condition that ends it): it would "
+             "run until the device cut it short and the code after it is dropped; custom code's loops must be able to end");
   }
   if (!errors.empty()) return errors;
   return Ok{};

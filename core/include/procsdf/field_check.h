@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -32,6 +33,7 @@ struct FieldCheckReport {
   glm::dvec3 region_min{0.0}, region_max{0.0};
   std::size_t probes = 0;
   std::size_t nan_count = 0, inf_count = 0;
+  std::size_t loop_limited = 0;  // probes the device's loop limit cut short: a fault, never "exact"
   std::optional<glm::dvec3> first_nan_at, first_inf_at;
   double lipschitz_estimate = 0;  // of the function as written (before the generator's 1 / L)
   std::optional<double> lipschitz_declared;
@@ -49,9 +51,16 @@ struct FieldCheckReport {
   std::string text() const;  // the report as `procsdf check` prints it
 };
 
+// What a probe gives back: a distance per point, and how many of the points the device's loop
+// limit cut short (their distances are wrong: a loop ended early, docs/RENDERING.md).
+struct ProbeResult {
+  std::vector<float> distances;
+  std::uint32_t loop_limited = 0;
+};
+
 // Evaluates a probe kernel at points (vk::probe_distances does this on a device).
 using ProbeFunction =
-    std::function<Result<std::vector<float>>(const CompiledScene&, const std::vector<std::array<float, 3>>&)>;
+    std::function<Result<ProbeResult>(const CompiledScene&, const std::vector<std::array<float, 3>>&)>;
 
 // Parses `source` (which must define a primitive), samples it and analyses it.
 Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, const FieldCheckOptions& options,

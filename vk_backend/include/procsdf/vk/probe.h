@@ -17,18 +17,22 @@ namespace procsdf::vk {
 
 // Runs a probe or material-test kernel over `invocations` invocations with `buffer` bound as the
 // probe buffer (binding 3), and returns the buffer as the kernel left it. `view` reaches the
-// kernel as push.view (the material-test kernel's mode).
+// kernel as push.view (the material-test kernel's mode). `loop_limited`, when given, receives the
+// kernel's count of invocations the device's loop limit cut short (the probe kernel counts them).
 Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& context,
                                                             const CompiledScene& kernel,
                                                             std::vector<std::array<float, 4>> buffer,
                                                             std::uint32_t invocations,
-                                                            std::uint32_t view);
+                                                            std::uint32_t view,
+                                                            std::uint32_t* loop_limited = nullptr);
 
 
 // Compiles probe_kernel (checking its reflection), runs it once over `points` with its own params,
 // and returns one distance per point. Builds a one-off pipeline: meant for tests and tools, not a
-// per-frame path.
+// per-frame path. A probe the device's loop limit cut short has a wrong distance: without
+// `loop_limited` that is an error; with it, their number is stored there and the distances returned.
 Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
-                                           const std::vector<std::array<float, 3>>& points);
+                                           const std::vector<std::array<float, 3>>& points,
+                                           std::uint32_t* loop_limited = nullptr);
 
 }  // namespace procsdf::vk
