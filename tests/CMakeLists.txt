@@ -162,6 +162,37 @@ add_test(NAME "procsdf convert --no-custom-code refuses a project that embeds cu
                  -o ${CMAKE_CURRENT_BINARY_DIR}/refused/checkbox.json --no-custom-code)
 set_tests_properties("procsdf convert --no-custom-code refuses a project that embeds custom code" PROPERTIES
   PASS_REGULAR_EXPRESSION "test_checkbox_octahedron.procsdf:[0-9]+: embedded custom code '[a-z_]+.glsl' is refused")
+# Custom code stays in its box (docs/ROBUSTNESS.md, "What a shader can do"): a render the loop limit
+# cut short fails unless accepted, check calls such a field a fault, and a custom file that enables
+# GL_EXT_buffer_reference is refused at its line by render and check alike.
+set(CONTAINMENT ${CMAKE_CURRENT_SOURCE_DIR}/data/custom_containment)
+add_test(NAME "procsdf render fails when the loop limit cut work short"
+         COMMAND procsdf render ${CONTAINMENT}/looping.json -o ${CMAKE_CURRENT_BINARY_DIR}/looping.png --quiet)
+set_tests_properties("procsdf render fails when the loop limit cut work short" PROPERTIES WILL_FAIL TRUE)
+add_test(NAME "procsdf render says why when the loop limit cut work short"
+         COMMAND procsdf render ${CONTAINMENT}/looping.json -o ${CMAKE_CURRENT_BINARY_DIR}/looping.png --quiet)
+set_tests_properties("procsdf render says why when the loop limit cut work short" PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: the device's loop limit cut [0-9]+ invocations' work short")
+add_test(NAME "procsdf render --accept-loop-limit accepts it"
+         COMMAND procsdf render ${CONTAINMENT}/looping.json -o ${CMAKE_CURRENT_BINARY_DIR}/looping.png --quiet
+                 --accept-loop-limit)
+add_test(NAME "procsdf check reports a field the loop limit cut short as a fault"
+         COMMAND procsdf check ${CONTAINMENT}/looping.glsl --points 6)
+set_tests_properties("procsdf check reports a field the loop limit cut short as a fault" PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAULT: the device's loop limit cut [0-9]+ of [0-9]+ probes short")
+add_test(NAME "procsdf check exits non-zero on a field the loop limit cut short"
+         COMMAND procsdf check ${CONTAINMENT}/looping.glsl --points 6)
+set_tests_properties("procsdf check exits non-zero on a field the loop limit cut short" PROPERTIES WILL_FAIL TRUE)
+add_test(NAME "procsdf check refuses a custom file that enables buffer references"
+         COMMAND procsdf check ${CONTAINMENT}/buffer_reference.glsl --points 4)
+set_tests_properties("procsdf check refuses a custom file that enables buffer references" PROPERTIES
+  PASS_REGULAR_EXPRESSION "buffer_reference.glsl:5: node 'Peek': #extension GL_EXT_buffer_reference is not allowed in custom code")
+set_tests_properties("procsdf render fails when the loop limit cut work short"
+  "procsdf render says why when the loop limit cut work short" "procsdf render --accept-loop-limit accepts it"
+  "procsdf check reports a field the loop limit cut short as a fault"
+  "procsdf check exits non-zero on a field the loop limit cut short"
+  "procsdf check refuses a custom file that enables buffer references"
+  PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
 add_test(NAME "procsdf check --no-custom-code refuses to run the file"
          COMMAND procsdf check ${CUSTOM_CHECK}/exact_sphere.glsl --no-custom-code)
 set_tests_properties("procsdf check --no-custom-code refuses to run the file" PROPERTIES
