@@ -140,7 +140,7 @@ TEST_CASE("containment: the SPIR-V check refuses capabilities - extensions - add
     REQUIRE(spirv.ok());
     Status s = vk::check_spirv_containment(spirv->spirv);
     REQUIRE(!s);
-    CHECK(s.error_text().find("holds 1000000000 scalars, more than the 16384") != std::string::npos);
+    CHECK(s.error_text().find("holds 1000000000 scalars, more than the 4096") != std::string::npos);
   }
   SUBCASE("a loop nothing leaves") {
     Result<CompiledScene> compiled = compile_blob(blob("for (;;) {}\nreturn length(p) - r;"));
@@ -277,7 +277,7 @@ TEST_CASE("containment: size limits - at the limit it compiles - past it a locat
     CHECK(errors_of(past).find("blob.glsl:5: node 'Blob': brackets nest more than 256 deep here") != std::string::npos);
   }
   SUBCASE("array sizes") {
-    const std::string at = blob("vec4 a[4096];\na[int(p.x) & 7] = vec4(r);\nreturn length(p) - a[0].x;");
+    const std::string at = blob("vec4 a[1024];\na[int(p.x) & 7] = vec4(r);\nreturn length(p) - a[0].x;");
     REQUIRE(accepted(at));
     Result<CompiledScene> compiled = compile_blob(at);
     INFO(compiled.error_text());
@@ -285,17 +285,17 @@ TEST_CASE("containment: size limits - at the limit it compiles - past it a locat
     Result<vk::CompileResult> spirv = vk::compile_glsl(*compiled);
     REQUIRE(spirv.ok());
     CHECK(vk::check_spirv_containment(spirv->spirv).ok());
-    CHECK(errors_of(blob("vec4 a[4097];\nreturn r;")).find("blob.glsl:5: node 'Blob': an array of more than 16384 scalars") !=
+    CHECK(errors_of(blob("vec4 a[1025];\nreturn r;")).find("blob.glsl:5: node 'Blob': an array of more than 4096 scalars") !=
           std::string::npos);
-    CHECK(errors_of(blob("float a[1000000000];\nreturn r;")).find("an array of more than 16384 scalars") != std::string::npos);
-    CHECK(errors_of(blob("float a[200][200];\nreturn r;")).find("an array of more than 16384 scalars") != std::string::npos);
+    CHECK(errors_of(blob("float a[1000000000];\nreturn r;")).find("an array of more than 4096 scalars") != std::string::npos);
+    CHECK(errors_of(blob("float a[200][200];\nreturn r;")).find("an array of more than 4096 scalars") != std::string::npos);
     // one scalar past the limit, sized by an expression: the SPIR-V check
-    compiled = compile_blob(blob("float a[16384 + 1];\na[int(p.x) & 7] = r;\nreturn length(p) - a[0];"));
+    compiled = compile_blob(blob("float a[4096 + 1];\na[int(p.x) & 7] = r;\nreturn length(p) - a[0];"));
     INFO(compiled.error_text());
     REQUIRE(compiled.ok());
     spirv = vk::compile_glsl(*compiled);
     REQUIRE(spirv.ok());
-    CHECK(vk::check_spirv_containment(spirv->spirv).error_text().find("holds 16385 scalars") != std::string::npos);
+    CHECK(vk::check_spirv_containment(spirv->spirv).error_text().find("holds 4097 scalars") != std::string::npos);
   }
 }
 

@@ -173,10 +173,14 @@ TEST_CASE("fuzz regressions: every kept input has an expectation and every expec
 // The function scan of the custom parser searched for the ')' after every '(' afresh: quadratic,
 // some 12 minutes for these 8 MiB (a custom file may have 16). Linear now, so this ends at once;
 // before, the ctest timeout ended it. The input is made here rather than kept: it is only its size.
-TEST_CASE("fuzz regressions: 8 MiB of open parentheses in a custom file is an error at its name line") {
+// The containment scan (custom_code_scan.cpp) now refuses it first, as linearly: brackets past the
+// nesting limit, a statement past the token limit and the outermost '(' never closed, one message
+// each, all on the code's line.
+TEST_CASE("fuzz regressions: 8 MiB of open parentheses in a custom file is an error at its code's line") {
   const std::string text = "// type primitive\n// name Deep\n" + std::string(std::size_t(8) << 20, '(') + ")";
   ParsedCustomType parsed = parse_custom_glsl(text, "deep.glsl");
-  REQUIRE(parsed.errors.size() == 1);
-  CHECK(parsed.errors[0].line == 2);
-  CHECK(parsed.errors[0].message.find("matches no function") != std::string::npos);
+  REQUIRE(parsed.errors.size() == 3);
+  for (const Diagnostic& d : parsed.errors) CHECK(d.line == 3);
+  CHECK(format_diagnostics(parsed.errors).find("brackets nest more than 256 deep") != std::string::npos);
+  CHECK(format_diagnostics(parsed.errors).find("'(' is never closed in this file (nor are") != std::string::npos);
 }

@@ -115,8 +115,11 @@ class Scanner {
     for (const Open& o : open_conditionals_)
       error(o.line, "#" + o.directive + " is never closed by an #endif in this file; a custom file's "
                     "conditionals must open and close inside it");
-    for (const Open& o : brackets_)
-      error(o.line, "'" + o.directive + "' is never closed in this file");
+    // The outermost only: a file of 8 MiB of '(' would otherwise make millions of messages.
+    if (!brackets_.empty())
+      error(brackets_.front().line, "'" + brackets_.front().directive + "' is never closed in this file" +
+                                        (brackets_.size() > 1 ? " (nor are " + std::to_string(brackets_.size() - 1) +
+                                                                    " brackets opened after it)" : std::string()));
     return std::move(out_);
   }
 

@@ -9,6 +9,7 @@
 //   parameters, evaluates on the CPU, and saves to JSON that loads back as the same scene.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -153,6 +154,55 @@ inline Findings check_procsdf_text(const std::string& text, const std::string& f
 
 // The annotated GLSL parser; a type that parses is then used in a small scene (one node of it
 // on built-in spheres, or a sphere of the material) that goes through the loader and beyond.
+// Custom code stays in its box (docs/ROBUSTNESS.md, "What a shader can do"): an accepted file passes
+// the containment scan on its own, with the macros its type carries; its generated shader #undefs
+// each of them after the file's last #define of it; and, checked here independently of the scan
+// where the text has no comment or continuation to read around, every directive that starts one of
+// its lines is one a custom file may hold.
+inline void check_containment(const std::string& text, const std::string& file, const Scene& scene, Findings& out) {
+  const CustomCodeScan scan = scan_custom_code(text, file);
+  if (!scan.errors.empty()) out.push_back("an accepted custom file fails the containment scan: " + format_diagnostics(scan.errors));
+  const CustomGlsl* code = nullptr;
+  for (const NodeType& t : scene.registry().node_types())
+    if (t.custom && t.custom->file == file) code = &*t.custom;
+  for (const MaterialType& m : scene.registry().material_types())
+    if (m.custom && m.custom->file == file) code = &*m.custom;
+  if (!code) return;
+  if (code->macros != scan.macros) out.push_back("the type's macros are not those the scan found");
+  Result<CompiledScene> compiled = compile_scene(scene);
+  if (!compiled) return;
+  const std::string& source = compiled->source;
+  for (const std::string& m : code->macros) {
+    const std::size_t defined = source.rfind("#define " + m);
+    const std::size_t undefined = source.rfind("\n#undef " + m + "\n");
+    if (undefined == std::string::npos || (defined != std::string::npos && defined > undefined))
+      out.push_back("the generated shader leaves the custom macro " + m + " defined after the file");
+  }
+  if (text.find("/*") != std::string::npos || text.find('\\') != std::string::npos) return;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    const std::size_t hash = line.find_first_not_of(" \t\r");
+    if (hash == std::string::npos || line[hash] != '#') continue;
+    std::size_t word = line.find_first_not_of(" \t", hash + 1);
+    if (word == std::string::npos) continue;
+    const std::size_t word_end = line.find_first_of(" \t\r(", word);
+    const std::string d = line.substr(word, word_end == std::string::npos ? std::string::npos : word_end - word);
+    if (d == "line" || d == "version" || d == "include" || d == "pragma")
+      out.push_back("an accepted custom file holds #" + d);
+    if (d == "extension") {
+      const std::size_t n = line.find_first_not_of(" \t", word + 9);
+      const std::string name = n == std::string::npos ? "" : line.substr(n, line.find_first_of(" \t:\r", n) - n);
+      const std::vector<std::string>& allowed = allowed_custom_extensions();
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+        out.push_back("an accepted custom file enables #extension " + name);
+    }
+  }
+}
+
 inline Findings check_custom_text(const std::string& text, const std::string& file) {
   Findings out;
   ParsedCustomType parsed = parse_custom_glsl(text, file);
@@ -191,6 +241,7 @@ inline Findings check_custom_text(const std::string& text, const std::string& fi
     return out;
   }
   exercise_scene(*scene, out);
+  check_containment(text, file, *scene, out);
   return out;
 }
 

@@ -45,7 +45,7 @@ inline constexpr std::size_t kMaxCustomBytesTotal = std::size_t(64) << 20;
 // array of a function's, private or shared variable in the SPIR-V).
 inline constexpr std::size_t kMaxCustomStatementTokens = 4096;
 inline constexpr std::size_t kMaxCustomNesting = 256;
-inline constexpr std::uint64_t kMaxCustomArrayScalars = 16384;
+inline constexpr std::uint64_t kMaxCustomArrayScalars = 4096;
 
 // The image: pixels per side and samples per pixel. A device may allow less per side
 // (maxImageDimension2D); the Vulkan backend checks that against the device it runs on.
