@@ -191,6 +191,13 @@ TEST_CASE("files: an output is never one of the inputs by any name") {
   CHECK(check_outputs_apart({{(dir / "out.png").string(), "the image"}}, inputs).ok());
   // A file that does not exist yet is no input, but two outputs may not be one file.
   CHECK(check_outputs_apart({{(dir / "absent.glsl").string(), "the shader"}}, inputs).ok());
+  // A long sequence's frames are checked by key, one look-up each (pairwise, 20,000 frames would
+  // take minutes), and a repeat among them is still found.
+  std::vector<NamedPath> frames;
+  for (int f = 0; f < 20000; ++f) frames.push_back({(dir / ("frame-" + std::to_string(f) + ".png")).string(), "a frame"});
+  CHECK(check_outputs_apart(frames, inputs).ok());
+  frames.push_back(frames[123]);
+  CHECK_FALSE(check_outputs_apart(frames, inputs).ok());
   Status twice = check_outputs_apart({{(dir / "o.png").string(), "the image"}, {(dir / "./o.png").string(), "the shader"}}, {});
   REQUIRE_FALSE(twice.ok());
   CHECK(contains(twice.error_text(), "the shader and the image are the same file"));

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <unordered_map>
 
 namespace procsdf {
 namespace fs = std::filesystem;
@@ -154,32 +155,37 @@ Status check_output_path(const std::string& path, const std::vector<std::string>
   return Ok{};
 }
 
-bool same_file(const std::string& a, const std::string& b) {
+namespace {
+
+// What identifies a file: its device and inode where it exists, else its absolute path once `.`,
+// `..` and the links of its existing part are resolved.
+std::string file_key(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
   std::error_code ec;
-  struct stat sa {}, sb {};
-  const bool a_exists = ::stat(a.c_str(), &sa) == 0;
-  const bool b_exists = ::stat(b.c_str(), &sb) == 0;
-  if (a_exists && b_exists) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-  if (a_exists != b_exists) return false;
-  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ec), ec);
-  const fs::path cb = fs::weakly_canonical(fs::absolute(b, ec), ec);
-  return ca == cb;
+  return "path " + fs::weakly_canonical(fs::absolute(path, ec), ec).string();
 }
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) { return file_key(a) == file_key(b); }
 
 Status check_outputs_apart(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
   Diagnostics errors;
   std::error_code ec;
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const NamedPath& out = outputs[i];
-    for (const NamedPath& in : inputs)
-      if (!in.path.empty() && fs::exists(in.path, ec) && same_file(out.path, in.path))
-        errors.push_back(make_error(out.what + " would replace " + in.what + " '" + in.path +
-                                        "'; choose another output path (procsdf never writes over its inputs)",
-                                    out.path));
-    for (std::size_t j = 0; j < i; ++j)
-      if (same_file(out.path, outputs[j].path))
-        errors.push_back(make_error(out.what + " and " + outputs[j].what + " are the same file; give each its own path",
-                                    out.path));
+  // By key, so a sequence of many frames costs one look-up each, not a comparison with each other.
+  std::unordered_map<std::string, const NamedPath*> inputs_by_key, outputs_by_key;
+  for (const NamedPath& in : inputs)
+    if (!in.path.empty() && fs::exists(in.path, ec)) inputs_by_key.emplace(file_key(in.path), &in);
+  for (const NamedPath& out : outputs) {
+    const std::string key = file_key(out.path);
+    if (auto it = inputs_by_key.find(key); it != inputs_by_key.end())
+      errors.push_back(make_error(out.what + " would replace " + it->second->what + " '" + it->second->path +
+                                      "'; choose another output path (procsdf never writes over its inputs)",
+                                  out.path));
+    if (auto [it, fresh] = outputs_by_key.emplace(key, &out); !fresh)
+      errors.push_back(make_error(out.what + " and " + it->second->what + " are the same file; give each its own path",
+                                  out.path));
   }
   if (!errors.empty()) return errors;
   return Ok{};
