@@ -104,6 +104,13 @@ refused "merge PNG parts into an HDR" "\"$procsdf\" merge -o x.hdr part-*.png" "
 refused "bench --csv into a missing folder" "\"$procsdf\" bench --quick --csv $work/nonexistent/x.csv" \
   "its folder '$work/nonexistent' does not exist"
 [ -e nonexistent ] && fail "bench made the folder nonexistent/"
+mkdir -p suite
+cp scene.json suite/scene.json
+ln -s suite/scene.json suite-link.csv
+keep="suite/scene.json"
+refused "bench --csv over a scene of its suite" "\"$procsdf\" bench --quick --suite suite --csv suite-link.csv" \
+  "the CSV would replace a file of the bench suite"
+keep=""
 refused "bench --csv x.txt" "\"$procsdf\" bench --quick --csv x.txt" "expected a path ending in .csv"
 
 # A full disk: each kind of output through a link to /dev/full.

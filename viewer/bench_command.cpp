@@ -632,9 +632,14 @@ int bench_command(int argc, char** argv) {
     const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
     Status s = check_output_path(csv_file, {".csv"}, "the CSV");
     if (s) s = check_output_path(plot, {".svg"}, "the plot");
+    // The suite's scenes are the inputs (linked under another name, a scene could be an output).
+    std::vector<NamedPath> scenes;
+    std::error_code list_error;
+    for (const auto& entry : fs::recursive_directory_iterator(suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR)), list_error))
+      if (entry.is_regular_file(list_error)) scenes.push_back({entry.path().string(), "a file of the bench suite"});
     if (s) s = check_outputs_apart({{csv_file, "the CSV"}, {plot, "the plot"},
                                     {(fs::path(csv_file).parent_path() / "edits.csv").string(), "the edits' CSV"}},
-                                   {});
+                                   scenes);
     if (!s) {
       for (const Diagnostic& d : s.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       return 2;
