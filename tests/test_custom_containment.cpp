@@ -264,6 +264,17 @@ TEST_CASE("containment: size limits - at the limit it compiles - past it a locat
     CHECK(errors_of(blob("return B;", "#define A " + repeat("r", 100, "+") + "\n#define B " + repeat("A", 100, "+") + "\n"))
               .find("blob.glsl:7: node 'Blob': this statement is more than 4096 tokens long (macros expanded)") !=
           std::string::npos);
+    // A function-like macro that uses its argument twice doubles it at each nested call: 2^8 r's
+    // stay within the limit, 2^13 do not, however short the text (and a macro calling it too).
+    const std::string twice = "#define F(x) (x + x)\n";
+    auto nested = [](const char* f, int depth) { return repeat(std::string(f) + "(", std::size_t(depth), "") + "r" + repeat(")", std::size_t(depth), ""); };
+    const std::string within = blob("return " + nested("F", 8) + ";", twice);
+    REQUIRE(accepted(within));
+    CHECK(vk::compile_glsl(*compile_blob(within)).ok());
+    CHECK(errors_of(blob("return " + nested("F", 13) + ";", twice)).find("blob.glsl:6: node 'Blob': this statement is more than 4096 tokens long (macros expanded)") !=
+          std::string::npos);
+    CHECK(errors_of(blob("return " + nested("G", 7) + ";", twice + "#define G(y) F(F(y))\n")).find("more than 4096 tokens") !=
+          std::string::npos);
   }
   SUBCASE("nesting") {
     const std::size_t depth = limits::kMaxCustomNesting - 1;  // the function's { is one level

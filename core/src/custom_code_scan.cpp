@@ -127,7 +127,13 @@ class Scanner {
   struct Open {
     std::string directive;
     int line;
+    std::uint64_t multiplier = 1;  // a bracket's: how many times each token inside it is pasted
   };
+
+  static std::uint64_t times(std::uint64_t a, std::uint64_t b) {
+    constexpr std::uint64_t kCap = std::uint64_t(1) << 40;  // far past any limit, far from overflow
+    return a == 0 || b <= kCap / a ? std::min(a * b, kCap) : kCap;
+  }
 
   void error(int line, const std::string& message) { out_.errors.push_back(make_error(message, file_, line)); }
 
@@ -242,6 +248,19 @@ class Scanner {
       }
       for (std::size_t k = body; k < w.size(); ++k) weight += params.count(w[k]) ? 1 : token_weight(w[k]);
       defined_[name] = std::max<std::uint64_t>(weight, 1);
+      // A function-like macro pastes each argument once per use of its parameter, so nested
+      // calls multiply (F(x) = x+x: F(F(F(a))) is 8 a's). Its multiplier is the most uses of one
+      // parameter times the multipliers of the function-like macros its body calls: an upper
+      // bound, which the statement's count then applies to everything inside a call's brackets.
+      multiplier_.erase(name);
+      if (function_like) {
+        std::uint64_t uses = 1, inner = 1;
+        for (const std::string& p : params)
+          uses = std::max<std::uint64_t>(uses, std::uint64_t(std::count(w.begin() + long(body), w.end(), p)));
+        for (std::size_t k = body; k < w.size(); ++k)
+          if (auto it = multiplier_.find(w[k]); it != multiplier_.end()) inner = times(inner, it->second);
+        multiplier_[name] = times(uses, inner);
+      }
       if (std::find(out_.macros.begin(), out_.macros.end(), name) == out_.macros.end()) out_.macros.push_back(name);
     } else if (d == "undef") {
       if (w.size() < 2) return;
@@ -251,6 +270,7 @@ class Scanner {
         return;
       }
       defined_.erase(w[1]);
+      multiplier_.erase(w[1]);
     } else if (d == "if" || d == "ifdef" || d == "ifndef") {
       open_conditionals_.push_back({d, line});
     } else if (d == "elif" || d == "else") {
@@ -298,7 +318,8 @@ class Scanner {
     }
     const std::string t = s.substr(b, i - b);
     if (!statement_line_) statement_line_ = line;
-    statement_tokens_ += token_weight(t);
+    const std::uint64_t pasted = brackets_.empty() ? 1 : brackets_.back().multiplier;
+    statement_tokens_ += times(token_weight(t), pasted);
     if (statement_tokens_ > limits::kMaxCustomStatementTokens && !statement_reported_) {
       statement_reported_ = true;
       error(statement_line_ ? statement_line_ : line,
@@ -311,7 +332,9 @@ class Scanner {
       statement_reported_ = false;
     }
     if (t == "(" || t == "[" || t == "{") {
-      brackets_.push_back({t, line});
+      // The brackets of a function-like macro's call: what is inside is pasted once per use.
+      const auto call = multiplier_.find(previous_);
+      brackets_.push_back({t, line, t == "(" && call != multiplier_.end() ? times(pasted, call->second) : pasted});
       if (brackets_.size() > limits::kMaxCustomNesting && !nesting_reported_) {
         nesting_reported_ = true;
         error(line, "brackets nest more than " + std::to_string(limits::kMaxCustomNesting) + " deep here" + kLimitsDoc);
@@ -365,6 +388,7 @@ class Scanner {
   const std::string& file_;
   CustomCodeScan out_;
   std::map<std::string, std::uint64_t> defined_;  // macros now defined, with their weights
+  std::map<std::string, std::uint64_t> multiplier_;  // function-like macros: uses of an argument
   std::vector<Open> open_conditionals_, brackets_;
   std::uint64_t statement_tokens_ = 0;
   int statement_line_ = 0;
