@@ -14,6 +14,13 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$(bash "$root/scripts/configure-sanitized.sh")"
 cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# The Vulkan loader unloads the driver when the last instance goes, and LeakSanitizer, which looks
+# at exit, then finds the driver's global allocations (Mesa 22.3.6-1+deb12u2's lavapipe: 128 bytes
+# an instance) pointed to by nothing, since the memory that pointed to them is unmapped: even a
+# C program that only creates and destroys an instance "leaks". Loading lavapipe with the process
+# keeps it mapped, so what it still holds stays reachable and real leaks are still reported.
+lavapipe=$(ls /usr/lib/*/libvulkan_lvp.so 2>/dev/null | head -1 || true)
+if [ -n "$lavapipe" ]; then export LD_PRELOAD="$lavapipe${LD_PRELOAD:+:$LD_PRELOAD}"; fi
 export MESA_SHADER_CACHE_DIR="$build/mesa-cache"
 unset MESA_SHADER_CACHE_DISABLE
 cd "$build"

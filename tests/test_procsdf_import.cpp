@@ -379,7 +379,9 @@ TEST_CASE("procsdf import: every render value it changes gets a warning") {
     for (const Diagnostic& w : s.warnings) all += w.format() + "\n";
     return std::make_pair(s, all);
   };
-  auto [huge, huge_text] = warnings_of(R"("renderValues": [1e9, 1e9, 1e9, 1e20])");
+  const auto huge_result = warnings_of(R"("renderValues": [1e9, 1e9, 1e9, 1e20])");
+  const Scene& huge = huge_result.first;
+  const std::string& huge_text = huge_result.second;
   CHECK(huge.render.max_bounces == 1024);
   CHECK(huge.render.samples == 1 << 24);
   CHECK(huge.render.max_distance == 1e12);
@@ -388,17 +390,24 @@ TEST_CASE("procsdf import: every render value it changes gets a warning") {
                         "renderValues[2] (Number of steps) 1000000000 is outside [1, 1048576]; clamped to 1048576",
                         "renderValues[3] (Maximum Trace Distance) 1e+20 is outside [0.001, 1000000000000]; clamped to 1000000000000"})
     CHECK_MESSAGE(huge_text.find(w) != std::string::npos, huge_text);
-  auto [negative, negative_text] = warnings_of(R"("renderValues": [-1, -1, 2.5, -1])");
+  const auto negative_result = warnings_of(R"("renderValues": [-1, -1, 2.5, -1])");
+  const Scene& negative = negative_result.first;
+  const std::string& negative_text = negative_result.second;
   CHECK(negative.render.samples == 1);
   for (const char* w : {"renderValues[0] (Max Depth) -1 is outside [1, 1025]; clamped to 1",
                         "renderValues[1] (Samples) -1 is outside [1, 16777216]; clamped to 1",
                         "renderValues[2] (Number of steps) 2.5 is not a whole number; rounded to 3",
                         "renderValues[3] (Maximum Trace Distance) -1 is outside [0.001, 1000000000000]; clamped to 0.001"})
     CHECK_MESSAGE(negative_text.find(w) != std::string::npos, negative_text);
-  auto [fine, fine_text] = warnings_of(R"("renderValues": [16, 10, 16, 1000])");
+  const auto fine_result = warnings_of(R"("renderValues": [16, 10, 16, 1000])");
+  const Scene& fine = fine_result.first;
+  CHECK(fine.render.samples == 10);
+  const std::string& fine_text = fine_result.second;
   CHECK(fine_text.empty());
-  auto [sky, sky_text] = warnings_of(R"("renderValues": [16, 10, 16, 1000])",
+  const auto sky_result = warnings_of(R"("renderValues": [16, 10, 16, 1000])",
                                      R"("cameraOrigin": [0, 0, 5], "focalLength": 1.0, "horizonTopColor": [-1, 0.5, 2e6])");
+  const Scene& sky = sky_result.first;
+  const std::string& sky_text = sky_result.second;
   CHECK(sky.world.sky_top == dvec3(0, 0.5, 1e6));
   CHECK(sky_text.find("horizonTopColor [-1, 0.5, 2000000] is outside [0, 1e+06]; clamped to [0, 0.5, 1000000]") != std::string::npos);
   Result<Scene> text = import_procsdf(project(nodes, "10, 1", "[12, 1001], [2, 11]",
