@@ -283,3 +283,7 @@ add_test(NAME "procsdf render says why it cannot open the scene"
          COMMAND procsdf render ${CMAKE_CURRENT_BINARY_DIR}/no-such-scene.json -o ${CMAKE_CURRENT_BINARY_DIR}/x.png)
 set_tests_properties("procsdf render says why it cannot open the scene" PROPERTIES
   PASS_REGULAR_EXPRESSION "no-such-scene.json: cannot open the scene file: No such file or directory")
+
+# The contract and every document the README, the docs and the headers name are in the repository.
+add_test(NAME "every document referred to is in the repository"
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.cmake)

@@ -118,7 +118,7 @@ TEST_CASE("stability: the scene scaled by 1e-3 and 1e3 with its camera renders t
 
 // ---- coverage against the CPU ----
 
-// The spec's pinhole camera (SCENE_FORMAT.md): the direction through sample (a, b) of pixel (i, j).
+// The spec's pinhole camera (docs/SCENE_FORMAT.md): the direction through sample (a, b) of pixel (i, j).
 struct PinholeCamera {
   glm::dvec3 position, forward, right, up;
   double tan_half_fov, aspect;

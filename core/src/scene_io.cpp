@@ -1,4 +1,4 @@
-// Scene files: JSON (SCENE_FORMAT.md) to a validated Scene and back. Unknown keys are errors that
+// Scene files: JSON (docs/SCENE_FORMAT.md) to a validated Scene and back. Unknown keys are errors that
 // list the valid names; each message names the file, the line, the node and what was expected.
 #include "procsdf/scene_io.h"
 

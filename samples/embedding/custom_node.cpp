@@ -1,4 +1,4 @@
-// A custom node from a string: a GLSL function with the annotations of SCENE_FORMAT.md ("Custom
+// A custom node from a string: a GLSL function with the annotations of docs/SCENE_FORMAT.md ("Custom
 // nodes and materials") becomes a node type of this scene only, used like a built-in one.
 //   custom_node OUT.png [WIDTH HEIGHT]
 

@@ -44,7 +44,7 @@ class SceneBuilder {
   // Starts from the scene-file defaults (camera, sky, render settings), with no nodes.
   SceneBuilder();
 
-  // Registers a custom node type or material from annotated GLSL (SCENE_FORMAT.md, "Custom nodes
+  // Registers a custom node type or material from annotated GLSL (docs/SCENE_FORMAT.md, "Custom nodes
   // and materials"), for this scene only; `file` names it in diagnostics and #line directives.
   // Call it before the nodes that use the type.
   SceneBuilder& custom(std::string file, std::string glsl);

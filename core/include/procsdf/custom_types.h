@@ -1,4 +1,4 @@
-// Custom node types and materials written as annotated GLSL (the grammar of SCENE_FORMAT.md and
+// Custom node types and materials written as annotated GLSL (the grammar of docs/SCENE_FORMAT.md and
 // docs/CUSTOM_NODES.md): one file, one type. Parsing turns a file into a row of the node or
 // material table; every problem is reported at the file and line that causes it.
 #pragma once

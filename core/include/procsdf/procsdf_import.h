@@ -1,4 +1,4 @@
-// The importer of ProcSDF's own project files (.procsdf, described in PROCSDF_V1_FORMAT.md): a
+// The importer of ProcSDF's own project files (.procsdf, described in docs/PROCSDF_V1_FORMAT.md): a
 // project becomes a Scene of our model that renders as ProcSDF meant it to look. The mappings and
 // every clamp are documented in docs/PROCSDF_IMPORT.md; values that cannot mean what they say
 // become Severity::Warning diagnostics in Scene::warnings.

@@ -1,4 +1,4 @@
-// Loading and saving scene files (format of SCENE_FORMAT.md). Every error names the file, the line,
+// Loading and saving scene files (format of docs/SCENE_FORMAT.md). Every error names the file, the line,
 // the node and what was expected; unknown keys are errors that list the valid names.
 #pragma once
 
