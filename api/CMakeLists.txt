@@ -5,4 +5,5 @@ add_library(procsdf::procsdf ALIAS procsdf_api)
 target_include_directories(procsdf_api PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(procsdf_api PUBLIC procsdf_vk procsdf_core)
+target_compile_features(procsdf_api PUBLIC cxx_std_20)  # as core's: what the installed headers need
 set_target_properties(procsdf_api PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME procsdf)

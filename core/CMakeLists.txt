@@ -10,6 +10,9 @@ target_include_directories(procsdf_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
 target_link_libraries(procsdf_core PUBLIC glm::glm
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:procsdf_stb>)
 set_target_properties(procsdf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The public headers are C++20 (designated initialisers, defaulted comparisons, std::span): a
+# program that includes them gets the standard with the target, whatever its own default.
+target_compile_features(procsdf_core PUBLIC cxx_std_20)
 if(PROCSDF_SANITIZE)
   target_compile_options(procsdf_core PRIVATE -fsanitize=vptr)  # see PROCSDF_SANITIZE at the top
 endif()

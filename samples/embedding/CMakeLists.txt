@@ -3,8 +3,8 @@
 # The test suite builds them this way (tests/install_test.cmake).
 cmake_minimum_required(VERSION 3.20)
 project(procsdf_embedding_samples LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# No C++ standard set here on purpose: procsdf::procsdf brings the one its headers need
+# (cxx_std_20), and the install test checks that a consumer with the compiler's default builds.
 
 find_package(procsdf 0.1 CONFIG REQUIRED)
 
