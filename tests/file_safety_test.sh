@@ -42,7 +42,7 @@ mkdir -p custom
 cp "$src/samples/custom/custom_showcase.json" custom/
 cp "$src"/samples/custom/*.glsl custom/
 cp "$src/tests/data/procsdf-v1/test_checkbox_octahedron.procsdf" project.procsdf
-small="--width 16 --height 12 --samples 1 --quiet"
+small="--width 16 --height 12 --samples 1"  # not --quiet: a render that should have been refused would print its summary
 
 # Outputs over inputs, for every command and input.
 keep="scene.json"

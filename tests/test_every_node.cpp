@@ -8,6 +8,8 @@
 #include <random>
 
 #include "procsdf/cpu_field.h"
+#include "procsdf/glsl_templates.h"
+#include "procsdf/node_table.h"
 #include "procsdf/generator.h"
 #include "procsdf/vk/probe.h"
 #include "procsdf/vk/shader_compiler.h"
@@ -105,7 +107,7 @@ void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint
     const glm::dvec3 p(points[i][0], points[i][1], points[i][2]);  // the same float points
     const double cpu = field.evaluate(p).distance;
     const double err = std::abs(double((*gpu)[i]) - cpu) / std::max(1.0, std::abs(cpu));
-    if (err > worst) {
+    if (!(err <= worst)) {  // NaN-aware: a NaN error becomes the worst, and fails the check
       worst = err;
       worst_point = p;
     }
@@ -116,6 +118,31 @@ void check_against_cpu(vk::VulkanContext& context, const Scene& scene, std::uint
 }
 
 }  // namespace
+
+// A row that lacks its CPU twin would make the CPU evaluator return NaN, and a comparison against
+// NaN can pass by accident: the table itself must be whole. Each built-in row has the function
+// its category calls for, its GLSL file embedded and its GLSL function named in that file, and
+// each material row its file and function.
+TEST_CASE("every node type: each built-in row has its CPU twin and its GLSL") {
+  for (const NodeType& t : node_types()) {
+    CAPTURE(t.name);
+    switch (t.category) {
+      case NodeCategory::Primitive: CHECK(bool(t.cpu_primitive)); break;
+      case NodeCategory::Operation: CHECK(bool(t.cpu_operation)); break;
+      case NodeCategory::Transform: CHECK(bool(t.cpu_transform)); break;
+      case NodeCategory::Object: continue;  // no function of its own: it names a material
+    }
+    const char* glsl = find_glsl_template(t.glsl_template);
+    REQUIRE_MESSAGE(glsl != nullptr, "no embedded template '" << t.glsl_template << "'");
+    CHECK(std::string(glsl).find(t.glsl_function + "(") != std::string::npos);
+  }
+  for (const MaterialType& m : material_types()) {
+    CAPTURE(m.name);
+    const char* glsl = find_glsl_template(m.glsl_template);
+    REQUIRE_MESSAGE(glsl != nullptr, "no embedded template '" << m.glsl_template << "'");
+    CHECK(std::string(glsl).find(m.glsl_function + "(") != std::string::npos);
+  }
+}
 
 TEST_CASE("every node type: GLSL compiles with glslang - no device needed") {
   for (const NodeType& type : node_types()) {

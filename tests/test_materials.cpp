@@ -158,9 +158,9 @@ void chi_square_test(vk::VulkanContext& ctx, const std::string& material_json, g
   for (std::size_t k = 0; k < wi.size(); ++k) {
     const std::size_t i = which[k];
     const double pdf = eval[k][3];
-    if (std::abs(pdf - s.pdf[i]) > 1e-3 * std::max(1.0, pdf)) ++bad;
+    if (!(std::abs(pdf - s.pdf[i]) <= 1e-3 * std::max(1.0, pdf))) ++bad;  // NaN counts as bad
     for (int c = 0; c < 3; ++c)
-      if (std::abs(eval[k][c] / pdf - s.weight[i][c]) > 1e-3 * std::max(1.0, s.weight[i][c])) ++bad;
+      if (!(std::abs(eval[k][c] / pdf - s.weight[i][c]) <= 1e-3 * std::max(1.0, s.weight[i][c]))) ++bad;
   }
   CHECK(bad == 0);
 }

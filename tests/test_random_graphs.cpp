@@ -307,7 +307,8 @@ TEST_CASE("random graphs: the generic program's distances equal the scene's own 
       CAPTURE(k);
       CAPTURE(a);
       CAPTURE(b);
-      REQUIRE(std::abs(double(a) - double(b)) <= 1e-6 * std::max(1.0, std::abs(double(a))));
+      // Equal values first: both kernels may give the same infinity, and inf - inf is NaN.
+      REQUIRE((a == b || std::abs(double(a) - double(b)) <= 1e-6 * std::max(1.0, std::abs(double(a)))));
     }
     ++compared;
   }

@@ -5,7 +5,6 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -623,10 +622,10 @@ TEST_CASE("validate_scene: a scene built in code passes - and a broken one names
 }
 
 TEST_CASE("scene loader: truncated and corrupted scene text never crashes or hangs") {
-  const auto start = std::chrono::steady_clock::now();
-  int loads = 0;
+  int loads = 0, expected_loads = 0;
   for (const fs::path& path : sample_scenes()) {
     const std::string text = read_text(path);
+    expected_loads += int(text.size() / 7 + 1) + 200 * 8;
     const std::string name = path.filename().string();
     CAPTURE(name);
     // Every prefix, in steps of 7 characters.
@@ -651,14 +650,10 @@ TEST_CASE("scene loader: truncated and corrupted scene text never crashes or han
       }
     }
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  MESSAGE(loads << " loads in " << seconds << " s");
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  // A hang shows as a timeout; this keeps the test cheap (about 1.5 s for six samples at -O2).
-  // Unoptimised or sanitised builds are several times slower, so the bound holds only here.
-  CHECK(seconds < 5.0);
-#endif
+  // A hang shows as ctest's timeout; how fast the loader is belongs in the bench, not here. The
+  // test bounds its own work instead: every prefix and every damaged copy was loaded.
+  MESSAGE(loads << " loads");
+  CHECK(loads == expected_loads);
 }
 
 TEST_CASE("scene loader: degenerate documents") {

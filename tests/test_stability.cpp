@@ -266,7 +266,7 @@ TEST_CASE("stability: grazing rays along a plane neither run out of steps across
     for (int i = 0; i < cam.width; ++i)
       if (steps.pixels[std::size_t(4 * (j * cam.width + i) + 2)] > 0.0f) {
         ++exhausted_pixels;
-        if (std::abs(j + 0.5 - horizon_row) > 2.5) ++exhausted_rows_away;
+        if (!(std::abs(j + 0.5 - horizon_row) <= 2.5)) ++exhausted_rows_away;
       }
   CAPTURE(horizon_row);
   CAPTURE(exhausted_pixels);
@@ -351,7 +351,7 @@ TEST_CASE("stability: a transformed plane is met where the CPU finds it whether 
       const double d = depth.pixels[4 * k];
       if (d < e.low - slack || d > e.high + slack) ++outside;
       for (int c = 0; c < 3; ++c)
-        if (std::abs(normals.pixels[4 * k + std::size_t(c)] - (0.5 * e.normal[c] + 0.5)) > 2e-3) ++wrong_normal;
+        if (!(std::abs(normals.pixels[4 * k + std::size_t(c)] - (0.5 * e.normal[c] + 0.5)) <= 2e-3)) ++wrong_normal;
     }
     CAPTURE(checked);
     CHECK(checked > 600);

@@ -40,7 +40,7 @@ TEST_CASE("viewer: the display kernel encodes as encode_srgb8 - within one level
   REQUIRE(renderer->render(4).ok());
   Result<ImageRGBA32F> image = renderer->read_image();
   REQUIRE(image.ok());
-  for (const OutputSettings settings :
+  for (const OutputSettings& settings :
        {OutputSettings{0, ToneMap::Clamp}, OutputSettings{1.5, ToneMap::Filmic},
         OutputSettings{-2, ToneMap::Clamp}}) {
     Result<std::vector<std::uint8_t>> shown = vk::read_display_pixels(*renderer, settings);

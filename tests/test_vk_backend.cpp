@@ -507,7 +507,7 @@ TEST_CASE("vk: the probe kernel returns the distance function at each point") {
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
     const double expected = std::sqrt((p[0] - 0.5) * (p[0] - 0.5) + p[1] * p[1] + p[2] * p[2]) - 1.25;
-    if (std::abs((*distances)[i] - expected) > 1e-5) ++wrong;
+    if (!(std::abs((*distances)[i] - expected) <= 1e-5)) ++wrong;  // NaN counts as wrong
   }
   CHECK(wrong == 0);
 

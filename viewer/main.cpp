@@ -30,7 +30,7 @@ const CommandHelp kCommands[] = {
      "      --frame F             render only frame F of --frames A:B (one task per frame)\n"
      "      --dump-shader PATH    also write the generated GLSL compute shader\n"
      "      --validation          enable the Vulkan validation layer when installed\n"
-     "      --quiet               no progress line\n"
+     "      --quiet               no progress and no summary line: only warnings and errors\n"
      "      --progress            a progress line per pass even when stderr is not a terminal\n"
      "      --timings             print compile, first-dispatch and device times\n"
      "      --accept-loop-limit   exit 0 even when the device's loop limit cut work short (else 1)\n"

@@ -289,14 +289,15 @@ int render_command(int argc, char** argv) {
       print_warnings();
       return interrupted_exit_status();
     }
-    if (split->frames && frame != split->render_last)
+    if (split->frames && frame != split->render_last && !quiet)
       std::fprintf(stderr, "%s: %u samples in %.2f s\n", written.c_str(), renderer->samples_done(), seconds);
   }
   const vk::RenderStats stats = renderer->stats();
   const double msamples = double(renderer->width()) * renderer->height() * stats.samples_done / 1e6;
-  std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
-               written.c_str(), renderer->width(), renderer->height(), stats.samples_done,
-               seconds, msamples / seconds, context->device().name.c_str());
+  if (!quiet)  // --quiet: only warnings and errors
+    std::fprintf(stderr, "%s: %dx%d, %u samples in %.2f s (%.2f Msamples/s) on %s\n",
+                 written.c_str(), renderer->width(), renderer->height(), stats.samples_done,
+                 seconds, msamples / seconds, context->device().name.c_str());
   print_warnings();
   if (timings) {
     std::fprintf(stderr,
@@ -365,6 +366,12 @@ int nodes_command(int argc, char** argv) {
     }
     return std::string(buf);
   };
+  // The whole of docs/NODES.md, so `procsdf nodes > docs/NODES.md` regenerates it exactly.
+  std::printf(
+      "# Built-in node types and materials\n\n"
+      "Generated from the node table by `procsdf nodes > docs/NODES.md`; a test fails when it is out of date.\n"
+      "The scene file format is described in [SCENE_FORMAT.md](SCENE_FORMAT.md) (the project contract); angles are "
+      "in degrees, colours linear RGB.\n\n");
   std::printf("| node type | category | inputs | parameters (default) | description |\n|---|---|---|---|---|\n");
   for (const NodeType& t : node_types()) {
     std::string params;
