@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
 
+#include "procsdf/bounds.h"
 #include "procsdf/cpu_field.h"
 #include "procsdf/glsl_templates.h"
 #include "procsdf/node_table.h"
@@ -141,6 +143,69 @@ TEST_CASE("every node type: each built-in row has its CPU twin and its GLSL") {
     const char* glsl = find_glsl_template(m.glsl_template);
     REQUIRE_MESSAGE(glsl != nullptr, "no embedded template '" << m.glsl_template << "'");
     CHECK(std::string(glsl).find(m.glsl_function + "(") != std::string::npos);
+  }
+}
+
+// Ids are stable (libfive's rule): a row keeps its id for ever and a new row takes the next one,
+// so the generic program's instruction codes never shift. The ids of the rows there were when the
+// rule came in are pinned here; a new row is added to the end of this list, never in between.
+TEST_CASE("every node type: ids are unique and never move") {
+  const std::vector<std::pair<std::string, std::uint32_t>> pinned = {
+      {"sphere", 0}, {"box", 1}, {"round_box", 2}, {"box_frame", 3}, {"torus", 4}, {"cone", 5},
+      {"capsule", 6}, {"cylinder", 7}, {"plane", 8}, {"union", 9}, {"intersection", 10},
+      {"subtraction", 11}, {"smooth_union", 12}, {"smooth_intersection", 13}, {"smooth_subtraction", 14},
+      {"round", 15}, {"onion", 16}, {"translate", 17}, {"rotate_x", 18}, {"rotate_y", 19},
+      {"rotate_z", 20}, {"rotate", 21}, {"scale", 22}, {"object", 23}};
+  for (const auto& [name, id] : pinned) {
+    CAPTURE(name);
+    const NodeType* t = find_node_type(name);
+    REQUIRE(t != nullptr);
+    CHECK(t->id == id);
+  }
+  std::set<std::uint32_t> ids;
+  for (const NodeType& t : node_types()) {
+    CAPTURE(t.name);
+    CHECK(ids.insert(t.id).second);
+  }
+  CHECK(*ids.rbegin() == ids.size() - 1);  // dense: each new row took the next id
+  const std::vector<std::pair<std::string, std::uint32_t>> materials = {
+      {"diffuse", 0}, {"metal", 1}, {"dielectric", 2}, {"emissive", 3}};
+  for (const auto& [name, id] : materials) {
+    CAPTURE(name);
+    const MaterialType* m = find_material_type(name);
+    REQUIRE(m != nullptr);
+    CHECK(m->id == id);
+  }
+  std::set<std::uint32_t> material_ids;
+  for (const MaterialType& m : material_types()) CHECK(material_ids.insert(m.id).second);
+}
+
+// A built-in row says how its shape is bounded: primitives by a function of their parameters
+// (a plane's says "unbounded"), so that culling can skip them; the bounds hold the surface.
+TEST_CASE("every node type: each built-in primitive's bounds hold its surface") {
+  std::mt19937 rng(5);
+  for (const NodeType& t : node_types()) {
+    if (t.category != NodeCategory::Primitive) continue;
+    CAPTURE(t.name);
+    REQUIRE_MESSAGE(bool(t.primitive_bounds), "the row gives no bounds");
+    ParamValues v;
+    for (const ParamSpec& p : t.params) v.push_back({p.default_value, ""});
+    const std::optional<Bounds> b = t.primitive_bounds(v);
+    if (!b) continue;  // unbounded (a plane): nothing to hold
+    // Points on the surface, found by bisecting along random rays from inside the bounds: each
+    // lies within both volumes.
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int on_surface = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const glm::dvec3 p = b->box.center() + glm::dvec3(u(rng), u(rng), u(rng)) * 1.5 * b->box.half_size() +
+                           glm::dvec3(u(rng), u(rng), u(rng)) * 0.5;
+      const double d = t.cpu_primitive(p, v);
+      if (!(std::abs(d) <= 1e-3)) continue;
+      ++on_surface;
+      CHECK(b->sphere.lower_distance(p) <= 1e-3);
+      CHECK(b->box.lower_distance(p) <= 1e-3);
+    }
+    CHECK(on_surface > 0);
   }
 }
 

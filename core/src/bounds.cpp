@@ -1,5 +1,6 @@
-// See bounds.h. Each built-in primitive's sphere and box are written from its formula; operations
-// and transforms combine their inputs' bounds.
+// See bounds.h. Each built-in primitive's sphere and box come from its row (node_table.cpp),
+// written from its formula; operations combine their inputs' bounds by their row's rule, and
+// transforms move them.
 #include "procsdf/bounds.h"
 
 #include <algorithm>
@@ -22,36 +23,14 @@ BoundingBox box_around(const BoundingSphere& s) { return {s.center - s.radius, s
 Bounds bounds_of(const BoundingSphere& sphere) { return {sphere, box_around(sphere)}; }
 
 std::optional<Bounds> primitive_bounds(const NodeType& type, const ParamValues& v) {
-  const auto param = [&](const char* name) { return v[std::size_t(type.param_index(name))].v; };
   if (type.custom) {
     if (!type.bounds) return std::nullopt;
     const DeclaredBounds& b = *type.bounds;
     if (b.is_sphere) return bounds_of(BoundingSphere{b.center, b.radius});
     return Bounds{BoundingSphere{0.5 * (b.min + b.max), 0.5 * glm::length(b.max - b.min)}, BoundingBox{b.min, b.max}};
   }
-  const std::string& n = type.name;
-  if (n == "sphere") return bounds_of(BoundingSphere{dvec3(0), param("radius").x});
-  if (n == "box" || n == "round_box" || n == "box_frame") {
-    const dvec3 half = 0.5 * param("size");
-    return Bounds{BoundingSphere{dvec3(0), glm::length(half)}, BoundingBox{-half, half}};
-  }
-  if (n == "torus") {
-    const double r = param("minor_radius").x, outer = std::abs(param("major_radius").x) + r;
-    return Bounds{BoundingSphere{dvec3(0), outer}, BoundingBox{dvec3(-outer, -r, -outer), dvec3(outer, r, outer)}};
-  }
-  if (n == "cone") {  // apex at (0, height, 0), base of radius height * tan(angle) at y = 0
-    const double h = param("height").x;
-    const double base = h * std::tan(param("angle").x * 3.14159265358979323846 / 180.0);
-    return Bounds{BoundingSphere{dvec3(0, 0.5 * h, 0), std::sqrt(base * base + 0.25 * h * h)},
-                  BoundingBox{dvec3(-base, 0, -base), dvec3(base, h, base)}};
-  }
-  if (n == "capsule" || n == "cylinder") {
-    const dvec3 a = param("a"), b = param("b");
-    const double half = 0.5 * glm::length(b - a), r = param("radius").x;
-    const double radius = n == "capsule" ? half + r : std::sqrt(half * half + r * r);
-    return Bounds{BoundingSphere{0.5 * (a + b), radius}, BoundingBox{glm::min(a, b) - r, glm::max(a, b) + r}};
-  }
-  return std::nullopt;  // plane, and anything unknown: unbounded
+  // A built-in row says how it is bounded (node_table.cpp); none there: unbounded.
+  return type.primitive_bounds ? type.primitive_bounds(v) : std::nullopt;
 }
 
 Bounds grown(Bounds s, double by) {
@@ -116,51 +95,45 @@ class BoundsAnalysis {
     return std::nullopt;
   }
 
+  // How the row's operation lies relative to its inputs (OperationBounds), grown by its reach.
   std::optional<Bounds> operation(const Node& node, const NodeType& type) {
     if (type.custom) return std::nullopt;
-    const std::string& n = type.name;
-    const auto k = [&] { return node.params[std::size_t(type.param_index("k"))].v.x; };
-    if (n == "union" || n == "smooth_union") {
-      // The polynomial smooth minimum lies at most k/4 below the minimum: the surface moves out
-      // by at most that (for 1-Lipschitz inputs).
-      std::optional<Bounds> all;
-      for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-        const std::optional<Bounds> in = input(node, i);
-        if (!in) return std::nullopt;
-        all = all ? enclose(*all, *in) : *in;
-      }
-      if (all && n == "smooth_union") all = grown(*all, 0.25 * k());
-      return all;
-    }
-    if (n == "intersection" || n == "smooth_intersection") {
-      // Both lie at or above the maximum: inside every input's bounds, so the smallest sphere
-      // will do, and the boxes' common part.
-      std::optional<Bounds> best;
-      for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-        const std::optional<Bounds> in = input(node, i);
-        if (!in) continue;
-        if (!best) {
-          best = in;
-          continue;
+    const OperationBounds& rule = type.operation_bounds;
+    std::optional<Bounds> out;
+    switch (rule.kind) {
+      case OperationBounds::Kind::Enclose:
+        for (std::size_t i = 0; i < node.inputs.size(); ++i) {
+          const std::optional<Bounds> in = input(node, i);
+          if (!in) return std::nullopt;
+          out = out ? enclose(*out, *in) : *in;
         }
-        if (in->sphere.radius < best->sphere.radius) best->sphere = in->sphere;
-        best->box.min = glm::max(best->box.min, in->box.min);
-        best->box.max = glm::min(best->box.max, in->box.max);
-      }
-      // Boxes that do not meet hold no surface: a box of no size between them says as much.
-      if (best) {
-        const dvec3 middle = 0.5 * (best->box.min + best->box.max);
-        best->box.min = glm::min(best->box.min, middle);
-        best->box.max = glm::max(best->box.max, middle);
-      }
-      return best;
+        break;
+      case OperationBounds::Kind::Common:
+        // Inside every input's bounds, so the smallest sphere will do, and the boxes' common part.
+        for (std::size_t i = 0; i < node.inputs.size(); ++i) {
+          const std::optional<Bounds> in = input(node, i);
+          if (!in) continue;
+          if (!out) {
+            out = in;
+            continue;
+          }
+          if (in->sphere.radius < out->sphere.radius) out->sphere = in->sphere;
+          out->box.min = glm::max(out->box.min, in->box.min);
+          out->box.max = glm::min(out->box.max, in->box.max);
+        }
+        // Boxes that do not meet hold no surface: a box of no size between them says as much.
+        if (out) {
+          const dvec3 middle = 0.5 * (out->box.min + out->box.max);
+          out->box.min = glm::min(out->box.min, middle);
+          out->box.max = glm::max(out->box.max, middle);
+        }
+        break;
+      case OperationBounds::Kind::FirstInput:
+        out = input(node, 0);
+        break;
     }
-    if (n == "subtraction" || n == "smooth_subtraction") return input(node, 0);
-    if (n == "round" || n == "onion") {  // both move the surface out by their one parameter
-      const std::optional<Bounds> in = input(node, 0);
-      return in ? std::optional(grown(*in, node.params[0].v.x)) : std::nullopt;
-    }
-    return std::nullopt;
+    if (out && rule.grows_by) out = grown(*out, rule.grows_by(node.params));
+    return out;
   }
 
   const Scene& scene_;

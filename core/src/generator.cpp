@@ -268,7 +268,7 @@ class Generator {
       const NodeType& t = *types_.find_node_type(n.type);
       if (!t.is_similarity()) break;
       chain.push_back(cursor);
-      out.translations = out.translations && t.name == "translate";
+      out.translations = out.translations && t.transform_kind == TransformKind::Translation;
       cursor = index_of(n.inputs[0]);
     }
     out.bottom = cursor;
@@ -1085,7 +1085,7 @@ class Generator {
   //                      chain is at the top of the graph, the frame's origin folded in), moved
   //                      by the chain, becomes the point on top.
   //   POP_POINT          back to the point below; the distance on top times the scale.
-  //   a node type        kGenericFirstNode + its row of the node table. A primitive at the point
+  //   a node type        kGenericFirstNode + its row's stable id (NodeType::id). A primitive at the point
   //                      on top, or moved by its own chain of transforms (a placed primitive, the
   //                      commonest pattern, is one instruction); an operation that takes a placed
   //                      primitive at once (kCombineWith) is in the primitive's instruction.
@@ -1134,16 +1134,10 @@ class Generator {
   static Texel float_texel(const glm::dvec4& v) {
     return {float_bits(v.x), float_bits(v.y), float_bits(v.z), float_bits(v.w)};
   }
-  static std::uint32_t node_row(const NodeType& type) {
-    const std::vector<NodeType>& rows = node_types();
-    return std::uint32_t(std::find_if(rows.begin(), rows.end(), [&](const NodeType& t) { return t.name == type.name; }) -
-                         rows.begin());
-  }
-  static std::uint32_t material_row(const MaterialType& type) {
-    const std::vector<MaterialType>& rows = material_types();
-    return std::uint32_t(std::find_if(rows.begin(), rows.end(), [&](const MaterialType& t) { return t.name == type.name; }) -
-                         rows.begin());
-  }
+  // A type's code in the generic program: its row's stable id (NodeType::id), so adding a row
+  // moves no other type's code.
+  static std::uint32_t node_row(const NodeType& type) { return type.id; }
+  static std::uint32_t material_row(const MaterialType& type) { return type.id; }
 
   Result<CompiledScene> run_generic() {
     if (options_.kind == KernelKind::MaterialTest)
@@ -1369,7 +1363,7 @@ class Generator {
     if (type.custom) return false;
     if (type.category == NodeCategory::Primitive) return true;
     if (type.category != NodeCategory::Operation) return false;
-    if (!unit_scale && type.name != "union" && type.name != "intersection" && type.name != "subtraction") return false;
+    if (!unit_scale && !type.commutes_with_scale) return false;
     for (const std::string& input : node.inputs)
       if (!generic_carries(index_of(input), unit_scale)) return false;
     return true;
@@ -1525,7 +1519,7 @@ class Generator {
         call = t.glsl_function + (t.max_inputs == 1 ? "(s0" : "(s1, s0") + (t.params.empty() ? "" : ", value") + ")";
       else
         continue;
-      w.line("                    case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + call + "; break;  // " + t.name);
+      w.line("                    case " + code(kGenericFirstNode + t.id) + ": v = " + call + "; break;  // " + t.name);
     }
     w.line("                    }");
     w.line("                    v *= scale;");
@@ -1535,7 +1529,7 @@ class Generator {
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const NodeType& t = rows[r];
       if (t.category != NodeCategory::Operation || t.max_inputs == 1) continue;
-      w.line("                        case " + code(kGenericFirstNode + std::uint32_t(r)) + ": v = " + t.glsl_function + "(s0, d" +
+      w.line("                        case " + code(kGenericFirstNode + t.id) + ": v = " + t.glsl_function + "(s0, d" +
              (t.params.empty() ? "" : ", value") + "); break;  // " + t.name);
     }
     w.line("                        }");
@@ -1578,8 +1572,8 @@ class Generator {
       w.line("    " + generic_material_values_read());
       w.line("    switch (m.x) {");
       const std::vector<MaterialType>& rows = material_types();
-      for (std::size_t r = 0; r < rows.size(); ++r)
-        w.line("    case " + std::to_string(r) + "u: return " + call(rows[r]) + ";  // " + rows[r].name);
+      for (const MaterialType& m : rows)
+        w.line("    case " + std::to_string(m.id) + "u: return " + call(m) + ";  // " + m.name);
       w.line("    }");
       w.line("    return " + fallback + ";");
       w.line("}");

@@ -120,22 +120,26 @@ Similarity rotation_about(const dvec3& axis, double degrees) {
 
 std::vector<NodeType> build_node_types() {
   std::vector<NodeType> t;
-  auto primitive = [&](std::string name, std::vector<ParamSpec> params, CpuPrimitive f,
-                       std::string doc, bool exact = true) {
+  // Each builder takes everything its category needs: the CPU twin and how the type is bounded.
+  auto primitive = [&](std::uint32_t id, std::string name, std::vector<ParamSpec> params, CpuPrimitive f,
+                       PrimitiveBounds bounds, std::string doc, bool exact = true) {
     NodeType n;
+    n.id = id;
     n.name = name;
     n.category = NodeCategory::Primitive;
     n.params = std::move(params);
     n.glsl_template = "nodes/" + name + ".glsl";
     n.glsl_function = "sdf_" + name;
     n.cpu_primitive = std::move(f);
+    n.primitive_bounds = std::move(bounds);
     n.exact_distance = exact;
     n.doc = std::move(doc);
     t.push_back(std::move(n));
   };
-  auto operation = [&](std::string name, int min_in, int max_in, std::vector<ParamSpec> params,
-                       CpuOperation f, std::string doc, bool exact) {
+  auto operation = [&](std::uint32_t id, std::string name, int min_in, int max_in, std::vector<ParamSpec> params,
+                       CpuOperation f, OperationBounds bounds, bool commutes_with_scale, std::string doc, bool exact) {
     NodeType n;
+    n.id = id;
     n.name = name;
     n.category = NodeCategory::Operation;
     n.min_inputs = min_in;
@@ -144,14 +148,18 @@ std::vector<NodeType> build_node_types() {
     n.glsl_template = "nodes/" + name + ".glsl";
     n.glsl_function = "op_" + name;
     n.cpu_operation = std::move(f);
+    n.operation_bounds = std::move(bounds);
+    n.commutes_with_scale = commutes_with_scale;
     n.exact_distance = exact;
     n.doc = std::move(doc);
     t.push_back(std::move(n));
   };
-  auto transform = [&](std::string name, std::vector<ParamSpec> params, CpuTransform f,
-                       std::string doc) {
+  auto transform = [&](std::uint32_t id, std::string name, TransformKind kind, std::vector<ParamSpec> params,
+                       CpuTransform f, std::string doc) {
     NodeType n;
+    n.id = id;
     n.name = name;
+    n.transform_kind = kind;
     n.category = NodeCategory::Transform;
     n.min_inputs = n.max_inputs = 1;
     n.params = std::move(params);
@@ -171,95 +179,137 @@ std::vector<NodeType> build_node_types() {
     return vec3_param(std::move(name), def, -kBig, kBig, std::move(doc));
   };
 
-  primitive("sphere", {length("radius", 1, "radius")}, sd_sphere, "A sphere at the origin.");
-  primitive("box", {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths")}, sd_box,
+  // A sphere, and the box around it: for shapes whose box is no tighter.
+  const auto ball = [](const dvec3& center, double radius) {
+    return Bounds{BoundingSphere{center, radius}, BoundingBox{center - radius, center + radius}};
+  };
+  // A box's shapes: the half-size of `size` (parameter 0) bounds them all.
+  const PrimitiveBounds box_bounds = [](const ParamValues& v) -> std::optional<Bounds> {
+    const dvec3 half = 0.5 * v[0].v;
+    return Bounds{BoundingSphere{dvec3(0), glm::length(half)}, BoundingBox{-half, half}};
+  };
+
+  primitive(0, "sphere", {length("radius", 1, "radius")}, sd_sphere,
+            [ball](const ParamValues& v) -> std::optional<Bounds> { return ball(dvec3(0), v[0].v.x); },
+            "A sphere at the origin.");
+  primitive(1, "box", {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths")}, sd_box, box_bounds,
             "An axis-aligned box centred at the origin.");
-  primitive("round_box",
+  primitive(2, "round_box",
             {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths, rounding included"),
              length("radius", 0.1, "edge rounding radius, at most half the smallest edge")},
-            sd_round_box, "A box with rounded edges; its outer size is `size`.");
-  primitive("box_frame",
+            sd_round_box, box_bounds, "A box with rounded edges; its outer size is `size`.");
+  primitive(3, "box_frame",
             {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths"),
              length("thickness", 0.05, "edge bar thickness, at most half the smallest edge")},
-            sd_box_frame, "The edges of a box.");
-  primitive("torus",
+            sd_box_frame, box_bounds, "The edges of a box.");
+  primitive(4, "torus",
             {float_param("major_radius", 1, -kBig, kBig,
                          "radius of the ring's centre line; below 0 a lens about the y axis, as ProcSDF's torus drew it"),
              length("minor_radius", 0.25, "radius of the tube")},
-            sd_torus, "A ring around the y axis, in the xz plane.");
-  primitive("cone",
+            sd_torus,
+            [](const ParamValues& v) -> std::optional<Bounds> {
+              const double r = v[1].v.x, outer = std::abs(v[0].v.x) + r;
+              return Bounds{BoundingSphere{dvec3(0), outer}, BoundingBox{dvec3(-outer, -r, -outer), dvec3(outer, r, outer)}};
+            },
+            "A ring around the y axis, in the xz plane.");
+  primitive(5, "cone",
             {float_param("angle", 30, 0.01, 89.9, "half-angle at the apex, degrees"),
              float_param("height", 1, 1e-6, kBig, "apex height above the base")},
-            sd_cone, "A solid cone: base disc on y = 0, apex at y = height.");
-  primitive("capsule",
+            sd_cone,
+            [](const ParamValues& v) -> std::optional<Bounds> {
+              // apex at (0, height, 0), base of radius height * tan(angle) at y = 0
+              const double h = v[1].v.x;
+              const double base = h * std::tan(v[0].v.x * 3.14159265358979323846 / 180.0);
+              return Bounds{BoundingSphere{dvec3(0, 0.5 * h, 0), std::sqrt(base * base + 0.25 * h * h)},
+                            BoundingBox{dvec3(-base, 0, -base), dvec3(base, h, base)}};
+            },
+            "A solid cone: base disc on y = 0, apex at y = height.");
+  // A segment from a to b (parameters 0 and 1) thickened by the radius (parameter 2): the sphere
+  // about its middle reaches the ends' caps (a capsule) or the caps' rims (a cylinder).
+  const auto segment_bounds = [](bool round_ends) {
+    return [round_ends](const ParamValues& v) -> std::optional<Bounds> {
+      const dvec3 a = v[0].v, b = v[1].v;
+      const double half = 0.5 * glm::length(b - a), r = v[2].v.x;
+      const double radius = round_ends ? half + r : std::sqrt(half * half + r * r);
+      return Bounds{BoundingSphere{0.5 * (a + b), radius}, BoundingBox{glm::min(a, b) - r, glm::max(a, b) + r}};
+    };
+  };
+  primitive(6, "capsule",
             {point("a", dvec3(0, -0.5, 0), "first end"), point("b", dvec3(0, 0.5, 0), "second end"),
              length("radius", 0.25, "radius")},
-            sd_capsule, "A segment from a to b, thickened by radius.");
-  primitive("cylinder",
+            sd_capsule, segment_bounds(true), "A segment from a to b, thickened by radius.");
+  primitive(7, "cylinder",
             {point("a", dvec3(0, -0.5, 0), "centre of the first cap"),
              point("b", dvec3(0, 0.5, 0), "centre of the second cap; must differ from a"),
              length("radius", 0.5, "radius")},
-            sd_cylinder, "A capped cylinder from a to b.");
+            sd_cylinder, segment_bounds(false), "A capped cylinder from a to b.");
   t.back().check_params = [](const ParamValues& v) {
     return glm::length(v[1].v - v[0].v) > 0.0 ? std::string()
                                               : std::string("a cylinder's ends a and b must differ");
   };
-  primitive("plane",
+  primitive(8, "plane",
             {vec3_param("normal", dvec3(0, 1, 0), -kBig, kBig, "normal (normalised on use)", true),
              float_param("offset", 0, -kBig, kBig, "signed distance of the plane from the origin")},
-            sd_plane, "The half-space below a plane: dot(p, normal) <= offset.");
+            sd_plane, [](const ParamValues&) -> std::optional<Bounds> { return std::nullopt; },  // unbounded
+            "The half-space below a plane: dot(p, normal) <= offset.");
 
   const double kMaxK = kBig;
-  operation("union", 2, -1, {}, fold([](double a, double b, const ParamValues&) {
+  using Kind = OperationBounds::Kind;
+  const auto k_over_4 = [](const ParamValues& v) { return 0.25 * v[0].v.x; };  // the smooth minimum's reach
+  const auto first_param = [](const ParamValues& v) { return v[0].v.x; };
+  operation(9, "union", 2, -1, {}, fold([](double a, double b, const ParamValues&) {
               return std::min(a, b);
-            }), "The union of its inputs.", true);
-  operation("intersection", 2, -1, {}, fold([](double a, double b, const ParamValues&) {
+            }), {Kind::Enclose, nullptr}, true, "The union of its inputs.", true);
+  operation(10, "intersection", 2, -1, {}, fold([](double a, double b, const ParamValues&) {
               return std::max(a, b);
-            }), "The intersection of its inputs (a bound).", false);
-  operation("subtraction", 2, 2, {}, fold([](double a, double b, const ParamValues&) {
+            }), {Kind::Common, nullptr}, true, "The intersection of its inputs (a bound).", false);
+  operation(11, "subtraction", 2, 2, {}, fold([](double a, double b, const ParamValues&) {
               return std::max(a, -b);
-            }), "inputs [a, b]: a minus b (a bound).", false);
+            }), {Kind::FirstInput, nullptr}, true, "inputs [a, b]: a minus b (a bound).", false);
   const ParamSpec k = float_param("k", 0.25, 0.0, kMaxK, "blend radius; 0 is the sharp operation");
-  operation("smooth_union", 2, -1, {k}, fold([](double a, double b, const ParamValues& v) {
+  // The polynomial smooth minimum lies at most k/4 below the minimum: a smooth union's surface
+  // moves out by at most that. A smooth intersection or subtraction lies at or above the maximum.
+  operation(12, "smooth_union", 2, -1, {k}, fold([](double a, double b, const ParamValues& v) {
               return smooth_min(a, b, v[0].v.x);
-            }), "A union whose seams are blended over k.", false);
-  operation("smooth_intersection", 2, -1, {k}, fold([](double a, double b, const ParamValues& v) {
+            }), {Kind::Enclose, k_over_4}, false, "A union whose seams are blended over k.", false);
+  operation(13, "smooth_intersection", 2, -1, {k}, fold([](double a, double b, const ParamValues& v) {
               return -smooth_min(-a, -b, v[0].v.x);
-            }), "An intersection whose seams are blended over k.", false);
-  operation("smooth_subtraction", 2, 2, {k}, fold([](double a, double b, const ParamValues& v) {
+            }), {Kind::Common, nullptr}, false, "An intersection whose seams are blended over k.", false);
+  operation(14, "smooth_subtraction", 2, 2, {k}, fold([](double a, double b, const ParamValues& v) {
               return -smooth_min(-a, b, v[0].v.x);
-            }), "inputs [a, b]: a minus b, blended over k.", false);
-  operation("round", 1, 1, {length("radius", 0.1, "how far the surface grows")},
+            }), {Kind::FirstInput, nullptr}, false, "inputs [a, b]: a minus b, blended over k.", false);
+  // Both move the surface out by their one parameter.
+  operation(15, "round", 1, 1, {length("radius", 0.1, "how far the surface grows")},
             [](std::span<const double> in, const ParamValues& v) { return in[0] - v[0].v.x; },
-            "Grows its input by radius, rounding its edges.", false);
-  operation("onion", 1, 1, {length("thickness", 0.05, "half the shell's thickness")},
+            {Kind::FirstInput, first_param}, false, "Grows its input by radius, rounding its edges.", false);
+  operation(16, "onion", 1, 1, {length("thickness", 0.05, "half the shell's thickness")},
             [](std::span<const double> in, const ParamValues& v) {
               return std::abs(in[0]) - v[0].v.x;
             },
-            "A shell around its input's surface.", false);
+            {Kind::FirstInput, first_param}, false, "A shell around its input's surface.", false);
 
-  transform("translate", {point("offset", dvec3(0), "displacement")},
+  transform(17, "translate", TransformKind::Translation, {point("offset", dvec3(0), "displacement")},
             [](const ParamValues& v) {
               Similarity s;
               s.translation = v[0].v;
               return s;
             },
             "Moves its input by offset.");
-  transform("rotate_x", {float_param("degrees", 0, -1e6, 1e6, "angle about +x, right-handed")},
+  transform(18, "rotate_x", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +x, right-handed")},
             [](const ParamValues& v) { return rotation_about(dvec3(1, 0, 0), v[0].v.x); },
             "Rotates its input about the x axis.");
-  transform("rotate_y", {float_param("degrees", 0, -1e6, 1e6, "angle about +y, right-handed")},
+  transform(19, "rotate_y", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +y, right-handed")},
             [](const ParamValues& v) { return rotation_about(dvec3(0, 1, 0), v[0].v.x); },
             "Rotates its input about the y axis.");
-  transform("rotate_z", {float_param("degrees", 0, -1e6, 1e6, "angle about +z, right-handed")},
+  transform(20, "rotate_z", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +z, right-handed")},
             [](const ParamValues& v) { return rotation_about(dvec3(0, 0, 1), v[0].v.x); },
             "Rotates its input about the z axis.");
-  transform("rotate",
+  transform(21, "rotate", TransformKind::Rotation,
             {vec3_param("axis", dvec3(0, 1, 0), -kBig, kBig, "rotation axis (normalised)", true),
              float_param("degrees", 0, -1e6, 1e6, "angle, right-handed about axis")},
             [](const ParamValues& v) { return rotation_about(v[0].v, v[1].v.x); },
             "Rotates its input about an axis through the origin.");
-  transform("scale", {float_param("factor", 1, 1e-6, 1e6, "uniform scale factor")},
+  transform(22, "scale", TransformKind::Scale, {float_param("factor", 1, 1e-6, 1e6, "uniform scale factor")},
             [](const ParamValues& v) {
               Similarity s;
               s.scale = v[0].v.x;
@@ -268,6 +318,7 @@ std::vector<NodeType> build_node_types() {
             "Scales its input uniformly about the origin.");
 
   NodeType object;
+  object.id = 23;
   object.name = "object";
   object.category = NodeCategory::Object;
   object.min_inputs = object.max_inputs = 1;
@@ -279,8 +330,9 @@ std::vector<NodeType> build_node_types() {
 
 std::vector<MaterialType> build_material_types() {
   std::vector<MaterialType> t;
-  auto material = [&](std::string name, std::vector<ParamSpec> params, std::string doc) {
+  auto material = [&](std::uint32_t id, std::string name, std::vector<ParamSpec> params, std::string doc) {
     MaterialType m;
+    m.id = id;
     m.name = name;
     m.params = std::move(params);
     m.glsl_template = "materials/" + name + ".glsl";
@@ -291,15 +343,15 @@ std::vector<MaterialType> build_material_types() {
   const auto color = [](dvec3 def) {
     return vec3_param("color", def, 0.0, 1.0, "linear RGB in [0, 1]");
   };
-  material("diffuse", {color(dvec3(0.8))}, "Lambertian reflection, cosine-weighted sampling.");
-  material("metal",
+  material(0, "diffuse", {color(dvec3(0.8))}, "Lambertian reflection, cosine-weighted sampling.");
+  material(1, "metal",
            {color(dvec3(0.9)), float_param("roughness", 0, 0.0, 1.0, "0 is a perfect mirror")},
            "A conductor: a mirror at roughness 0.");
-  material("dielectric",
+  material(2, "dielectric",
            {color(dvec3(1)), float_param("ior", 1.5, 1.0, 10.0, "index of refraction"),
             float_param("roughness", 0, 0.0, 1.0, "0 is smooth glass")},
            "Glass-like: refraction and Fresnel reflection; color tints transmission.");
-  material("emissive",
+  material(3, "emissive",
            {color(dvec3(1)), float_param("strength", 1, 0.0, 1e6, "multiplies color")},
            "A light: emits color x strength and reflects nothing.");
   return t;

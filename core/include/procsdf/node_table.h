@@ -1,9 +1,12 @@
 // The node and material table: one row per built-in type, read by the loader (names, parameters,
-// ranges, input counts), the generator (GLSL template and function), the CPU evaluator (its
-// double-precision twin), the docs (`procsdf nodes`) and the every-node tests. Adding a node type
-// is a row here, one .glsl file under glsl_templates/nodes/ and its CPU function in node_table.cpp.
+// ranges, input counts), the generator (GLSL template and function, the generic program's code),
+// the bounds analysis (how the type is bounded), the CPU evaluator (its double-precision twin), the
+// docs (`procsdf nodes`) and the every-node tests. Adding a node type is one row in
+// node_table.cpp (its CPU twin and its bounds included: the row builders take both, so a row
+// without them does not compile) and one .glsl file under glsl_templates/nodes/.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <span>
@@ -12,6 +15,8 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "procsdf/bounding_volumes.h"
 
 namespace procsdf {
 
@@ -62,6 +67,24 @@ using CpuTransform = std::function<Similarity(const ParamValues& params)>;
 // A custom transform's CPU twin: the point at which its input is evaluated.
 using CpuPointMap = std::function<glm::dvec3(const glm::dvec3& p, const ParamValues& params)>;
 
+// A built-in primitive's bounds from its parameters, or nullopt where it has none (a plane).
+using PrimitiveBounds = std::function<std::optional<Bounds>(const ParamValues& params)>;
+
+// How a built-in operation's surface lies relative to its inputs' (for 1-Lipschitz inputs).
+struct OperationBounds {
+  enum class Kind {
+    Enclose,     // within the union of the inputs' bounds (union)
+    Common,      // within every input's bounds (intersection)
+    FirstInput,  // within the first input's bounds (subtraction, round, onion)
+  } kind = Kind::Enclose;
+  // How far the surface may move out past that (a smooth union's k/4, a round's radius); null: 0.
+  std::function<double(const ParamValues& params)> grows_by;
+};
+
+// What a built-in transform (a similarity) is, for the generator: a chain of translations alone
+// moves a point by one addition.
+enum class TransformKind { Translation, Rotation, Scale };
+
 // Where a custom type's GLSL comes from: the whole text of its file, emitted once per shader
 // under `#line 1 "<file>"` so glslang reports errors at the user's own lines.
 struct CustomGlsl {
@@ -81,6 +104,10 @@ struct DeclaredBounds {
 };
 
 struct NodeType {
+  // Stable, as libfive's opcodes: a new row takes the next id and an id never moves or returns,
+  // so the generic program's instruction codes (kGenericFirstNode + id) stay put as rows are
+  // added. Custom types have none (they never reach the generic program).
+  std::uint32_t id = 0;
   std::string name;
   NodeCategory category;
   int min_inputs = 0;
@@ -92,6 +119,13 @@ struct NodeType {
   CpuOperation cpu_operation;
   CpuTransform cpu_transform;  // built-in transforms only: they are similarities
   CpuPointMap cpu_point_map;   // custom transforms, when a program supplies a CPU twin
+  PrimitiveBounds primitive_bounds;  // built-in primitives
+  OperationBounds operation_bounds;  // built-in operations
+  // Built-in operations: whether scaling every input's distance by s scales the result by s to
+  // the bit (min and max do; a smooth or unary one does not), so a scaled chain may be carried
+  // down to the primitives below it in the generic program.
+  bool commutes_with_scale = false;
+  TransformKind transform_kind = TransformKind::Translation;  // built-in transforms
   bool exact_distance = true;  // false: a bound only (smooth operations, round of a bound, ...)
   std::string doc;
   // Custom types only (see custom_types.h): their GLSL, and the Lipschitz bound L of the function
@@ -113,6 +147,7 @@ struct NodeType {
 enum class MaterialInterface { Native, ProcSdf };
 
 struct MaterialType {
+  std::uint32_t id = 0;  // stable, as NodeType::id
   std::string name;
   std::vector<ParamSpec> params;
   std::string glsl_template;
