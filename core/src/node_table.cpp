@@ -247,6 +247,28 @@ std::vector<NodeType> build_node_types() {
     return glm::length(v[1].v - v[0].v) > 0.0 ? std::string()
                                               : std::string("a cylinder's ends a and b must differ");
   };
+  primitive(24, "hex_prism",
+            {length("radius", 0.5, "distance from the axis to the flat sides"),
+             length("height", 1, "full length along the z axis")},
+            [](const dvec3& p0, const ParamValues& v) {  // sdHexPrism, after Inigo Quilez
+              const double r = v[0].v.x, half = 0.5 * v[1].v.x;
+              const dvec3 k(-0.8660254037844386, 0.5, 0.5773502691896258);  // -cos 30, sin 30, tan 30
+              dvec3 p = glm::abs(p0);
+              const double fold = 2.0 * std::min(k.x * p.x + k.y * p.y, 0.0);
+              p.x -= fold * k.x;
+              p.y -= fold * k.y;
+              const double side = p.y - r;
+              const glm::dvec2 d(glm::length(glm::dvec2(p.x - std::clamp(p.x, -k.z * r, k.z * r), side)) *
+                                     (side > 0.0 ? 1.0 : side < 0.0 ? -1.0 : 0.0),
+                                 p.z - half);
+              return std::min(std::max(d.x, d.y), 0.0) + glm::length(glm::max(d, 0.0));
+            },
+            [](const ParamValues& v) -> std::optional<Bounds> {
+              const double r = v[0].v.x, corner = r / 0.8660254037844386, half = 0.5 * v[1].v.x;
+              return Bounds{BoundingSphere{dvec3(0), std::sqrt(corner * corner + half * half)},
+                            BoundingBox{dvec3(-corner, -r, -half), dvec3(corner, r, half)}};
+            },
+            "A hexagonal prism along the z axis, its corners on the x axis.");
   primitive(8, "plane",
             {vec3_param("normal", dvec3(0, 1, 0), -kBig, kBig, "normal (normalised on use)", true),
              float_param("offset", 0, -kBig, kBig, "signed distance of the plane from the origin")},
