@@ -21,14 +21,12 @@ constexpr std::uint32_t kAlbedoView = 4;
 
 // A parameter value in the range of its spec and the few-units scale of the test volume.
 glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
-  double lo = std::max(spec.min, -1.5), hi = std::min(spec.max, 1.5);
-  if (spec.name == "degrees" || spec.name == "angle") {
-    lo = std::max(spec.min, 5.0);
-    hi = std::min(spec.max, 80.0);
-  }
-  if (spec.name == "size" || spec.name == "factor" || spec.name == "height") lo = std::max(lo, 0.2);
+  // The row's typical range (node_table.h, test_range): one source for every test that samples.
+  const auto [lo, hi] = test_range(spec);
   std::uniform_real_distribution<double> u(lo, hi);
-  return {u(rng), u(rng), u(rng)};
+  glm::dvec3 v(u(rng), u(rng), u(rng));
+  if (spec.kind == ParamKind::Float) v.y = v.z = 0;
+  return v;
 }
 
 TEST_CASE("bounds: every built-in node's sphere and box hold its surface and bound its distance") {

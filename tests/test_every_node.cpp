@@ -23,13 +23,8 @@ namespace {
 
 // A parameter value inside the type's range but in the few-units scale of the test volume.
 glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
-  double lo = std::max(spec.min, -1.5), hi = std::min(spec.max, 1.5);
-  if (spec.name.find("degrees") != std::string::npos || spec.name == "angle") {
-    lo = std::max(spec.min, -80.0);
-    hi = std::min(spec.max, 80.0);
-    if (spec.name == "angle") lo = std::max(lo, 10.0);
-  }
-  if (spec.name == "size" || spec.name == "factor" || spec.name == "height") lo = std::max(lo, 0.3);
+  // The row's typical range (node_table.h, test_range): one source for every test that samples.
+  const auto [lo, hi] = test_range(spec);
   std::uniform_real_distribution<double> u(lo, hi);
   glm::dvec3 v(u(rng), u(rng), u(rng));
   if (spec.kind == ParamKind::Float) v.y = v.z = 0;

@@ -20,6 +20,12 @@ double radians(double degrees) { return degrees * (kPi / 180.0); }
 ParamSpec float_param(std::string name, double def, double min, double max, std::string doc) {
   return ParamSpec{std::move(name), ParamKind::Float, dvec3(def, 0, 0), min, max, std::move(doc)};
 }
+// A parameter with the range of values scenes typically give it, which the tests sample.
+ParamSpec typically(ParamSpec spec, double lo, double hi) {
+  spec.typical_min = lo;
+  spec.typical_max = hi;
+  return spec;
+}
 ParamSpec vec3_param(std::string name, dvec3 def, double min, double max, std::string doc,
                      bool nonzero = false) {
   return ParamSpec{std::move(name), ParamKind::Vec3, def, min, max, std::move(doc), nonzero};
@@ -192,14 +198,14 @@ std::vector<NodeType> build_node_types() {
   primitive(0, "sphere", {length("radius", 1, "radius")}, sd_sphere,
             [ball](const ParamValues& v) -> std::optional<Bounds> { return ball(dvec3(0), v[0].v.x); },
             "A sphere at the origin.");
-  primitive(1, "box", {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths")}, sd_box, box_bounds,
+  primitive(1, "box", {typically(vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths"), 0.3, 1.5)}, sd_box, box_bounds,
             "An axis-aligned box centred at the origin.");
   primitive(2, "round_box",
-            {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths, rounding included"),
+            {typically(vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths, rounding included"), 0.3, 1.5),
              length("radius", 0.1, "edge rounding radius, at most half the smallest edge")},
             sd_round_box, box_bounds, "A box with rounded edges; its outer size is `size`.");
   primitive(3, "box_frame",
-            {vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths"),
+            {typically(vec3_param("size", dvec3(1), 0.0, kBig, "full edge lengths"), 0.3, 1.5),
              length("thickness", 0.05, "edge bar thickness, at most half the smallest edge")},
             sd_box_frame, box_bounds, "The edges of a box.");
   primitive(4, "torus",
@@ -213,8 +219,8 @@ std::vector<NodeType> build_node_types() {
             },
             "A ring around the y axis, in the xz plane.");
   primitive(5, "cone",
-            {float_param("angle", 30, 0.01, 89.9, "half-angle at the apex, degrees"),
-             float_param("height", 1, 1e-6, kBig, "apex height above the base")},
+            {typically(float_param("angle", 30, 0.01, 89.9, "half-angle at the apex, degrees"), 10, 80),
+             typically(float_param("height", 1, 1e-6, kBig, "apex height above the base"), 0.3, 1.5)},
             sd_cone,
             [](const ParamValues& v) -> std::optional<Bounds> {
               // apex at (0, height, 0), base of radius height * tan(angle) at y = 0
@@ -249,7 +255,7 @@ std::vector<NodeType> build_node_types() {
   };
   primitive(24, "hex_prism",
             {length("radius", 0.5, "distance from the axis to the flat sides"),
-             length("height", 1, "full length along the z axis")},
+             typically(length("height", 1, "full length along the z axis"), 0.3, 1.5)},
             [](const dvec3& p0, const ParamValues& v) {  // sdHexPrism, after Inigo Quilez
               const double r = v[0].v.x, half = 0.5 * v[1].v.x;
               const dvec3 k(-0.8660254037844386, 0.5, 0.5773502691896258);  // -cos 30, sin 30, tan 30
@@ -317,21 +323,21 @@ std::vector<NodeType> build_node_types() {
               return s;
             },
             "Moves its input by offset.");
-  transform(18, "rotate_x", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +x, right-handed")},
+  transform(18, "rotate_x", TransformKind::Rotation, {typically(float_param("degrees", 0, -1e6, 1e6, "angle about +x, right-handed"), -80, 80)},
             [](const ParamValues& v) { return rotation_about(dvec3(1, 0, 0), v[0].v.x); },
             "Rotates its input about the x axis.");
-  transform(19, "rotate_y", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +y, right-handed")},
+  transform(19, "rotate_y", TransformKind::Rotation, {typically(float_param("degrees", 0, -1e6, 1e6, "angle about +y, right-handed"), -80, 80)},
             [](const ParamValues& v) { return rotation_about(dvec3(0, 1, 0), v[0].v.x); },
             "Rotates its input about the y axis.");
-  transform(20, "rotate_z", TransformKind::Rotation, {float_param("degrees", 0, -1e6, 1e6, "angle about +z, right-handed")},
+  transform(20, "rotate_z", TransformKind::Rotation, {typically(float_param("degrees", 0, -1e6, 1e6, "angle about +z, right-handed"), -80, 80)},
             [](const ParamValues& v) { return rotation_about(dvec3(0, 0, 1), v[0].v.x); },
             "Rotates its input about the z axis.");
   transform(21, "rotate", TransformKind::Rotation,
             {vec3_param("axis", dvec3(0, 1, 0), -kBig, kBig, "rotation axis (normalised)", true),
-             float_param("degrees", 0, -1e6, 1e6, "angle, right-handed about axis")},
+             typically(float_param("degrees", 0, -1e6, 1e6, "angle, right-handed about axis"), -80, 80)},
             [](const ParamValues& v) { return rotation_about(v[0].v, v[1].v.x); },
             "Rotates its input about an axis through the origin.");
-  transform(22, "scale", TransformKind::Scale, {float_param("factor", 1, 1e-6, 1e6, "uniform scale factor")},
+  transform(22, "scale", TransformKind::Scale, {typically(float_param("factor", 1, 1e-6, 1e6, "uniform scale factor"), 0.3, 1.5)},
             [](const ParamValues& v) {
               Similarity s;
               s.scale = v[0].v.x;

@@ -7,11 +7,14 @@
 #pragma once
 
 #include <cstdint>
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -40,7 +43,19 @@ struct ParamSpec {
   // Custom functions written for ProcSDF take a vec3 parameter as three floats; the generator
   // passes it the way the function's signature declares it.
   bool glsl_as_three_floats = false;
+  // The values a scene of a few units typically takes, which the tests sample (every-node sweep,
+  // bounds): within [min, max]. NaN: [-1.5, 1.5] clipped to [min, max] (test_range()).
+  double typical_min = std::numeric_limits<double>::quiet_NaN();
+  double typical_max = std::numeric_limits<double>::quiet_NaN();
 };
+
+// The range tests sample a parameter from: its row's typical range, else [-1.5, 1.5] within its
+// allowed range.
+inline std::pair<double, double> test_range(const ParamSpec& spec) {
+  if (spec.typical_min == spec.typical_min && spec.typical_max == spec.typical_max)  // not NaN
+    return {spec.typical_min, spec.typical_max};
+  return {std::max(spec.min, -1.5), std::min(spec.max, 1.5)};
+}
 
 // A parameter's value: x for a Float, xyz for a Vec3, text for a Name.
 struct ParamValue {
