@@ -385,3 +385,29 @@ TEST_CASE("generator: a plane object is intersected with culling and marched wit
   REQUIRE(probe.ok());
   CHECK(count(probe->source, "&& planes) {") == 0);
 }
+
+// The structure's key leaves out the #line markers: a parameter edit that moves the scene file's
+// lines (a reformat, a key put on a line of its own) keeps the key, so nothing recompiles; a
+// change of structure changes it.
+TEST_CASE("generator: the structure's key does not change when only the scene file's lines move") {
+  const std::string text = R"({"procsdf": 1,
+  "materials": {"m": {"type": "diffuse"}},
+  "nodes": {"ball": {"type": "sphere", "radius": 1},
+            "moved": {"type": "translate", "input": "ball", "offset": [0, 1, 0]},
+            "obj": {"type": "object", "input": "moved", "material": "m"}},
+  "objects": ["obj"]})";
+  std::string shifted = "\n\n" + text;
+  shifted.replace(shifted.find("\"radius\": 1"), 11, "\n              \"radius\": 2");
+  const Scene a = load_scene_from_string(text, "scene.json").value();
+  const Scene b = load_scene_from_string(shifted, "scene.json").value();
+  const Result<CompiledScene> ca = compile_scene(a), cb = compile_scene(b);
+  REQUIRE(ca.ok());
+  REQUIRE(cb.ok());
+  CHECK(ca->source != cb->source);            // the #line markers differ...
+  CHECK(ca->source_hash == cb->source_hash);  // ...and nothing else does
+  std::string other = text;
+  other.replace(other.find("\"sphere\", \"radius\": 1"), 21, "\"box\", \"size\": [1, 1, 1]");
+  const Result<CompiledScene> cc = compile_scene(load_scene_from_string(other, "scene.json").value());
+  REQUIRE(cc.ok());
+  CHECK(cc->source_hash != ca->source_hash);  // another primitive: another structure
+}

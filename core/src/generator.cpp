@@ -903,7 +903,7 @@ class Generator {
     out.line_origins = w.take_origins();
     out.layout = layout_;
     out.params = pack();
-    out.source_hash = fnv1a_64(out.source);
+    out.source_hash = structure_hash(out.source);  // without the #line markers
     return out;
   }
 

@@ -85,4 +85,22 @@ std::uint64_t fnv1a_64(const std::string& text) {
   return h;
 }
 
+std::uint64_t structure_hash(const std::string& source) {
+  std::uint64_t h = 1469598103934665603ull;
+  std::size_t at = 0;
+  while (at < source.size()) {
+    std::size_t end = source.find('\n', at);
+    end = end == std::string::npos ? source.size() : end + 1;
+    const std::size_t first = source.find_first_not_of(" \t", at);
+    const bool marker = first < end && source.compare(first, 6, "#line ") == 0;
+    if (!marker)
+      for (std::size_t i = at; i < end; ++i) {
+        h ^= static_cast<unsigned char>(source[i]);
+        h *= 1099511628211ull;
+      }
+    at = end;
+  }
+  return h;
+}
+
 }  // namespace procsdf

@@ -276,7 +276,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
 
 Status Renderer::set_program(const CompiledScene& scene) {
   Internals& in = *internals_;
-  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : structure_hash(scene.source);
   if (in.has_program && key == in.program.key && scene.source == in.program.source &&
       scene.kind == KernelKind::Render) {
     if (scene.layout.size_bytes() == in.program.layout.size_bytes()) return update_params(scene.params);
@@ -302,7 +302,7 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   }
   if (Status s = check_block_size(scene); !s) return s.errors();
   // Hand-made scenes may leave source_hash unset; hash them here rather than treat them all alike.
-  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : structure_hash(scene.source);
 
   PreparedProgram out;
   out.internals_ = std::make_unique<PreparedProgram::Internals>();
@@ -471,7 +471,7 @@ void Renderer::keep_warm(PreparedProgram prepared) {
 
 bool Renderer::is_warm(const CompiledScene& scene) const {
   const Internals& in = *internals_;
-  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : fnv1a_64(scene.source);
+  const std::uint64_t key = scene.source_hash != 0 ? scene.source_hash : structure_hash(scene.source);
   if (in.has_program && in.program.key == key && in.program.source == scene.source) return true;
   std::lock_guard lock(in.retired_mutex);
   return std::any_of(in.retired.begin(), in.retired.end(),

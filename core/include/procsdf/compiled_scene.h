@@ -32,9 +32,15 @@ struct CompiledScene {
   std::vector<LineOrigin> line_origins;  // index i describes line i+1 of source
   ParamLayout layout;                    // the SceneParams block at kBindingParams
   ParamBlock params;                     // initial values packed by layout
-  std::uint64_t source_hash = 0;         // FNV-1a of source: the key of compile caches
+  // The key of compile caches and of "same structure": FNV-1a of source without its `#line`
+  // markers (structure_hash), so a parameter edit that only moves the scene file's lines (a key on
+  // a line of its own, a reformat) is not a new structure.
+  std::uint64_t source_hash = 0;
 };
 
 std::uint64_t fnv1a_64(const std::string& text);
+// fnv1a_64 of `source` with every `#line` directive left out: the markers only map glslang's
+// messages back to the scene's lines, and leave the compiled code as it is.
+std::uint64_t structure_hash(const std::string& source);
 
 }  // namespace procsdf
