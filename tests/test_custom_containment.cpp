@@ -312,13 +312,7 @@ TEST_CASE("containment: size limits - at the limit it compiles - past it a locat
 
 TEST_CASE("containment: procsdf check reports a field the loop limit cut short as a fault - not exact") {
   auto context = test::make_context();
-  auto probe = [&](const CompiledScene& k, const std::vector<std::array<float, 3>>& p) -> Result<ProbeResult> {
-    ProbeResult out;
-    Result<std::vector<float>> d = vk::probe_distances(*context, k, p, &out.loop_limited);
-    if (!d) return d.errors();
-    out.distances = std::move(*d);
-    return out;
-  };
+  const ProbeFunction probe = vk::field_check_probe(*context);
   FieldCheckOptions options;
   options.points_per_axis = 6;
   // An exact sphere behind a loop that runs past the device's limit (it would end after a

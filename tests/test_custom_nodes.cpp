@@ -398,13 +398,7 @@ float Shell(vec3 p, float radius, float thickness) {
 
 TEST_CASE("custom: procsdf check finds a NaN - a Lipschitz 3 declared as 1 - and calls an exact sphere exact") {
   auto context = test::make_context();
-  auto probe = [&](const CompiledScene& k, const std::vector<std::array<float, 3>>& p) -> Result<ProbeResult> {
-    ProbeResult out;
-    Result<std::vector<float>> d = vk::probe_distances(*context, k, p, &out.loop_limited);
-    if (!d) return d.errors();
-    out.distances = std::move(*d);
-    return out;
-  };
+  const ProbeFunction probe = vk::field_check_probe(*context);
   FieldCheckOptions options;
   options.points_per_axis = 20;
   auto check = [&](const std::string& file) {

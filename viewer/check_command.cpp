@@ -99,14 +99,7 @@ int check_command(int argc, char** argv) {
     return 2;
   }
   Result<FieldCheckReport> report = check_custom_primitive(
-      {path, text.str()}, options,
-      [&](const CompiledScene& kernel, const std::vector<std::array<float, 3>>& p) -> Result<ProbeResult> {
-        ProbeResult out;
-        Result<std::vector<float>> d = vk::probe_distances(**context, kernel, p, &out.loop_limited);
-        if (!d) return d.errors();
-        out.distances = std::move(*d);
-        return out;
-      });
+      {path, text.str()}, options, vk::field_check_probe(**context));
   if (!report) {
     std::fprintf(stderr, "%s\n", report.error_text().c_str());
     return 2;

@@ -127,4 +127,14 @@ Result<std::vector<float>> probe_distances(VulkanContext& context, const Compile
   return distances;
 }
 
+ProbeFunction field_check_probe(VulkanContext& context) {
+  return [&context](const CompiledScene& kernel, const std::vector<std::array<float, 3>>& points) -> Result<ProbeResult> {
+    ProbeResult out;
+    Result<std::vector<float>> distances = probe_distances(context, kernel, points, &out.loop_limited);
+    if (!distances) return distances.errors();
+    out.distances = std::move(*distances);
+    return out;
+  };
+}
+
 }  // namespace procsdf::vk

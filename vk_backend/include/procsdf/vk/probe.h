@@ -11,6 +11,7 @@
 
 #include "procsdf/compiled_scene.h"
 #include "procsdf/diagnostics.h"
+#include "procsdf/field_check.h"
 #include "procsdf/vk/context.h"
 
 namespace procsdf::vk {
@@ -34,5 +35,9 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
 Result<std::vector<float>> probe_distances(VulkanContext& context, const CompiledScene& probe_kernel,
                                            const std::vector<std::array<float, 3>>& points,
                                            std::uint32_t* loop_limited = nullptr);
+
+// The probe `check_custom_primitive` (procsdf/field_check.h) takes, on `context`'s device: the
+// distances and the number of probes the loop limit cut short. `context` must outlive it.
+ProbeFunction field_check_probe(VulkanContext& context);
 
 }  // namespace procsdf::vk
