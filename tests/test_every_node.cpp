@@ -151,11 +151,11 @@ TEST_CASE("every node type: ids are unique and never move") {
       {"subtraction", 11}, {"smooth_union", 12}, {"smooth_intersection", 13}, {"smooth_subtraction", 14},
       {"round", 15}, {"onion", 16}, {"translate", 17}, {"rotate_x", 18}, {"rotate_y", 19},
       {"rotate_z", 20}, {"rotate", 21}, {"scale", 22}, {"object", 23}};
-  for (const auto& [name, id] : pinned) {
-    CAPTURE(name);
-    const NodeType* t = find_node_type(name);
+  for (const auto& row : pinned) {  // no structured binding: doctest's macros capture it in a lambda
+    CAPTURE(row.first);
+    const NodeType* t = find_node_type(row.first);
     REQUIRE(t != nullptr);
-    CHECK(t->id == id);
+    CHECK(t->id == row.second);
   }
   std::set<std::uint32_t> ids;
   for (const NodeType& t : node_types()) {
@@ -165,11 +165,11 @@ TEST_CASE("every node type: ids are unique and never move") {
   CHECK(*ids.rbegin() == ids.size() - 1);  // dense: each new row took the next id
   const std::vector<std::pair<std::string, std::uint32_t>> materials = {
       {"diffuse", 0}, {"metal", 1}, {"dielectric", 2}, {"emissive", 3}};
-  for (const auto& [name, id] : materials) {
-    CAPTURE(name);
-    const MaterialType* m = find_material_type(name);
+  for (const auto& row : materials) {
+    CAPTURE(row.first);
+    const MaterialType* m = find_material_type(row.first);
     REQUIRE(m != nullptr);
-    CHECK(m->id == id);
+    CHECK(m->id == row.second);
   }
   std::set<std::uint32_t> material_ids;
   for (const MaterialType& m : material_types()) CHECK(material_ids.insert(m.id).second);
