@@ -187,20 +187,19 @@ TEST_CASE("every node type: each built-in primitive's bounds hold its surface") 
     for (const ParamSpec& p : t.params) v.push_back({p.default_value, ""});
     const std::optional<Bounds> b = t.primitive_bounds(v);
     if (!b) continue;  // unbounded (a plane): nothing to hold
-    // Points on the surface, found by bisecting along random rays from inside the bounds: each
-    // lies within both volumes.
+    // Random points around the bounds: every one on the shape or inside it (the field at most
+    // 1e-3) lies within both volumes.
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    int on_surface = 0;
-    for (int k = 0; k < 2000; ++k) {
+    int inside = 0;
+    for (int k = 0; k < 4000; ++k) {
       const glm::dvec3 p = b->box.center() + glm::dvec3(u(rng), u(rng), u(rng)) * 1.5 * b->box.half_size() +
                            glm::dvec3(u(rng), u(rng), u(rng)) * 0.5;
-      const double d = t.cpu_primitive(p, v);
-      if (!(std::abs(d) <= 1e-3)) continue;
-      ++on_surface;
+      if (!(t.cpu_primitive(p, v) <= 1e-3)) continue;
+      ++inside;
       CHECK(b->sphere.lower_distance(p) <= 1e-3);
       CHECK(b->box.lower_distance(p) <= 1e-3);
     }
-    CHECK(on_surface > 0);
+    CHECK(inside > 0);
   }
 }
 
