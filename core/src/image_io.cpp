@@ -24,10 +24,9 @@ float linear_to_srgb(float v) {
   return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  if (s.size() < suffix.size()) return false;
-  return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
-                    [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+// stb_image_write's output callback: appends to a std::string.
+void append_to(void* context, void* data, int size) {
+  static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
 }
 
 }  // namespace
@@ -44,34 +43,43 @@ const std::vector<std::string>& image_extensions() {
   return extensions;
 }
 
+std::string encode_png_rgb8(int width, int height, const unsigned char* rgb) {
+  std::string bytes;
+  if (!stbi_write_png_to_func(append_to, &bytes, width, height, 3, rgb, width * 3)) bytes.clear();
+  return bytes;
+}
+
+std::string encode_hdr_rgb(int width, int height, const float* rgb) {
+  std::string bytes;
+  if (!stbi_write_hdr_to_func(append_to, &bytes, width, height, 3, rgb)) bytes.clear();
+  return bytes;
+}
+
 Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& path,
                                  const OutputSettings& settings) {
   if (image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * 4)
     return make_error("cannot write an empty or malformed image", path);
-  std::string bytes;
-  auto append = [](void* context, void* data, int size) {
-    static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
-  };
   const std::size_t pixels = std::size_t(image.width) * image.height;
-  int ok = 0;
-  if (ends_with(path, ".hdr")) {
+  const std::string format = lower_extension(path);
+  std::string bytes;
+  if (format == ".hdr") {
     std::vector<float> rgb(pixels * 3);
     for (std::size_t i = 0; i < pixels; ++i)
       for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.pixels[i * 4 + c];
-    ok = stbi_write_hdr_to_func(append, &bytes, image.width, image.height, 3, rgb.data());
-  } else if (ends_with(path, ".png")) {
+    bytes = encode_hdr_rgb(image.width, image.height, rgb.data());
+  } else if (format == ".png") {
     std::vector<unsigned char> rgb(pixels * 3);
     for (std::size_t i = 0; i < pixels; ++i)
       for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = encode_srgb8(image.pixels[i * 4 + c], settings);
-    ok = stbi_write_png_to_func(append, &bytes, image.width, image.height, 3, rgb.data(), image.width * 3);
+    bytes = encode_png_rgb8(image.width, image.height, rgb.data());
     for (const PngText& t : settings.png_text)
-      if (ok)
+      if (!bytes.empty())
         if (Status s = insert_png_text(bytes, t.keyword, t.text); !s) return make_error(s.errors().front().message, path);
   } else {
     return make_error("unknown image format; expected a path ending in .png or .hdr", path);
   }
-  if (!ok) return make_error("could not encode the image", path);
+  if (bytes.empty()) return make_error("could not encode the image", path);
   return bytes;
 }
 

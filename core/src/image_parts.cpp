@@ -2,6 +2,7 @@
 #include "procsdf/image_parts.h"
 
 #include "procsdf/file_output.h"
+#include "procsdf/image.h"
 #include "procsdf/limits.h"
 
 #include <cerrno>
@@ -17,7 +18,6 @@
 #define STBI_ONLY_PNG
 #define STBI_ONLY_HDR
 #include <stb_image.h>
-#include <stb_image_write.h>
 
 namespace procsdf {
 namespace {
@@ -167,19 +167,14 @@ std::string disagreement(const PartPlacement& a, const PartPlacement& first, boo
   return out;
 }
 
-void append_bytes(void* context, void* data, int size) {
-  static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
-}
 
 }  // namespace
 
 Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path,
                    const MergeOptions& options) {
   if (part_paths.empty()) return make_error("no parts to merge");
+  if (Status s = check_output_path(output_path, image_extensions(), "the merged image"); !s) return s;
   const std::string format = lower_extension(output_path);
-  if (format != ".png" && format != ".hdr")
-    return make_error("cannot write the merged image as '" + format + "'; expected a path ending in .png or .hdr",
-                      output_path);
   const bool linear = format == ".hdr";
   // No output over a part or its sidecar, checked before anything is read.
   std::vector<NamedPath> inputs;
@@ -261,12 +256,10 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
     return make_error(std::to_string(missing) + " pixels are in no part (the first at x " +
                       std::to_string(first_missing % width) + ", y " + std::to_string(first_missing / width) + ")",
                       output_path);
-  std::string encoded;
   // Radiance HDR: each part's RGBE pixels decode to floats that encode back to the same bytes.
-  const int ok = linear ? stbi_write_hdr_to_func(append_bytes, &encoded, width, height, 3,
-                                                 reinterpret_cast<const float*>(pixels.data()))
-                        : stbi_write_png_to_func(append_bytes, &encoded, width, height, 3, pixels.data(), width * 3);
-  if (!ok) return make_error("could not encode the merged image", output_path);
+  const std::string encoded = linear ? encode_hdr_rgb(width, height, reinterpret_cast<const float*>(pixels.data()))
+                                     : encode_png_rgb8(width, height, pixels.data());
+  if (encoded.empty()) return make_error("could not encode the merged image", output_path);
   return write_file_atomically(output_path, encoded, "the merged image");
 }
 

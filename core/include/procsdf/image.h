@@ -43,6 +43,11 @@ unsigned char encode_srgb8(float linear, const OutputSettings& settings);
 Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& path,
                                  const OutputSettings& settings);
 
+// The file bytes of packed RGB rows, top row first, as encode_image and the merge of parts write
+// them: 8-bit PNG, or Radiance HDR of floats. Empty when the encoder fails.
+std::string encode_png_rgb8(int width, int height, const unsigned char* rgb);
+std::string encode_hdr_rgb(int width, int height, const float* rgb);
+
 // encode_image, written to `path` through a temporary file and a rename (procsdf/file_output.h).
 Status save_image(const ImageRGBA32F& image, const std::string& path, const OutputSettings& settings);
 
