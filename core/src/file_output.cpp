@@ -63,6 +63,28 @@ int probe_folder(const std::string& folder) {
   return 0;
 }
 
+// What a path leads to: whether something is there (through links) and what, and the path of the
+// regular file a rename must replace (a link's target, so the link stays a link).
+struct Target {
+  bool exists = false;
+  struct stat st {};
+  fs::path file;
+  bool is_folder() const { return exists && S_ISDIR(st.st_mode); }
+  bool is_special() const { return exists && !S_ISDIR(st.st_mode) && !S_ISREG(st.st_mode); }  // a device, a pipe
+};
+
+Target resolve(const std::string& path) {
+  Target t;
+  t.exists = ::stat(path.c_str(), &t.st) == 0;  // follows links
+  t.file = path;
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(t.file, ec))) {
+    fs::path resolved = fs::weakly_canonical(t.file, ec);
+    if (!ec) t.file = resolved;
+  }
+  return t;
+}
+
 }  // namespace
 
 std::string lower_extension(const std::string& path) {
@@ -74,11 +96,10 @@ std::string lower_extension(const std::string& path) {
 Status write_file_atomically(const std::string& path, std::string_view bytes, std::string_view what) {
   const std::string label(what);
   if (path.empty()) return make_error("cannot write " + label + ": the path is empty");
-  struct stat target {};
-  const bool exists = ::stat(path.c_str(), &target) == 0;  // follows links
-  if (exists && S_ISDIR(target.st_mode)) return make_error("cannot write " + label + ": it is a folder", path);
+  const Target target = resolve(path);
+  if (target.is_folder()) return make_error("cannot write " + label + ": it is a folder", path);
 
-  if (exists && !S_ISREG(target.st_mode)) {
+  if (target.is_special()) {
     // A device or a pipe: written where it is (a rename would replace /dev/null with a file).
     const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
     if (fd < 0) return make_error("cannot write " + label + ": " + reason(errno), path);
@@ -88,22 +109,15 @@ Status write_file_atomically(const std::string& path, std::string_view bytes, st
     return Ok{};
   }
 
-  // A link to a regular file: replace the file it leads to, and keep the link.
-  std::error_code ec;
-  fs::path final_path = path;
-  if (exists && fs::is_symlink(fs::symlink_status(final_path, ec))) {
-    fs::path resolved = fs::canonical(final_path, ec);
-    if (!ec) final_path = resolved;
-  }
-  std::string temp = (fs::path(folder_of(final_path)) / ("." + final_path.filename().string() + ".procsdf-XXXXXX")).string();
+  std::string temp = (fs::path(folder_of(target.file)) / ("." + target.file.filename().string() + ".procsdf-XXXXXX")).string();
   const int fd = ::mkstemp(temp.data());
   if (fd < 0) return make_error("cannot write " + label + ": " + reason(errno), path);
   // mkstemp makes the file private; give it what a new file gets (or the old file's mode).
-  ::fchmod(fd, exists ? (target.st_mode & 07777) : (0666 & ~current_umask()));
+  ::fchmod(fd, target.exists ? (target.st.st_mode & 07777) : (0666 & ~current_umask()));
   int error = write_all(fd, bytes);
   if (error == 0 && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) error = errno;
   if (::close(fd) != 0 && error == 0) error = errno;
-  if (error == 0 && ::rename(temp.c_str(), final_path.c_str()) != 0) error = errno;
+  if (error == 0 && ::rename(temp.c_str(), target.file.c_str()) != 0) error = errno;
   if (error != 0) {
     ::unlink(temp.c_str());
     return make_error("cannot write " + label + ": " + reason(error), path);
@@ -126,23 +140,15 @@ Status check_output_path(const std::string& path, const std::vector<std::string>
                         path);
     }
   }
-  struct stat target {};
-  if (::stat(path.c_str(), &target) == 0) {
-    if (S_ISDIR(target.st_mode)) return make_error("cannot write " + label + ": it is a folder", path);
-    if (!S_ISREG(target.st_mode)) {
-      const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
-      if (fd < 0 && errno != ENXIO) return make_error("cannot write " + label + ": " + reason(errno), path);
-      if (fd >= 0) ::close(fd);
-      return Ok{};
-    }
+  const Target target = resolve(path);
+  if (target.is_folder()) return make_error("cannot write " + label + ": it is a folder", path);
+  if (target.is_special()) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0 && errno != ENXIO) return make_error("cannot write " + label + ": " + reason(errno), path);
+    if (fd >= 0) ::close(fd);
+    return Ok{};
   }
-  fs::path final_path = path;
-  std::error_code ec;
-  if (fs::is_symlink(fs::symlink_status(final_path, ec))) {
-    fs::path resolved = fs::weakly_canonical(final_path, ec);
-    if (!ec) final_path = resolved;
-  }
-  const std::string folder = folder_of(final_path);
+  const std::string folder = folder_of(target.file);
   struct stat folder_stat {};
   if (::stat(folder.c_str(), &folder_stat) != 0)
     return make_error("cannot write " + label + ": its folder '" + folder + "' " +
@@ -167,8 +173,6 @@ std::string file_key(const std::string& path) {
 }
 
 }  // namespace
-
-bool same_file(const std::string& a, const std::string& b) { return file_key(a) == file_key(b); }
 
 Status check_outputs_apart(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
   Diagnostics errors;

@@ -44,10 +44,6 @@ struct NamedPath {
 // files and what each is. Inputs that do not exist are skipped.
 Status check_outputs_apart(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
 
-// True when `a` and `b` name the same file: the same inode where both exist, else the same
-// absolute path once `.`, `..` and links of the existing part are resolved.
-bool same_file(const std::string& a, const std::string& b);
-
 // The lower-case extension of a path with its dot (".png"), or "" when it has none.
 std::string lower_extension(const std::string& path);
 
