@@ -36,6 +36,21 @@ void print_errors(const Diagnostics& errors) {
   for (const Diagnostic& d : errors) std::fprintf(stderr, "%s\n", d.format().c_str());
 }
 
+[[noreturn]] void interrupted_before_first_sample() {
+  std::fprintf(stderr, "interrupted before the first sample; nothing written\n");
+  std::fflush(stderr);
+  die_of_interrupt();
+}
+
+// `work`'s result, computed on a thread of its own (run_until_interrupted), or, when Ctrl-C comes
+// first, the end of the command: nothing has been written yet, so nothing is.
+template <class Work>
+auto unless_interrupted(Work work) {
+  std::optional<decltype(work())> out;
+  if (!run_until_interrupted([&] { out.emplace(work()); })) interrupted_before_first_sample();
+  return std::move(*out);
+}
+
 std::string format_seconds(double s) {
   char buf[32];
   if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
@@ -142,19 +157,12 @@ int render_command(int argc, char** argv) {
   // run on a thread of their own, so an interrupt ends the command within a moment even inside
   // a pipeline compile that takes a minute; it writes nothing then, as there is nothing yet.
   install_interrupt_handlers();
-  auto interrupted_before_first_sample = [] {
-    std::fprintf(stderr, "interrupted before the first sample; nothing written\n");
-    std::fflush(stderr);
-    die_of_interrupt();
-  };
-  std::optional<Result<Scene>> loaded;
-  if (!run_until_interrupted([&] { loaded.emplace(load_scene_file(args.rest()[0], load_options)); }))
-    interrupted_before_first_sample();
-  if (!*loaded) {
-    print_errors(loaded->errors());
+  Result<Scene> loaded = unless_interrupted([&] { return load_scene_file(args.rest()[0], load_options); });
+  if (!loaded) {
+    print_errors(loaded.errors());
     return 1;
   }
-  Scene scene = std::move(*loaded).value();
+  Scene scene = std::move(loaded).value();
   print_errors(scene.warnings);  // what an import had to change (a clamped IOR, ...)
   if (Status apart = check_outputs_apart(outputs, scene_input_files(scene)); !apart) {
     print_errors(apart.errors());
@@ -170,18 +178,16 @@ int render_command(int argc, char** argv) {
   const auto generate_start = std::chrono::steady_clock::now();
   GeneratorOptions generator_options;
   generator_options.generic = generic;
-  std::optional<Result<CompiledScene>> compiled;
-  if (!run_until_interrupted([&] { compiled.emplace(compile_scene(scene, generator_options)); }))
-    interrupted_before_first_sample();
+  Result<CompiledScene> compiled = unless_interrupted([&] { return compile_scene(scene, generator_options); });
   const double generator_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - generate_start).count();
-  if (!*compiled) {
-    print_errors(compiled->errors());
+  if (!compiled) {
+    print_errors(compiled.errors());
     return 1;
   }
   if (dump) {
     WritingFiles writing;
-    if (Status s = write_file_atomically(*dump, (*compiled)->source, "the shader"); !s) {
+    if (Status s = write_file_atomically(*dump, compiled->source, "the shader"); !s) {
       print_errors(s.errors());
       return 1;
     }
@@ -201,15 +207,13 @@ int render_command(int argc, char** argv) {
   options.crop = *part;
   options.disk_cache = !no_cache;
   options.generic = generic;
-  std::optional<Result<Renderer>> api;
-  if (!run_until_interrupted([&] { api.emplace(Renderer::create(scene, options)); }))
-    interrupted_before_first_sample();
-  if (!*api) {
-    print_errors(api->errors());
+  Result<Renderer> api = unless_interrupted([&] { return Renderer::create(scene, options); });
+  if (!api) {
+    print_errors(api.errors());
     return 1;
   }
-  vk::Renderer* renderer = &(*api)->backend();
-  vk::VulkanContext* context = &(*api)->context();
+  vk::Renderer* renderer = &api->backend();
+  vk::VulkanContext* context = &api->context();
   renderer->set_view(view);
   auto print_warnings = [&] {
     for (const std::string& w : renderer->take_warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -239,12 +243,12 @@ int render_command(int argc, char** argv) {
   std::string written;
   double seconds = 0;
   for (int frame = split->render_first; frame <= split->render_last; ++frame) {
-    if (Status s = apply_tracks(**api, split->tracks, frame, split->first_frame, split->last_frame); !s) {
+    if (Status s = apply_tracks(*api, split->tracks, frame, split->first_frame, split->last_frame); !s) {
       print_errors(s.errors());
       return 1;
     }
     start = std::chrono::steady_clock::now();
-    Status rendered = (*api)->render(std::uint32_t(scene.render.samples), callbacks);
+    Status rendered = api->render(std::uint32_t(scene.render.samples), callbacks);
     if (show_progress && on_terminal) std::fprintf(stderr, "\n");
     if (!rendered) {
       print_errors(rendered.errors());
@@ -262,19 +266,19 @@ int render_command(int argc, char** argv) {
       text.push_back({"procsdf samples", std::to_string(done) + " of " + std::to_string(total) + " (interrupted)"});
     {
       WritingFiles writing;  // a later signal waits until the image and its sidecar are whole
-      Status saved = (*api)->save(written, text);
+      Status saved = api->save(written, text);
       if (saved && split->is_part()) {
         PartPlacement placement;
         placement.image_width = scene.render.width;
         placement.image_height = scene.render.height;
         placement.rect = *part;
-        placement.scene_hash = scene_hash((*api)->scene());  // with this frame's --animate values
+        placement.scene_hash = scene_hash(api->scene());  // with this frame's --animate values
         placement.seed = std::uint32_t(scene.render.seed);
         placement.samples = total;
         placement.samples_done = done;
         placement.frame = split->frames ? frame : -1;
-        placement.exposure = (*api)->scene().render.exposure;
-        placement.tonemap = (*api)->scene().render.tonemap;
+        placement.exposure = api->scene().render.exposure;
+        placement.tonemap = api->scene().render.tonemap;
         placement.view = kViews[view];
         placement.device = context->device().name;
         saved = write_part_sidecar(written, placement);
