@@ -627,9 +627,9 @@ int bench_command(int argc, char** argv) {
     return 2;
   }
   // The outputs, checked before any work (and no folder is made for them).
+  const std::string csv_file = csv_path.value_or("bench.csv");
+  const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
   {
-    const std::string csv_file = csv_path.value_or("bench.csv");
-    const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
     Status s = check_output_path(csv_file, {".csv"}, "the CSV");
     if (s) s = check_output_path(plot, {".svg"}, "the plot");
     // The suite's scenes are the inputs (linked under another name, a scene could be an output).
@@ -673,7 +673,6 @@ int bench_command(int argc, char** argv) {
     for (const Diagnostic& d : context.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
   }
-  const std::string csv_file = csv_path.value_or("bench.csv");
   // The CSV is gathered in memory and written whole at the end, through a temporary file.
   char* csv_bytes = nullptr;
   std::size_t csv_size = 0;
@@ -803,7 +802,6 @@ int bench_command(int argc, char** argv) {
       }
     }
   }
-  const std::string plot = plot_path.value_or((fs::path(csv_file).parent_path() / "bench.svg").string());
   std::vector<SceneResult> on;
   for (const SceneResult& r : results)
     if (r.switches == "on") on.push_back(r);

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include "located_json.h"
 #include "procsdf/compiled_scene.h"
@@ -33,6 +34,15 @@ namespace fs = std::filesystem;
 
 std::string limit_text() { return " (docs/ROBUSTNESS.md, \"Limits\")"; }
 
+// How read_limited says a file could not be opened: this, then the system's reason.
+constexpr std::string_view kCannotOpen = "cannot be opened: ";
+
+// The system's reason when read_limited's `problem` is that the file could not be opened.
+std::optional<std::string> open_failure(const std::string& problem) {
+  if (problem.rfind(kCannotOpen, 0) != 0) return std::nullopt;
+  return problem.substr(kCannotOpen.size());
+}
+
 // Reads a whole file of at most `limit` bytes. A larger one is refused by its size before any of
 // it is read, and one that has no size (a pipe, a device) stops being read once it passes the
 // limit. Returns "" or what went wrong, worded to follow the file's name.
@@ -43,7 +53,7 @@ std::string read_limited(const fs::path& path, std::size_t limit, std::string& o
   if (!ec && size > limit)
     return "is " + std::to_string(size) + " bytes; expected at most " + std::to_string(limit) + limit_text();
   std::ifstream in(path, std::ios::binary);
-  if (!in) return std::string("cannot be opened: ") + std::strerror(errno);
+  if (!in) return std::string(kCannotOpen) + std::strerror(errno);
   out.clear();
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
@@ -438,7 +448,7 @@ class SceneReader {
       std::string text;
       if (std::string problem = read_limited(resolved, limits::kMaxCustomFileBytes, text); !problem.empty()) {
         value_error(ptr, "", "cannot read custom file '" + entry + "' (looked for " + resolved.string() + ")" +
-                                 (problem.rfind("cannot be opened", 0) == 0 ? ": " + problem.substr(18) : ": it " + problem));
+                                 (open_failure(problem) ? ": " + *open_failure(problem) : ": it " + problem));
         continue;
       }
       total_bytes += text.size();
@@ -728,8 +738,8 @@ Result<Scene> load_scene_from_string(const std::string& text, const std::string&
 Result<Scene> load_scene_file(const std::string& path, const LoadOptions& options) {
   std::string text;
   if (std::string problem = read_limited(path, limits::kMaxSceneFileBytes, text); !problem.empty())
-    return make_error(problem.rfind("cannot be opened", 0) == 0 ? "cannot open the scene file: " + problem.substr(18)
-                                                                 : "the scene file " + problem,
+    return make_error(open_failure(problem) ? "cannot open the scene file: " + *open_failure(problem)
+                                            : "the scene file " + problem,
                       path);
   if (is_procsdf_project(path, text)) return import_procsdf(text, path, options);
   return load_scene_from_string(text, path, {}, options);
