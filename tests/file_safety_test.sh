@@ -7,11 +7,8 @@
 # usage: file_safety_test.sh PROCSDF SOURCE_DIR WORKDIR
 set -u
 procsdf=$(realpath "$1") src=$(realpath "$2") work=$3
-rm -rf "$work"
-mkdir -p "$work"
-cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/cli_test_lib.sh"
+cli_test_begin "$work"
 
 # Runs the command; it must exit non-zero, print every later argument's text, and leave the
 # files listed in $keep byte for byte as they were.
@@ -135,8 +132,4 @@ full "convert -o" "\"$procsdf\" convert project.procsdf -o full.json"
 ln -sf /dev/full sidecar.png.json
 full "render --tile's sidecar" "\"$procsdf\" render scene.json --tile 0/2 -o sidecar.png $small"
 
-if [ $failures -ne 0 ]; then
-  echo "$failures failures"
-  exit 1
-fi
-echo "all file-safety checks passed"
+cli_test_end "all file-safety checks passed"

@@ -7,11 +7,8 @@
 # usage: signal_test.sh PROCSDF SCENE WORKDIR
 set -u
 procsdf=$(realpath "$1") scene=$(realpath "$2") work=$3
-rm -rf "$work"
-mkdir -p "$work"
-cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/cli_test_lib.sh"
+cli_test_begin "$work"
 
 # A PNG whose last chunk is IEND at the file's end: the write was not cut short.
 whole_png() {
@@ -80,8 +77,4 @@ else
   echo "Ctrl-C during the compile: ended ${took} ms after the signal"
 fi
 
-if [ $failures -ne 0 ]; then
-  echo "$failures failures"
-  exit 1
-fi
-echo "all signal checks passed"
+cli_test_end "all signal checks passed"
