@@ -300,6 +300,7 @@ TEST_CASE("containment: size limits - at the limit it compiles - past it a locat
           std::string::npos);
     CHECK(errors_of(blob("float a[1000000000];\nreturn r;")).find("an array of more than 4096 scalars") != std::string::npos);
     CHECK(errors_of(blob("float a[200][200];\nreturn r;")).find("an array of more than 4096 scalars") != std::string::npos);
+    CHECK(errors_of(blob("ivec4 a[1025];\nreturn r;")).find("an array of more than 4096 scalars") != std::string::npos);
     // one scalar past the limit, sized by an expression: the SPIR-V check
     compiled = compile_blob(blob("float a[4096 + 1];\na[int(p.x) & 7] = r;\nreturn length(p) - a[0];"));
     INFO(compiled.error_text());

@@ -83,9 +83,11 @@ std::optional<std::uint64_t> integer_literal(const std::string& t) {
 
 // Scalars of a built-in GLSL type named by `word` (vec4: 4, mat3: 9), or 1.
 std::uint64_t scalars_of(const std::string& word) {
-  if (word.size() == 4 && word.compare(1, 3, "vec") == 0 && std::isdigit(static_cast<unsigned char>(word[3])))
+  // vecN, and ivecN, uvecN, bvecN, dvecN
+  if (word.size() == 5 && word.compare(1, 3, "vec") == 0 && std::isdigit(static_cast<unsigned char>(word[4])))
+    return std::uint64_t(word[4] - '0');
+  if (word.size() == 4 && word.compare(0, 3, "vec") == 0 && std::isdigit(static_cast<unsigned char>(word[3])))
     return std::uint64_t(word[3] - '0');
-  if (word.size() == 4 && word.compare(0, 3, "vec") == 0) return std::uint64_t(word[3] - '0');
   if (word.size() >= 4 && (word.compare(0, 3, "mat") == 0 || word.compare(0, 4, "dmat") == 0)) {
     const std::string dims = word.substr(word[0] == 'd' ? 4 : 3);
     if (dims.size() == 1 && std::isdigit(static_cast<unsigned char>(dims[0]))) return std::uint64_t((dims[0] - '0') * (dims[0] - '0'));
