@@ -3,43 +3,14 @@
 #include "bounds.glsl"
 // The generic program's tables (GeneratorOptions::generic, generator.h): one kernel text for every
 // scene made of built-in node and material types. The scene is data in the parameter block's
-// last array, `generic`, which the generated scene_field interprets: a structural edit writes
-// new data, and the kernel (its SPIR-V, its pipeline, lavapipe's compiled code) stays the same.
-//
-// Texels of `generic`, from its first (PROCSDF_GENERIC_BASE in the block's texel view):
-//   0: x objects, y lights, z flags (GENERIC_FLAG_*), w first texel of the program
-//   1: the scene's bounding sphere (frame-relative centre, radius)
-//   2, 3: the scene's bounding box (centre, half size)
-//   4: x first texel of the object table, y first texel of the light table, z first texel of
-//      the plane table, w its planes
-//   object table, one texel per object: x material type, y first texel of its values,
-//                                       z its light (or -1 as an int)
-//   light table, two texels per light: centre and radius; radiance and the object
-//   plane table, two texels per plane met by intersection (with culling): the plane as
-//                meet_plane takes it; x the object
-// Texel indices in the tables are relative to the array's first texel. The program's
-// instructions are described with the interpreter, in the generator (write_generic_field).
-
-// The array's first texel in the block: the generator defines it before this file, from the
-// layout (the fields before the array are the same for every scene).
-#ifndef PROCSDF_GENERIC_BASE
-#define PROCSDF_GENERIC_BASE 0
-#endif
-// The x of the record after the last object's, and the radius of a plane's sphere in its
-// object's record (met by intersection: marched only where scene_field asks for planes). The
-// generator defines both from its own constants.
-#ifndef PROCSDF_GENERIC_END_OF_OBJECTS
-#define PROCSDF_GENERIC_END_OF_OBJECTS 0xffffffffu
-#endif
-#ifndef PROCSDF_GENERIC_PLANE
-#define PROCSDF_GENERIC_PLANE -2.0
-#endif
-
-const uint GENERIC_FLAG_HIT_OBJECT_NORMALS = 1u;  // culling: a normal is the hit object's gradient
-const uint GENERIC_FLAG_SCENE_BOUNDS = 2u;        // every object bounded (or a plane met by intersection): texels 1-3
+// last array, `generic`: a structural edit writes new data, and the kernel (its SPIR-V, its
+// pipeline, lavapipe's compiled code) stays the same. core/src/generic_program.h describes the
+// array's texels and defines every GENERIC_* constant; the generator writes them before this
+// file (GENERIC_BASE: the array's first texel in the block's texel view). The interpreter is
+// generic_interpreter.glsl.
 
 uvec4 generic_words(int texel) {
-    return texelFetch(param_texels, PROCSDF_GENERIC_BASE + texel);
+    return texelFetch(param_texels, GENERIC_BASE + texel);
 }
 
 vec4 generic_vec4(int texel) {
@@ -112,11 +83,11 @@ bool generic_next_object(inout int pc, vec3 p0, bool planes, int only, float nea
         object = int(opened.x);
         end = int(opened.y);
         taking = false;
-        if (opened.x == PROCSDF_GENERIC_END_OF_OBJECTS) {
+        if (opened.x == GENERIC_END_OF_OBJECTS) {
             break;
         }
         taking = (only < 0 || only == object) &&
-                 (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < nearest : planes || sphere.w != PROCSDF_GENERIC_PLANE);
+                 (sphere.w >= 0.0 ? length(p0 - sphere.xyz) - sphere.w < nearest : planes || sphere.w != GENERIC_PLANE);
         pc += 2;
         if (subgroupAny(taking)) {
             found = true;

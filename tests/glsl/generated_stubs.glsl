@@ -66,3 +66,9 @@ void scene_bvh_node(int node, out vec4 box_center, out vec4 box_half) {
 float scene_object_distance(int object, vec3 p0) {
     return length(p0) - 1.0;
 }
+float generic_node_value(uint code, vec3 point, vec4 t1, vec4 t2, float s0, float s1, float value) {
+    return length(point) - t1.x;
+}
+float generic_combine_value(uint code, float s0, float d, float value) {
+    return min(s0, d);
+}
