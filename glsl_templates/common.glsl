@@ -79,7 +79,8 @@ TraceSettings scene_settings();
 AdaptiveSettings scene_adaptive();
 SceneHit scene_map(vec3 p);
 // Copies the parameter block's single values into private variables, which the scene's code
-// reads: every kernel calls it first (the generator's field(), core/src/generator.cpp, says why).
+// reads: every kernel calls it first (the generator's field(), core/src/generator_base.cpp,
+// says why).
 void scene_load_params();
 // The field the tracer marches: scene_map's, less the planes met by intersection
 // (scene_plane_crossing) unless `planes`; with `only` an object (not -1), that object's alone.

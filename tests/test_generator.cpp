@@ -113,7 +113,7 @@ TEST_CASE("generator: without culling many objects of one structure are one loop
   REQUIRE(small.ok());
   REQUIRE(large.ok());
   const std::string map = function_body(large->source, "SceneHit scene_field(vec3 p0, bool planes, int only) {");
-  // Eight objects an iteration (lavapipe's loop limit, render_kernel.glsl).
+  // Eight objects an iteration (lavapipe's loop limit, kernels/render_kernel.glsl).
   CHECK(count(map, "for (int first = 0; first < 1000; first += 8)") == 1);
   CHECK(count(map, "scene_object_distance(object, p0)") == 8);
   CHECK(count(map, "sdf_sphere(") == 0);

@@ -105,7 +105,7 @@ TEST_CASE("long renders: the per-dispatch cap holds and the split leaves every p
     CHECK(counts);
   }
   // On a CPU device a dispatch takes one sample of each pixel by default (lavapipe's loop
-  // limit, render_kernel.glsl); the bits are the same.
+  // limit, kernels/render_kernel.glsl); the bits are the same.
   vk::RendererOptions automatic = whole;
   automatic.max_samples_per_dispatch = 0;
   auto one = make_renderer(*context, kernel, w, h, automatic);
@@ -311,8 +311,8 @@ TEST_CASE("long renders: PNG text metadata is added after the header with a vali
 }
 
 // lavapipe ends every loop of an invocation once its loops have run 65,535 iterations in all
-// (render_kernel.glsl). A field that loops 20,000 times per evaluation passes that within one
-// path, and the renderer's counter says so; one that loops 100 times stays within it.
+// (kernels/render_kernel.glsl). A field that loops 20,000 times per evaluation passes that within
+// one path, and the renderer's counter says so; one that loops 100 times stays within it.
 TEST_CASE("long renders: loops past the device's loop limit are counted and a light field stays within it") {
   auto context = test::make_context();
   for (const int iterations : {100, 20000}) {

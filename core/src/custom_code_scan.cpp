@@ -430,7 +430,7 @@ std::string custom_name_reservation(const std::string& name) {
       "VULKAN", "GL_SPIRV"};
   if (keywords.count(name)) return "'" + name + "' is a GLSL keyword or reserved name";
   // What the templates and the generator name their own functions, variables, constants and
-  // include guards with (glsl_templates/, core/src/generator.cpp): a custom name there would
+  // include guards with (glsl_templates/, core/src/generator*.cpp): a custom name there would
   // redefine or rewrite the renderer's code.
   static const std::vector<std::string> prefixes = {
       "gl_", "GL_", "sdf_", "scene_", "generic_", "GENERIC_", "bvh_", "PROCSDF_", "procsdf_", "COUNTER_", "g_", "__"};

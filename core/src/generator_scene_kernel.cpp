@@ -296,9 +296,9 @@ class SceneKernelWriter : public GraphFlattener {
     write_statements(w, statements_, "    ");
     if (object_loop_) {
       // Several objects an iteration: lavapipe ends every loop of an invocation once its loops
-      // have run 65,535 iterations in all (render_kernel.glsl), and an object an iteration spent
-      // that on 65 evaluations of a thousand objects, a path or two. Each copy compiles every
-      // structure's case, so scenes of many structures take fewer.
+      // have run 65,535 iterations in all (kernels/render_kernel.glsl), and an object an
+      // iteration spent that on 65 evaluations of a thousand objects, a path or two. Each copy
+      // compiles every structure's case, so scenes of many structures take fewer.
       const std::size_t n = scene_.objects.size();
       const std::size_t per_iteration = object_groups_.size() <= kLoopUnrollMaxGroups ? 8 : 2;
       w.line("    for (int first = 0; first < " + std::to_string(n) + "; first += " + std::to_string(per_iteration) +
@@ -356,11 +356,11 @@ class SceneKernelWriter : public GraphFlattener {
     if (options_.kind != KernelKind::Probe) {
       write_material_dispatch(w);
       write_lights(w);
-      write_template(w, options_.kind == KernelKind::Render ? "render_kernel.glsl"
-                                                            : "material_test_kernel.glsl",
+      write_template(w, options_.kind == KernelKind::Render ? "kernels/render_kernel.glsl"
+                                                            : "kernels/material_test_kernel.glsl",
                      written);
     } else {
-      write_template(w, "probe_kernel.glsl", written);
+      write_template(w, "kernels/probe_kernel.glsl", written);
     }
     return finish(w);
   }

@@ -476,9 +476,9 @@ class GenericProgramWriter : public GeneratorBase {
     w.line("}");
     if (options_.kind != KernelKind::Probe) {
       write_materials(w);
-      write_template(w, "render_kernel.glsl", written);
+      write_template(w, "kernels/render_kernel.glsl", written);
     } else {
-      write_template(w, "probe_kernel.glsl", written);
+      write_template(w, "kernels/probe_kernel.glsl", written);
     }
     return finish(w, generic_, generic_texel_);
   }

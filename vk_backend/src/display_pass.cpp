@@ -15,7 +15,7 @@ namespace {
 constexpr std::uint32_t kBindingAccumulation = 0;
 constexpr std::uint32_t kBindingDisplay = 1;
 
-// Mirrors `DisplayPush` in display_kernel.glsl.
+// Mirrors `DisplayPush` in kernels/display_kernel.glsl.
 struct DisplayPush {
   std::int32_t size[2];
   float exposure_scale;
@@ -26,14 +26,14 @@ struct DisplayPush {
 }  // namespace
 
 Result<std::unique_ptr<DisplayPass>> DisplayPass::create(VulkanContext::Internals& vk) {
-  const char* text = find_glsl_template("display_kernel.glsl");
+  const char* text = find_glsl_template("kernels/display_kernel.glsl");
   if (text == nullptr) return make_error("internal: the display kernel template is not embedded");
   // The template is a complete kernel without a #version line (the template check supplies one);
   // #line names it, so a glslang error points at the template file.
   CompiledScene kernel;
-  kernel.source_name = "display_kernel.glsl";
+  kernel.source_name = "kernels/display_kernel.glsl";
   kernel.source = std::string("#version 460\n#extension GL_GOOGLE_cpp_style_line_directive : require\n"
-                              "#line 1 \"display_kernel.glsl\"\n") + text;
+                              "#line 1 \"kernels/display_kernel.glsl\"\n") + text;
   Result<CompileResult> compiled = compile_glsl(kernel);
   if (!compiled) return compiled.errors();
 

@@ -1,7 +1,7 @@
-// The display conversion (private to vk_backend): glsl_templates/display_kernel.glsl run over a
-// renderer's accumulation image into an rgba8 image of the same size, ready to be blitted into a
-// swapchain image (Presenter) or read back (render_display_pixels). One place records it, so the
-// window and the headless check of the window's pixels cannot drift apart.
+// The display conversion (private to vk_backend): glsl_templates/kernels/display_kernel.glsl run
+// over a renderer's accumulation image into an rgba8 image of the same size, ready to be blitted
+// into a swapchain image (Presenter) or read back (render_display_pixels). One place records it,
+// so the window and the headless check of the window's pixels cannot drift apart.
 #pragma once
 
 #include <vulkan/vulkan.h>

@@ -170,7 +170,7 @@ const char* spirv_origin_name(SpirvOrigin origin) {
 Result<VkPipeline> Renderer::Internals::view_pipeline() {
   if (view == 0) return program.pipeline.get();
   if (!program.debug_pipeline) {
-    // Specialization constant 0 is DEBUG_VIEWS (render_kernel.glsl), a bool: 32 bits.
+    // Specialization constant 0 is DEBUG_VIEWS (kernels/render_kernel.glsl), a bool: 32 bits.
     const VkBool32 on = VK_TRUE;
     const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
     VkSpecializationInfo info{};

@@ -129,7 +129,7 @@ struct NodeType {
   int max_inputs = 0;  // -1: no upper limit
   std::vector<ParamSpec> params;
   std::string glsl_template;  // file under glsl_templates/ holding the GLSL function
-  std::string glsl_function;  // its name; signature by category (see generator.cpp)
+  std::string glsl_function;  // its name; signature by category (see generator_flattening.cpp)
   CpuPrimitive cpu_primitive;
   CpuOperation cpu_operation;
   CpuTransform cpu_transform;  // built-in transforms only: they are similarities

@@ -29,7 +29,7 @@ enum Counter : std::uint32_t {
   kCounterEvaluations = 5,      // evaluations of the whole distance field (steps, normals, checks)
   kCounterAdaptiveSkipped = 6,  // pixel-samples not taken: the pixel had converged
   // Invocations whose loops the device may have cut short: lavapipe ends every loop of an
-  // invocation once its loops have run 65,535 iterations in all (render_kernel.glsl).
+  // invocation once its loops have run 65,535 iterations in all (kernels/render_kernel.glsl).
   kCounterLoopLimited = 7,
   kCounterCount = 8
 };

@@ -3,7 +3,8 @@
 // float_params iterations
 /// A unit sphere whose distance also runs a loop of `iterations` steps that add nothing to it.
 /// With enough of them an invocation passes lavapipe's limit on loop iterations (see
-/// glsl_templates/render_kernel.glsl), which tests/test_long_renders.cpp checks is reported.
+/// glsl_templates/kernels/render_kernel.glsl), which tests/test_long_renders.cpp checks is
+/// reported.
 // default iterations 1
 // range iterations 0 100000
 // exact

@@ -1,6 +1,6 @@
 // Showing a Renderer's image in a window: a swapchain on the renderer's own device and queue, and
-// the display conversion (display_kernel.glsl: sum / count, exposure, tone map, sRGB, exactly as
-// the PNG output) blitted into each swapchain image. vk_backend knows no window system: the
+// the display conversion (kernels/display_kernel.glsl: sum / count, exposure, tone map, sRGB,
+// exactly as the PNG output) blitted into each swapchain image. vk_backend knows no window system: the
 // caller creates the VkSurfaceKHR (the viewer does it through GLFW) in a factory called with the
 // context's instance, and the Presenter owns the surface from then on.
 //

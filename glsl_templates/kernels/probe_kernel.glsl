@@ -10,9 +10,9 @@ void main() {
         return;
     }
     probe_points[i].w = scene_map(probe_points[i].xyz).distance;
-    // lavapipe's loop limit (render_kernel.glsl): a loop of push.view + 2 iterations (view is 0
-    // here; the compiler cannot know it) runs them all unless the field's loops used the
-    // invocation's 65,535 up, and then its distance is wrong. The host counts such probes.
+    // lavapipe's loop limit (kernels/render_kernel.glsl): a loop of push.view + 2 iterations
+    // (view is 0 here; the compiler cannot know it) runs them all unless the field's loops used
+    // the invocation's 65,535 up, and then its distance is wrong. The host counts such probes.
     uint laps = 0u;
     for (uint j = 0u; j <= push.view + 1u; ++j) {
         laps += 1u;
