@@ -125,8 +125,8 @@ int bvh_ray_slot(int k) {
 // slot tested), the outer one evaluates it, from one place: the object found nearest by the
 // last query first. lavapipe runs every branch of a loop's body for all lanes (masked, whether
 // any lane takes it or not), so with one loop every node visited paid for an object's
-// evaluation: grid_thousand took 1.2x as long. Each place that evaluates is one more copy of
-// every object's code to compile.
+// evaluation (docs/PERFORMANCE.md). Each place that evaluates is one more copy of every object's
+// code to compile.
 void bvh_closest(vec3 p, inout SceneHit hit) {
     bool listed = bvh_ray_count >= 0;
     int end = listed ? bvh_ray_count : scene_bvh_size();

@@ -22,8 +22,8 @@ layout(std430, set = 0, binding = 3) buffer Probe {
 // texel i is bytes 16i to 16i + 15 of the block, its words exact (floats by uintBitsToFloat).
 // lavapipe fetches a texel for all lanes at once, where it reads a storage buffer lane by lane,
 // each read checked against the buffer's size: a kernel that read the block directly compiled
-// 1.3-1.8x slower (taj17's first dispatch 0.43-0.55 s against 0.27 s) and its arrays ran 1.15x
-// slower (grid_thousand). The block's declaration stays, for the layout's reflection check.
+// and ran slower (docs/PERFORMANCE.md). The block's declaration stays, for the layout's
+// reflection check.
 layout(set = 0, binding = 4) uniform usamplerBuffer param_texels;
 
 layout(push_constant) uniform Push {

@@ -21,7 +21,8 @@ uint hash_combine(uint seed, uint v) {
 
 // The first four Sobol dimensions at `index` (Joe and Kuo's direction numbers). The direction
 // numbers come from their recurrences in registers rather than a table: a constant array indexed
-// at run time is copied per invocation on lavapipe and made rendering 100x slower.
+// at run time is copied per invocation on lavapipe, which made rendering two orders of magnitude
+// slower (docs/PERFORMANCE.md).
 //   dim 0: van der Corput (bit reversal)
 //   dim 1: x + 1,         v_i = v_{i-1} ^ (v_{i-1} >> 1)
 //   dim 2: x^2 + x + 1,   v_i = v_{i-1} ^ v_{i-2} ^ (v_{i-2} >> 2)

@@ -83,8 +83,7 @@ void finish_march(inout TraceResult r, inout float t, bool passed_end, float ray
 // whole scene's) from four evaluations on a tetrahedron of radius r.epsilon, in r.gradient.
 // lavapipe inlines every call, so each place that calls the field is one more copy of the
 // scene's code for LLVM to compile; this loop is the only one. A separate normal, a switch over
-// the objects, took 51% of taj17's first dispatch (2.28 s against 1.11 s without it) and 31% of
-// a 20-node scene's.
+// the objects, took about half of a scene's first dispatch (docs/PERFORMANCE.md).
 TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s,
                          bool want_normal) {
     TraceResult r;

@@ -398,7 +398,7 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const ContextOption
   }
 
   // Double precision is enabled where the device has it: a double reference kernel can then run
-  // on the device (lavapipe has it, about 2.2x slower than float).
+  // on the device (lavapipe has it, slower than float: docs/PERFORMANCE.md).
   VkPhysicalDeviceFeatures supported;
   vkGetPhysicalDeviceFeatures(in->physical_device, &supported);
   VkPhysicalDeviceFeatures enabled{};

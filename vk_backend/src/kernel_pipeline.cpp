@@ -113,7 +113,8 @@ Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSi
   // A power of two, always: llvmpipe compiles a kernel for whether each bound resource's size is
   // a power of two, a texel buffer's too. The generic program's block changes length with the
   // structure, and a warm-up with a block of the other kind left the first real dispatch to
-  // compile the kernel again (4 s in the viewer, where a structural edit should cost nothing).
+  // compile the kernel again (seconds, in the viewer, where a structural edit should cost
+  // nothing; docs/PERFORMANCE.md).
   VkDeviceSize size = 16;
   while (size < bytes) size *= 2;
   Result<Buffer> buffer = vk.create_buffer(

@@ -390,7 +390,7 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   // rewritten meanwhile (resize); a set from an identically defined layout is compatible.
   // llvmpipe specialises the compiled code on the bound image's static state, which includes
   // whether each dimension is a power of two: a stand-in of another kind makes the first real
-  // dispatch compile all over again (measured: 3.2 s for the every-node scene). So the stand-in
+  // dispatch compile all over again (docs/PERFORMANCE.md). So the stand-in
   // matches the accumulation image's power-of-two-ness, at 1 or 3 pixels a side.
   const auto dispatch_start = std::chrono::steady_clock::now();
   Result<KernelLayout> warm_layout = create_kernel_layout(in.vk.vk_device());

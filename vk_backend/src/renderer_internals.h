@@ -69,8 +69,8 @@ struct Renderer::Internals {
   std::atomic<std::size_t> pipelines_created = 0;
   // Programs that set_program replaced, newest last: going back to one of these structures (an
   // undo in the viewer) takes its pipeline again, built and already compiled by lavapipe, where
-  // otherwise it would be built again (25-100 ms on lavapipe even from the SPIR-V cache and
-  // Mesa's) and compiled at its first dispatch. prepare_program may take one on another thread.
+  // otherwise it would be built again (even from the SPIR-V cache and Mesa's: docs/PERFORMANCE.md)
+  // and compiled at its first dispatch. prepare_program may take one on another thread.
   static constexpr std::size_t kRetiredPrograms = 4;
   mutable std::mutex retired_mutex;
   std::vector<Program> retired;

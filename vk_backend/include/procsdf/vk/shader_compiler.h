@@ -17,7 +17,7 @@ namespace procsdf::vk {
 struct CompileResult {
   std::vector<std::uint32_t> spirv;  // SPIR-V 1.3 words for Vulkan 1.1
   double glslang_ms = 0;             // parse + link + SPIR-V generation; the first call in a
-                                     // process also pays glslang's built-in tables (~70 ms)
+                                     // process also pays glslang's built-in tables
 };
 
 // Compiles scene.source as a compute shader. On failure: one Diagnostic per glslang error, at the

@@ -1,7 +1,7 @@
 // The SPIR-V disk cache: compiled shaders kept across processes, so a structure compiled once (by
-// any earlier run, the viewer's or a render's) skips glslang. glslang costs about 2 ms a shader,
-// but the first shader of a process also pays for glslang's built-in tables (70-180 ms): a cache
-// hit never initialises glslang at all.
+// any earlier run, the viewer's or a render's) skips glslang. glslang is quick for a shader, but
+// the first shader of a process also pays for glslang's built-in tables (docs/PERFORMANCE.md): a
+// cache hit never initialises glslang at all.
 //
 // A file holds one shader, named by a hash of the key: the generated source plus the compiler's
 // identity (glslang's version and every compile option, compiler_identity()), so another glslang
