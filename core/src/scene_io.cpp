@@ -12,6 +12,8 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 
 #include "located_json.h"
 #include "procsdf/compiled_scene.h"
@@ -20,6 +22,7 @@
 #include "procsdf/limits.h"
 #include "procsdf/procsdf_import.h"
 #include "scene_checks.h"
+#include "scene_fields.h"
 
 namespace procsdf {
 namespace {
@@ -114,8 +117,9 @@ class SceneReader {
       error("", "", "a scene file must hold one JSON object, got " + type_name_of(root));
       return errors_;
     }
-    check_keys(root, "", "", "the scene",
-               {"procsdf", "camera", "world", "render", "custom", "materials", "nodes", "objects"});
+    std::vector<std::string> keys;
+    for (const SceneKey& k : scene_keys()) keys.push_back(k.name);
+    check_keys(root, "", "", "the scene", keys);
     if (root.contains("procsdf")) {
       const Json& v = root["procsdf"];
       if (!v.is_number())
@@ -303,20 +307,51 @@ class SceneReader {
     return false;
   }
 
+  // Reads the fields of one block (camera, world, render) through its table: each key given is
+  // checked against its row's type and range and, when it passes, fills the row's member. Returns
+  // whether every vector given was read (the camera's checks need them all).
+  template <class Block>
+  bool read_fields(const Json& obj, const std::string& block, const std::vector<BlockField<Block>>& fields,
+                   Block& out) {
+    bool vectors_read = true;
+    for (const BlockField<Block>& f : fields) {
+      if (!obj.contains(f.key)) continue;
+      const Json& v = obj[f.key];
+      const std::string ptr = "/" + block + "/" + f.key;
+      std::visit(
+          [&](auto member) {
+            using T = std::remove_reference_t<decltype(out.*member)>;
+            T& slot = out.*member;
+            long long i = 0;
+            if constexpr (std::is_same_v<T, double>) {
+              read_number(v, ptr, "", f.what, f.min, f.max, slot);
+            } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::uint32_t>) {
+              if (read_int(v, ptr, f.what, static_cast<long long>(f.min), static_cast<long long>(f.max), i))
+                slot = T(i);
+            } else if constexpr (std::is_same_v<T, bool>) {
+              read_bool(v, ptr, f.what, slot);
+            } else if constexpr (std::is_same_v<T, glm::dvec3>) {
+              vectors_read &= read_vec3(v, ptr, "", f.what, f.min, f.max, slot);
+            } else if constexpr (std::is_same_v<T, std::optional<glm::dvec3>>) {
+              // Off when absent or null; given, a colour.
+              glm::dvec3 color;
+              if (!v.is_null() && read_vec3(v, ptr, "", f.what, f.min, f.max, color)) slot = color;
+            } else {
+              static_assert(std::is_same_v<T, std::string>);
+              read_choice(v, ptr, f.what, f.choices, slot);
+            }
+          },
+          f.member);
+    }
+    return vectors_read;
+  }
+
   void read_camera(const Json& c) {
     if (!expect_object(c, "/camera", "", "\"camera\"")) return;
-    check_keys(c, "/camera", "", "\"camera\"",
-               {"position", "target", "up", "fov_y", "aperture", "focus_distance"});
+    check_keys(c, "/camera", "", "\"camera\"", field_keys(camera_fields()));
     Camera& cam = scene_.camera;
-    const double big = 1e12;
-    bool ok = true;
-    if (c.contains("position")) ok &= read_vec3(c["position"], "/camera/position", "", "camera position", -big, big, cam.position);
-    if (c.contains("target")) ok &= read_vec3(c["target"], "/camera/target", "", "camera target", -big, big, cam.target);
-    if (c.contains("up")) ok &= read_vec3(c["up"], "/camera/up", "", "camera up", -big, big, cam.up);
-    if (c.contains("fov_y")) read_number(c["fov_y"], "/camera/fov_y", "", "camera fov_y (degrees)", 0.01, 179, cam.fov_y);
-    if (c.contains("aperture")) read_number(c["aperture"], "/camera/aperture", "", "camera aperture", 0, big, cam.aperture);
-    if (c.contains("focus_distance")) read_number(c["focus_distance"], "/camera/focus_distance", "", "camera focus_distance", 0, big, cam.focus_distance);
-    if (!ok) return;  // the vectors are not all known; their errors are reported already
+    // The vectors are not all known when one was refused; its error is reported already.
+    if (!read_fields(c, "camera", camera_fields(), cam)) return;
     // Point at the key that made the camera degenerate: target (or position), then up.
     const std::string view_key = c.contains("target") ? "/camera/target" : c.contains("position") ? "/camera/position" : "/camera";
     const glm::dvec3 forward = cam.target - cam.position;
@@ -330,60 +365,28 @@ class SceneReader {
 
   void read_world(const Json& w) {
     if (!expect_object(w, "/world", "", "\"world\"")) return;
-    check_keys(w, "/world", "", "\"world\"", {"sky_top", "sky_bottom", "sky_strength"});
-    World& world = scene_.world;
-    if (w.contains("sky_top")) read_vec3(w["sky_top"], "/world/sky_top", "", "sky_top", 0, 1e6, world.sky_top);
-    if (w.contains("sky_bottom")) read_vec3(w["sky_bottom"], "/world/sky_bottom", "", "sky_bottom", 0, 1e6, world.sky_bottom);
-    if (w.contains("sky_strength")) read_number(w["sky_strength"], "/world/sky_strength", "", "sky_strength", 0, 1e6, world.sky_strength);
+    check_keys(w, "/world", "", "\"world\"", field_keys(world_fields()));
+    read_fields(w, "world", world_fields(), scene_.world);
   }
 
   void read_render(const Json& r) {
     if (!expect_object(r, "/render", "", "\"render\"")) return;
-    check_keys(r, "/render", "", "\"render\"",
-               {"width", "height", "samples", "max_bounces", "max_steps", "max_distance", "seed",
-                "relaxation", "culling", "footprint_threshold", "adaptive_threshold", "adaptive_min_samples", "exposure", "tonemap", "russian_roulette", "next_event_estimation",
-                "debug_bounces_color", "debug_distance_color", "debug_steps_color"});
-    RenderSettings& s = scene_.render;
-    long long i = 0;
-    if (r.contains("width") && read_int(r["width"], "/render/width", "render width", 1, limits::kMaxImageSide, i)) s.width = int(i);
-    if (r.contains("height") && read_int(r["height"], "/render/height", "render height", 1, limits::kMaxImageSide, i)) s.height = int(i);
-    if (r.contains("samples") && read_int(r["samples"], "/render/samples", "render samples", 1, limits::kMaxSamples, i)) s.samples = int(i);
-    if (r.contains("max_bounces") && read_int(r["max_bounces"], "/render/max_bounces", "max_bounces", 0, limits::kMaxBounces, i)) s.max_bounces = int(i);
-    if (r.contains("max_steps") && read_int(r["max_steps"], "/render/max_steps", "max_steps", 1, limits::kMaxSteps, i)) s.max_steps = int(i);
-    if (r.contains("seed") && read_int(r["seed"], "/render/seed", "seed", 0, 0xffffffffll, i)) s.seed = std::uint32_t(i);
-    if (r.contains("max_distance")) read_number(r["max_distance"], "/render/max_distance", "", "max_distance", 1e-6, 1e12, s.max_distance);
-    if (r.contains("relaxation")) read_number(r["relaxation"], "/render/relaxation", "", "relaxation (1 is plain sphere tracing)", 1, 1.95, s.relaxation);
-    if (r.contains("adaptive_threshold"))
-      read_number(r["adaptive_threshold"], "/render/adaptive_threshold", "",
-                  "adaptive_threshold (0 is off; the standard error a pixel stops at, relative to its mean)", 0, 1,
-                  s.adaptive_threshold);
-    if (r.contains("adaptive_min_samples") &&
-        read_int(r["adaptive_min_samples"], "/render/adaptive_min_samples", "adaptive_min_samples", 2,
-                 limits::kMaxSamples, i))
-      s.adaptive_min_samples = int(i);
-    if (r.contains("exposure")) read_number(r["exposure"], "/render/exposure", "", "exposure (stops)", -64, 64, s.exposure);
-    if (r.contains("tonemap")) {
-      const Json& t = r["tonemap"];
-      if (!t.is_string() || (t.get<std::string>() != "clamp" && t.get<std::string>() != "filmic"))
-        value_error("/render/tonemap", "", "tonemap must be \"clamp\" or \"filmic\", got " + t.dump());
-      else
-        s.tonemap = t.get<std::string>();
+    check_keys(r, "/render", "", "\"render\"", field_keys(render_fields()));
+    read_fields(r, "render", render_fields(), scene_.render);
+  }
+
+  // One of a few strings: "tonemap must be \"clamp\" or \"filmic\", got ...".
+  bool read_choice(const Json& v, const std::string& ptr, const std::string& what,
+                   const std::vector<std::string>& choices, std::string& out) {
+    if (!v.is_string() || std::find(choices.begin(), choices.end(), v.get<std::string>()) == choices.end()) {
+      std::string listed;
+      for (std::size_t i = 0; i < choices.size(); ++i)
+        listed += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + ("\"" + choices[i] + "\"");
+      value_error(ptr, "", what + " must be " + listed + ", got " + v.dump());
+      return false;
     }
-    if (r.contains("culling")) read_bool(r["culling"], "/render/culling", "culling", s.culling);
-    if (r.contains("footprint_threshold"))
-      read_bool(r["footprint_threshold"], "/render/footprint_threshold", "footprint_threshold", s.footprint_threshold);
-    if (r.contains("russian_roulette")) read_bool(r["russian_roulette"], "/render/russian_roulette", "russian_roulette", s.russian_roulette);
-    if (r.contains("next_event_estimation")) read_bool(r["next_event_estimation"], "/render/next_event_estimation", "next_event_estimation", s.next_event_estimation);
-    // A debug colour is off when absent (or null); given, it replaces the radiance of such paths.
-    const std::pair<const char*, std::optional<glm::dvec3>*> debug_colors[] = {
-        {"debug_bounces_color", &s.debug_bounces_color},
-        {"debug_distance_color", &s.debug_distance_color},
-        {"debug_steps_color", &s.debug_steps_color}};
-    for (const auto& [key, slot] : debug_colors) {
-      if (!r.contains(key) || r[key].is_null()) continue;
-      glm::dvec3 color;
-      if (read_vec3(r[key], std::string("/render/") + key, "", key, 0, 1e6, color)) *slot = color;
-    }
+    out = v.get<std::string>();
+    return true;
   }
 
   bool read_bool(const Json& v, const std::string& ptr, const std::string& what, bool& out) {
@@ -681,11 +684,26 @@ class SceneReader {
 
 Json vec3_json(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
 
-Json camera_json(const Camera& c) {
-  return Json{{"position", vec3_json(c.position)}, {"target", vec3_json(c.target)},
-              {"up", vec3_json(c.up)},             {"fov_y", c.fov_y},
-              {"aperture", c.aperture},            {"focus_distance", c.focus_distance}};
+// A block's fields as its table lists them; an unset optional one is left out rather than written
+// as null.
+template <class Block>
+Json fields_json(const std::vector<BlockField<Block>>& fields, const Block& block) {
+  Json out = Json::object();
+  for (const BlockField<Block>& f : fields)
+    std::visit(
+        [&](auto member) {
+          const auto& value = block.*member;
+          using T = std::remove_cvref_t<decltype(value)>;
+          if constexpr (std::is_same_v<T, glm::dvec3>) out[f.key] = vec3_json(value);
+          else if constexpr (std::is_same_v<T, std::optional<glm::dvec3>>) {
+            if (value) out[f.key] = vec3_json(*value);
+          } else out[f.key] = value;
+        },
+        f.member);
+  return out;
 }
+
+Json camera_json(const Camera& c) { return fields_json(camera_fields(), c); }
 
 void write_params(Json& out, const std::vector<ParamSpec>& specs, const ParamValues& values) {
   for (std::size_t i = 0; i < specs.size() && i < values.size(); ++i) {
@@ -753,26 +771,8 @@ std::string save_scene_to_string(const Scene& scene) {
   Json root;
   root["procsdf"] = scene.format_version;
   root["camera"] = camera_json(scene.camera);
-  const World& w = scene.world;
-  root["world"] = Json{{"sky_top", vec3_json(w.sky_top)},
-                       {"sky_bottom", vec3_json(w.sky_bottom)},
-                       {"sky_strength", w.sky_strength}};
-  const RenderSettings& r = scene.render;
-  root["render"] = Json{{"width", r.width},         {"height", r.height},
-                        {"samples", r.samples},     {"max_bounces", r.max_bounces},
-                        {"max_steps", r.max_steps}, {"max_distance", r.max_distance},
-                        {"seed", r.seed},           {"relaxation", r.relaxation},
-                        {"culling", r.culling},
-                        {"footprint_threshold", r.footprint_threshold},
-                        {"adaptive_threshold", r.adaptive_threshold},
-                        {"adaptive_min_samples", r.adaptive_min_samples},
-                        {"exposure", r.exposure},
-                        {"tonemap", r.tonemap},     {"russian_roulette", r.russian_roulette},
-                        {"next_event_estimation", r.next_event_estimation}};
-  // Debug colours are off unless set; an unset one is left out rather than written as null.
-  if (r.debug_bounces_color) root["render"]["debug_bounces_color"] = vec3_json(*r.debug_bounces_color);
-  if (r.debug_distance_color) root["render"]["debug_distance_color"] = vec3_json(*r.debug_distance_color);
-  if (r.debug_steps_color) root["render"]["debug_steps_color"] = vec3_json(*r.debug_steps_color);
+  root["world"] = fields_json(world_fields(), scene.world);
+  root["render"] = fields_json(render_fields(), scene.render);
   if (!scene.custom.empty()) root["custom"] = scene.custom;
   Json materials = Json::object();
   for (const Material& m : scene.materials) {
