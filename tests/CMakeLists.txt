@@ -14,7 +14,8 @@ foreach(source ${PROCSDF_TEST_SOURCES})
   endif()
 endforeach()
 add_executable(procsdf_tests ${PROCSDF_TEST_SOURCES})
-target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_api procsdf_vk procsdf_core doctest::doctest glm::glm)
+target_link_libraries(procsdf_tests PRIVATE procsdf_viewer_support procsdf_api procsdf_vk procsdf_core doctest::doctest glm::glm
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(procsdf_tests PRIVATE
   PROCSDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PROCSDF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -47,10 +48,20 @@ add_test(NAME "procsdf render rejects a bad scene with its location"
 set_tests_properties("procsdf render rejects a bad scene with its location" PROPERTIES
   WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "unknown_node_type.json:[0-9]+: node 'ring': unknown node type 'tours'")
 
-# docs/NODES.md is generated from the node table; it must match what `procsdf nodes` prints now.
+# docs/NODES.md and docs/scene.schema.json are generated from the node table and the scene fields;
+# each must match what its command prints now.
 add_test(NAME "docs/NODES.md is up to date with the node table"
-         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DDOC=${PROJECT_SOURCE_DIR}/docs/NODES.md
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_nodes_doc.cmake)
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DCOMMAND=nodes
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/NODES.md -P ${CMAKE_CURRENT_SOURCE_DIR}/check_generated_doc.cmake)
+add_test(NAME "docs/scene.schema.json is up to date with the node table and the scene fields"
+         COMMAND ${CMAKE_COMMAND} -DPROCSDF=$<TARGET_FILE:procsdf> -DCOMMAND=schema
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/scene.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_generated_doc.cmake)
+# Every sample scene passes the schema and scenes with planted mistakes fail it, judged by an
+# independent validator (Python's jsonschema: python3-jsonschema, which scripts/setup.sh installs).
+# Without the validator the test fails rather than passing unchecked.
+add_test(NAME "docs/scene.schema.json accepts every sample scene and rejects planted mistakes"
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_scene_schema.py
+                 ${PROJECT_SOURCE_DIR}/docs/scene.schema.json ${PROJECT_SOURCE_DIR}/samples)
 
 # Without any Vulkan driver the command says so instead of crashing.
 add_test(NAME "procsdf render without a Vulkan driver gives a clear error"
@@ -263,7 +274,7 @@ set_tests_properties("procsdf render keeps its image through a double SIGINT and
 
 # Help, versions and messages (issue 19): every command's --help exits 0 with its usage;
 # --version names the Vulkan device's driver; messages give their reasons.
-foreach(command render view merge devices nodes convert check bench)
+foreach(command render view merge devices nodes schema convert check bench)
   add_test(NAME "procsdf ${command} --help prints its usage" COMMAND procsdf ${command} --help)
   set_tests_properties("procsdf ${command} --help prints its usage" PROPERTIES
     PASS_REGULAR_EXPRESSION "^usage: procsdf ${command}")

@@ -58,6 +58,9 @@ const CommandHelp kCommands[] = {
      false},
     {"devices", "  devices                   list the Vulkan devices and which one is chosen by default\n", false},
     {"nodes", "  nodes                     print the built-in node types and materials (Markdown)\n", false},
+    {"schema",
+     "  schema                    print the scene file's JSON Schema (docs/scene.schema.json), for editors\n",
+     false},
     {"convert",
      "  convert IN -o OUT.json    a ProcSDF project (.procsdf) or scene as our JSON, custom GLSL beside it\n",
      true},
@@ -129,6 +132,7 @@ int main(int argc, char** argv) {
   if (command == "view") return procsdf::cli::view_command(argc, argv);
   if (command == "devices") return procsdf::cli::devices_command(argc, argv);
   if (command == "nodes") return procsdf::cli::nodes_command(argc, argv);
+  if (command == "schema") return procsdf::cli::schema_command(argc, argv);
   if (command == "bench") return procsdf::cli::bench_command(argc, argv);
   if (command == "merge") return procsdf::cli::merge_command(argc, argv);
   if (command == "convert") return procsdf::cli::convert_command(argc, argv);

@@ -22,6 +22,7 @@ const std::vector<SceneKey>& scene_keys() {
       {"materials", "Named materials; an object node names one by its \"material\"."},
       {"nodes", "The node graph: each key is a node's name, unique in the file."},
       {"objects", "The object nodes that make the scene."},
+      {"$schema", "Where an editor finds the scene's JSON Schema (docs/scene.schema.json); the loader ignores it."},
   };
   return keys;
 }

@@ -128,6 +128,10 @@ class SceneReader {
         value_error("/procsdf", "", "format version " + v.dump() +
                                         " is not supported; this procsdf reads \"procsdf\": 1");
     }
+    // For editors (docs/SCENE_FORMAT.md, "Checking a scene as you type"): nothing else reads it.
+    if (root.contains("$schema") && !root["$schema"].is_string())
+      value_error("/$schema", "", "\"$schema\" must be the address of the scene's JSON Schema (a string), got " +
+                                      type_name_of(root["$schema"]));
     if (root.contains("camera")) read_camera(root["camera"]);
     if (root.contains("world")) read_world(root["world"]);
     if (root.contains("render")) read_render(root["render"]);
