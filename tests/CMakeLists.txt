@@ -144,7 +144,7 @@ add_test(NAME "procsdf check passes an exact sphere"
 add_test(NAME "procsdf check reports a Lipschitz 3 declared as 1"
          COMMAND procsdf check ${CUSTOM_CHECK}/lipschitz3_declared1.glsl --points 16)
 set_tests_properties("procsdf check reports a Lipschitz 3 declared as 1" PROPERTIES
-  PASS_REGULAR_EXPRESSION "FAULT: the Lipschitz constant is about 3")
+  PASS_REGULAR_EXPRESSION "FAULT: the field oversteps.*declare `// lipschitz 3")
 add_test(NAME "procsdf check exits non-zero on a NaN"
          COMMAND procsdf check ${CUSTOM_CHECK}/nan_near_point.glsl --points 24)
 set_tests_properties("procsdf check exits non-zero on a NaN" PROPERTIES WILL_FAIL TRUE)

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -419,26 +420,49 @@ TEST_CASE("custom: procsdf check finds a NaN - a Lipschitz 3 declared as 1 - and
   INFO(steep.text());
   CHECK_FALSE(steep.ok());
   CHECK(steep.lipschitz_estimate == doctest::Approx(3.0).epsilon(0.03));
-  CHECK(steep.text().find("FAULT: the Lipschitz constant is about 3") != std::string::npos);
+  CHECK(steep.overstep > 2.5);  // 3 where a sample lies on the line through the centre
+  CHECK(steep.text().find("FAULT: the field oversteps") != std::string::npos);
+  CHECK(steep.text().find("declare `// lipschitz 3.1`") != std::string::npos);
 
   const FieldCheckReport exact = check("exact_sphere.glsl");
   INFO(exact.text());
   CHECK(exact.ok());
   CHECK(exact.classification == "exact distance");
   CHECK(exact.lipschitz_estimate == doctest::Approx(1.0).epsilon(0.02));
+  CHECK(exact.overstep > 0.9);  // a distance: the ratio nears 1 along the centre's lines
+  CHECK(exact.overstep <= 1.0);
   REQUIRE(exact.has_inside);
   CHECK(exact.inside_max.x == doctest::Approx(1.0).epsilon(0.15));
   test::check_validation_clean(*context);
 }
 
-TEST_CASE("custom: every sample custom file parses and the showcase scene loads and compiles") {
-  for (const char* f : {"mandelbulb.glsl", "octahedron.glsl", "smooth_union.glsl", "checkerboard.glsl", "gyroid.glsl",
-                        "twist.glsl", "repeat.glsl", "stripes.glsl"}) {
-    const std::string path = test::source_path(std::string("samples/custom/") + f);
-    ParsedCustomType parsed = parse_custom_glsl(read_text(path), f);
+// A shipped sample passes the project's own checker: every custom file parses, and each primitive
+// passes `procsdf check` (no NaN, no overstep, its declared bounds and exactness hold).
+TEST_CASE("custom: every sample custom file parses and passes procsdf check - and the showcase scene loads and compiles") {
+  auto context = test::make_context();
+  const ProbeFunction probe = vk::field_check_probe(*context);
+  FieldCheckOptions options;
+  options.points_per_axis = 24;
+  int files = 0, primitives = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(test::source_path("samples/custom"))) {
+    if (entry.path().extension() != ".glsl") continue;
+    ++files;
+    const std::string f = entry.path().filename().string();
+    const std::string text = read_text(entry.path().string());
+    ParsedCustomType parsed = parse_custom_glsl(text, f);
     INFO(f << ": " << format_diagnostics(parsed.errors));
     CHECK(parsed.errors.empty());
+    if (parsed.node && parsed.node->category == NodeCategory::Primitive) {
+      ++primitives;
+      Result<FieldCheckReport> report = check_custom_primitive({f, text}, options, probe);
+      REQUIRE(report.ok());
+      INFO(report->text());
+      CHECK(report->ok());
+      CHECK(report->overstep <= 1.05);
+    }
   }
+  CHECK(files >= 8);
+  CHECK(primitives >= 2);
   Result<Scene> s = load_scene_file(test::source_path("samples/custom/custom_showcase.json"));
   INFO(s.error_text());
   REQUIRE(s.ok());

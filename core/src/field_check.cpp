@@ -30,6 +30,55 @@ std::string num(double v, int digits = 4) {
 constexpr double kLipschitzTolerance = 1.05;  // sampling and float noise stay well inside 5%
 constexpr double kExactTolerance = 0.05;      // |grad| within 5% of 1 at 95% of near-surface points
 
+// FieldCheckReport::overstep and where it is largest, from the samples: one per cell of the n^3
+// grid (centres in i, j, k order), d their traced values. The nearest sample inside is searched
+// in growing shells of cells around each sample outside: a sample r cells away in some axis lies
+// at least (r - 0.5) cells away (the jitter keeps each within the middle half of its cell), so
+// the search ends once a shell is farther than the nearest found or than the value (a ratio
+// below 1 either way), or goes through every inside sample once the shells hold more cells.
+struct Overstep {
+  double ratio = 0;
+  std::optional<glm::dvec3> at;
+};
+
+Overstep find_overstep(const std::vector<glm::dvec3>& centres, const std::vector<float>& d, int n, const glm::dvec3& cell) {
+  std::vector<std::size_t> inside;
+  std::vector<char> is_inside(centres.size(), 0);
+  for (std::size_t c = 0; c < centres.size(); ++c)
+    if (d[7 * c] < 0) {
+      inside.push_back(c);
+      is_inside[c] = 1;
+    }
+  Overstep out;
+  if (inside.empty()) return out;
+  const double step = std::min({cell.x, cell.y, cell.z});
+  const auto index = [n](int i, int j, int k) { return (std::size_t(i) * std::size_t(n) + std::size_t(j)) * std::size_t(n) + std::size_t(k); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const std::size_t c = index(i, j, k);
+        const double value = d[7 * c];
+        if (!(value > 0) || !std::isfinite(value)) continue;
+        double nearest = INFINITY;
+        for (int r = 1; r < n && (r - 0.5) * step < std::min(nearest, value); ++r) {
+          const double shell_cells = std::pow(2.0 * r + 1, 3);
+          if (shell_cells > double(inside.size())) {
+            for (std::size_t q : inside) nearest = std::min(nearest, glm::length(centres[q] - centres[c]));
+            break;
+          }
+          for (int a = std::max(0, i - r); a <= std::min(n - 1, i + r); ++a)
+            for (int b = std::max(0, j - r); b <= std::min(n - 1, j + r); ++b)
+              for (int e = std::max(0, k - r); e <= std::min(n - 1, k + r); ++e) {
+                if (std::max({std::abs(a - i), std::abs(b - j), std::abs(e - k)}) != r) continue;  // inner shells done
+                const std::size_t q = index(a, b, e);
+                if (is_inside[q]) nearest = std::min(nearest, glm::length(centres[q] - centres[c]));
+              }
+        }
+        if (std::isfinite(nearest) && value / nearest > out.ratio) out = {value / nearest, centres[c]};
+      }
+  return out;
+}
+
 }  // namespace
 
 std::string FieldCheckReport::text() const {
@@ -41,6 +90,8 @@ std::string FieldCheckReport::text() const {
   t += "  NaN values: " + std::to_string(nan_count) + (first_nan_at ? " (first at " + vec_text(*first_nan_at) + ")" : "") + "\n";
   t += "  infinite values (or NaN, which the closest-object test turns into +inf): " + std::to_string(inf_count) +
        (first_inf_at ? " (first at " + vec_text(*first_inf_at) + ")" : "") + "\n";
+  t += "  overstep: the traced value is at most " + num(overstep, 3) +
+       " times the distance to the nearest sampled point inside (above 1 the tracer steps through the surface)\n";
   t += "  Lipschitz constant: about " + num(lipschitz_estimate) +
        (lipschitz_declared ? ", declared " + num(*lipschitz_declared) : std::string(", none declared (the tracer assumes 1)")) + "\n";
   t += "  gradient norm near the surface (" + std::to_string(near_surface) + " samples, as traced): " + num(gradient_min) +
@@ -171,6 +222,10 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
       traced_l = std::max(traced_l, std::abs(d[7 * (c + 1)] - v[0]) / glm::length(centres[c + 1] - centres[c]));
   }
   r.lipschitz_estimate = traced_l * type->lipschitz;
+  const Overstep overstep = find_overstep(centres, d, n, cell);
+  r.overstep = overstep.ratio;
+  r.overstep_at = overstep.at;
+  const bool oversteps = r.overstep > kLipschitzTolerance;
   r.near_surface = deviations.size();
   if (deviations.empty()) r.gradient_min = 0;
   if (deviations.size() < 20) {
@@ -181,9 +236,10 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
     // A probe cut short by the loop limit returned whatever its loop had reached: no verdict on
     // the field as written can rest on such values.
     if (r.loop_limited) r.classification = "unknown (the device's loop limit cut probes short)";
+    else if (oversteps) r.classification = "neither (the traced field is larger than the distance to the surface: the tracer oversteps)";
     else if (traced_l <= kLipschitzTolerance && r.gradient_p95_deviation <= kExactTolerance) r.classification = "exact distance";
     else if (traced_l <= kLipschitzTolerance) r.classification = "bound (Lipschitz <= 1, gradient below 1 near the surface)";
-    else r.classification = "neither (the traced field changes faster than distance: the tracer oversteps)";
+    else r.classification = "bound (at most the distance to the surface at every sample, though not Lipschitz 1: it jumps)";
   }
   if (r.has_inside) {
     r.inside_touches_region = glm::any(glm::lessThan(r.inside_min, r.region_min + 0.5 * cell)) ||
@@ -198,10 +254,18 @@ Result<FieldCheckReport> check_custom_primitive(const CustomSource& source, cons
   if (r.inf_count)
     r.faults.push_back(std::to_string(r.inf_count) + " NaN or infinite values (first at " + vec_text(*r.first_inf_at) + ")");
   const double declared = type->lipschitz;
-  if (r.lipschitz_estimate > declared * kLipschitzTolerance)
-    r.faults.push_back("the Lipschitz constant is about " + num(r.lipschitz_estimate) + ", above the " +
-                       (r.lipschitz_declared ? "declared " + num(declared) : std::string("1 the tracer assumes without // lipschitz")) +
-                       "; declare `// lipschitz " + num(std::ceil(r.lipschitz_estimate * 10.0) / 10.0, 3) + "`");
+  if (oversteps) {
+    // The declaration to suggest: the Lipschitz constant for a field that is steep throughout
+    // (the samples see only part of its overstep), what removes the samples' overstep for one
+    // whose Lipschitz constant comes from jumps.
+    const double at_samples = declared * r.overstep;
+    const double needed = r.lipschitz_estimate <= 2 * at_samples ? std::max(r.lipschitz_estimate, at_samples) : at_samples;
+    r.faults.push_back("the field oversteps: at " + vec_text(*r.overstep_at) + " its traced value is " + num(r.overstep, 3) +
+                       " times the distance to a sampled point inside the surface, so a step from there passes "
+                       "through it (Lipschitz constant about " + num(r.lipschitz_estimate) + ", " +
+                       (r.lipschitz_declared ? "declared " + num(declared) : std::string("1 assumed without // lipschitz")) +
+                       "); declare `// lipschitz " + num(std::ceil(needed * 10.0) / 10.0, 3) + "`");
+  }
   if (r.declared_exact && r.classification != "exact distance")
     r.faults.push_back("declared `// exact`, but the field is " + r.classification);
   if (type->bounds && r.has_inside) {

@@ -1,8 +1,17 @@
 // `procsdf check`'s analysis of a custom primitive: sampled over a region (on the device, through a
-// probe callback, so core stays device-free), it reports NaN and infinite values, an estimate of
-// the Lipschitz constant, how far the gradient norm strays from 1 near the surface (exact
-// distance, bound, or neither), and the bounds of the interior; and which declared properties
+// probe callback, so core stays device-free), it reports NaN and infinite values, whether the
+// traced field oversteps (a value larger than the distance to the surface), an estimate of the
+// Lipschitz constant, how far the gradient norm strays from 1 near the surface (exact distance,
+// bound, or neither), and the bounds of the interior; and which declared properties
 // (`// lipschitz`, `// exact`, a bounding sphere or box) do not hold.
+//
+// What the tracer needs is the unbounding-sphere property: at every point, the traced value (the
+// function over its declared Lipschitz bound) is at most the distance to the surface, so a step
+// of that length cannot pass through it. A Lipschitz constant of 1 implies it, but a distance
+// estimate (a fractal's, whose iteration count jumps) can be a valid bound with a large
+// Lipschitz constant at its jumps. So the fault is an overstep: a sampled point outside whose
+// traced value is larger than its distance to a sampled point inside. The Lipschitz estimate is
+// reported beside it.
 #pragma once
 
 #include <array>
@@ -35,6 +44,11 @@ struct FieldCheckReport {
   std::size_t nan_count = 0, inf_count = 0;
   std::size_t loop_limited = 0;  // probes the device's loop limit cut short: a fault, never "exact"
   std::optional<glm::dvec3> first_nan_at, first_inf_at;
+  // The largest ratio, over the sampled points outside, of the traced value to the distance to the
+  // nearest sampled point inside (the surface lies between them): above 1 the tracer can step
+  // through the surface. 0 when nothing inside was sampled.
+  double overstep = 0;
+  std::optional<glm::dvec3> overstep_at;
   double lipschitz_estimate = 0;  // of the function as written (before the generator's 1 / L)
   std::optional<double> lipschitz_declared;
   std::size_t near_surface = 0;  // samples within two grid cells of the surface
