@@ -19,16 +19,6 @@ namespace {
 
 constexpr std::uint32_t kAlbedoView = 4;
 
-// A parameter value in the range of its spec and the few-units scale of the test volume.
-glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
-  // The row's typical range (node_table.h, test_range): one source for every test that samples.
-  const auto [lo, hi] = test_range(spec);
-  std::uniform_real_distribution<double> u(lo, hi);
-  glm::dvec3 v(u(rng), u(rng), u(rng));
-  if (spec.kind == ParamKind::Float) v.y = v.z = 0;
-  return v;
-}
-
 TEST_CASE("bounds: every built-in node's sphere and box hold its surface and bound its distance") {
   const std::shared_ptr<const TypeRegistry> registry = TypeRegistry::builtin();
   std::mt19937 rng(7);
@@ -51,7 +41,7 @@ TEST_CASE("bounds: every built-in node's sphere and box hold its surface and bou
       Scene scene = base;
       if (trial > 0)
         for (const ParamSpec& p : type.params)
-          if (p.kind != ParamKind::Name) (void)set_parameter(scene, "subject", p.name, random_value(p, rng));
+          if (p.kind != ParamKind::Name) (void)set_parameter(scene, "subject", p.name, test::random_param_value(p, rng));
       const std::optional<Bounds> bounds = object_bounds(scene)[0];
       if (type.name == "plane") {
         CHECK_FALSE(bounds.has_value());

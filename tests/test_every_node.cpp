@@ -21,16 +21,6 @@ using namespace procsdf;
 
 namespace {
 
-// A parameter value inside the type's range but in the few-units scale of the test volume.
-glm::dvec3 random_value(const ParamSpec& spec, std::mt19937& rng) {
-  // The row's typical range (node_table.h, test_range): one source for every test that samples.
-  const auto [lo, hi] = test_range(spec);
-  std::uniform_real_distribution<double> u(lo, hi);
-  glm::dvec3 v(u(rng), u(rng), u(rng));
-  if (spec.kind == ParamKind::Float) v.y = v.z = 0;
-  return v;
-}
-
 Node make_node(const NodeType& type, std::string name, std::vector<std::string> inputs,
                std::mt19937* rng) {
   Node n;
@@ -39,7 +29,7 @@ Node make_node(const NodeType& type, std::string name, std::vector<std::string> 
   n.inputs = std::move(inputs);
   for (const ParamSpec& p : type.params) {
     ParamValue v;
-    v.v = rng ? random_value(p, *rng) : p.default_value;
+    v.v = rng ? test::random_param_value(p, *rng) : p.default_value;
     n.params.push_back(v);
   }
   return n;

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <random>
 #include <string>
 
 #include "procsdf/generator.h"
+#include "procsdf/node_table.h"
 #include "procsdf/scene_io.h"
 #include "procsdf/vk/renderer.h"
 #include "procsdf/vk/context.h"
@@ -25,6 +27,16 @@ inline Scene load_sample(const std::string& name) {
   INFO(s.error_text());
   REQUIRE(s.ok());
   return std::move(s).value();
+}
+
+// A parameter value in the row's typical range (node_table.h, test_range): one source for every
+// test that samples parameters, in the few-units scale of the test volumes.
+inline glm::dvec3 random_param_value(const ParamSpec& spec, std::mt19937& rng) {
+  const auto [lo, hi] = test_range(spec);
+  std::uniform_real_distribution<double> u(lo, hi);
+  glm::dvec3 v(u(rng), u(rng), u(rng));
+  if (spec.kind == ParamKind::Float) v.y = v.z = 0;
+  return v;
 }
 
 inline Scene load_text(const std::string& text) {
