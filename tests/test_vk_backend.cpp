@@ -449,34 +449,29 @@ TEST_CASE("vk: a compile error under a #line directive is reported at that file 
 TEST_CASE("vk: reflection catches a C++ layout that disagrees with the shader") {
   const ParamLayout shader_layout = colour_layout();
   KernelSource body = constant_colour_main();
-
-  SUBCASE("agreeing layout passes") {
-    const CompiledScene scene = make_kernel(KernelKind::Render, shader_layout, body);
+  // What the reflection check says of a kernel whose shader declares shader_layout while the
+  // C++ side describes `layout`: "" when they agree.
+  auto complaint = [&](const ParamLayout& layout) {
+    const CompiledScene scene = make_kernel(KernelKind::Render, layout, body, &shader_layout);
     Result<CompileResult> compiled = compile_glsl(scene);
     REQUIRE_MESSAGE(compiled.ok(), compiled.error_text());
-    Status checked = check_reflection(compiled->spirv, scene);
-    CHECK_MESSAGE(checked.ok(), checked.error_text());
+    const Status checked = check_reflection(compiled->spirv, scene);
+    return checked.ok() ? std::string() : checked.error_text();
+  };
+
+  SUBCASE("agreeing layout passes") {
+    CHECK(complaint(shader_layout).empty());
   }
   SUBCASE("an extra field in the layout") {
     ParamLayout layout = colour_layout();
     layout.add("extra", FieldType::Vec4);
-    const CompiledScene scene = make_kernel(KernelKind::Render, layout, body, &shader_layout);
-    Result<CompileResult> compiled = compile_glsl(scene);
-    REQUIRE(compiled.ok());
-    Status checked = check_reflection(compiled->spirv, scene);
-    REQUIRE(!checked.ok());
-    CHECK(contains(checked.error_text(), "'extra'"));
+    CHECK(contains(complaint(layout), "'extra'"));
   }
   SUBCASE("fields in another order: both offsets are named") {
     ParamLayout layout;
     layout.add("colour", FieldType::Vec3);  // offset 0, shader has it at 16
     layout.add("gain", FieldType::Float);   // offset 12, shader has it at 0
-    const CompiledScene scene = make_kernel(KernelKind::Render, layout, body, &shader_layout);
-    Result<CompileResult> compiled = compile_glsl(scene);
-    REQUIRE(compiled.ok());
-    Status checked = check_reflection(compiled->spirv, scene);
-    REQUIRE(!checked.ok());
-    const std::string text = checked.error_text();
+    const std::string text = complaint(layout);
     CHECK(contains(text, "'colour': shader offset 16, layout offset 0"));
     CHECK(contains(text, "'gain': shader offset 0, layout offset 12"));
   }
@@ -484,12 +479,7 @@ TEST_CASE("vk: reflection catches a C++ layout that disagrees with the shader") 
     ParamLayout layout;
     layout.add("gain", FieldType::Int);
     layout.add("colour", FieldType::Vec3);
-    const CompiledScene scene = make_kernel(KernelKind::Render, layout, body, &shader_layout);
-    Result<CompileResult> compiled = compile_glsl(scene);
-    REQUIRE(compiled.ok());
-    Status checked = check_reflection(compiled->spirv, scene);
-    REQUIRE(!checked.ok());
-    CHECK(contains(checked.error_text(), "'gain': shader type float, layout type int"));
+    CHECK(contains(complaint(layout), "'gain': shader type float, layout type int"));
   }
 }
 
