@@ -167,23 +167,84 @@ const char* spirv_origin_name(SpirvOrigin origin) {
   return "?";
 }
 
+// lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation (up to
+// a second for a large scene). One workgroup with sample_count 0 (nothing touched) moves that
+// cost here, out of the first pass, and off the render thread when prepare_program runs on a
+// worker. It binds a descriptor set of its own with stand-in resources, as the renderer's set may
+// be rewritten meanwhile (resize); a set from an identically defined layout is compatible.
+// llvmpipe specialises the compiled code on the bound image's static state, which includes
+// whether each dimension is a power of two: a stand-in of another kind makes the first real
+// dispatch compile all over again (docs/PERFORMANCE.md). So the stand-in matches the
+// accumulation image's power-of-two-ness, at 1 or 3 pixels a side.
+Result<double> Renderer::Internals::warm_up(VkPipeline pipeline, VkDeviceSize param_bytes) {
+  const auto dispatch_start = std::chrono::steady_clock::now();
+  Result<KernelLayout> warm_layout = create_kernel_layout(vk.vk_device());
+  if (!warm_layout) return warm_layout.errors();
+  auto stand_in_extent = [](std::uint32_t n) {
+    return (n & (n - 1)) == 0 ? 1u : 3u;
+  };
+  Result<StorageImage> warm_image =
+      vk.create_storage_image(stand_in_extent(image.width), stand_in_extent(image.height), VK_FORMAT_R32G32B32A32_SFLOAT);
+  if (!warm_image) return warm_image.errors();
+  const VkDeviceSize scratch_bytes = std::max<VkDeviceSize>({param_bytes, kStatsBytes, 16});
+  Result<ParamBuffer> scratch = create_param_buffer(vk, scratch_bytes);
+  if (!scratch) return scratch.errors();
+  KernelBindings stand_ins;
+  stand_ins.accumulation = warm_image->view.get();
+  bind_params(stand_ins, *scratch);
+  stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
+  stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
+  write_kernel_bindings(vk.vk_device(), warm_layout->set, stand_ins);
+  Status warmed = vk.submit_and_wait([&](VkCommandBuffer cmd) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout.pipeline_layout.get(), 0,
+                            1, &warm_layout->set, 0, nullptr);
+    si::PushConstants push{};
+    push.tile_size[0] = push.tile_size[1] = 1;
+    push.image_size[0] = push.image_size[1] = 1;
+    vkCmdPushConstants(cmd, layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                       sizeof(push), &push);
+    vkCmdDispatch(cmd, 1, 1, 1);
+  });
+  if (!warmed) return warmed.errors();
+  return ms_since(dispatch_start);
+}
+
+Status Renderer::Internals::add_debug_pipeline(Program& p) {
+  // Specialization constant 0 is DEBUG_VIEWS (kernels/render_kernel.glsl), a bool: 32 bits.
+  const VkBool32 on = VK_TRUE;
+  const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  VkSpecializationInfo info{};
+  info.mapEntryCount = 1;
+  info.pMapEntries = &entry;
+  info.dataSize = sizeof on;
+  info.pData = &on;
+  const auto pipeline_start = std::chrono::steady_clock::now();
+  Result<UniquePipeline> debug = create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), p.spirv, &info);
+  if (!debug) return debug.errors();
+  p.pipeline_ms += ms_since(pipeline_start);
+  ++pipelines_created;
+  Result<double> warmed = warm_up(debug->get(), p.layout.size_bytes());
+  if (!warmed) return warmed.errors();
+  p.first_dispatch_ms += *warmed;
+  p.debug_pipeline = std::move(debug.value());
+  return Ok{};
+}
+
+// The pipeline of the current view, warmed: a view that was not the one prepare_program found
+// (a key in the viewer) is made or warmed at its first pass.
 Result<VkPipeline> Renderer::Internals::view_pipeline() {
-  if (view == 0) return program.pipeline.get();
-  if (!program.debug_pipeline) {
-    // Specialization constant 0 is DEBUG_VIEWS (kernels/render_kernel.glsl), a bool: 32 bits.
-    const VkBool32 on = VK_TRUE;
-    const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-    VkSpecializationInfo info{};
-    info.mapEntryCount = 1;
-    info.pMapEntries = &entry;
-    info.dataSize = sizeof on;
-    info.pData = &on;
-    Result<UniquePipeline> debug =
-        create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), program.spirv, &info);
-    if (!debug) return debug.errors();
-    program.debug_pipeline = std::move(debug.value());
-    ++pipelines_created;
+  if (view == 0) {
+    if (!program.pipeline_warm) {
+      Result<double> warmed = warm_up(program.pipeline.get(), program.layout.size_bytes());
+      if (!warmed) return warmed.errors();
+      program.first_dispatch_ms += *warmed;
+      program.pipeline_warm = true;
+    }
+    return program.pipeline.get();
   }
+  if (!program.debug_pipeline)
+    if (Status s = add_debug_pipeline(program); !s) return s.errors();
   return program.debug_pipeline.get();
 }
 
@@ -238,6 +299,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
     return s.errors();
   }
   auto in = std::make_unique<Internals>(context, options);
+  in->view = options.view;
   in->full_width = width;
   in->full_height = height;
   in->reset_adaptive_sizes();
@@ -383,48 +445,16 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   next.spirv = std::move(*spirv);  // for the debug views' pipeline, made later
   ++in.pipelines_created;
 
-  // lavapipe compiles the shader with LLVM at the first dispatch, not at pipeline creation (up to
-  // a second for a large scene). One workgroup with sample_count 0 (nothing touched) moves that
-  // cost here, out of the first pass and off the render thread when this runs on a worker. It
-  // binds a descriptor set of its own with stand-in resources, as the renderer's set may be
-  // rewritten meanwhile (resize); a set from an identically defined layout is compatible.
-  // llvmpipe specialises the compiled code on the bound image's static state, which includes
-  // whether each dimension is a power of two: a stand-in of another kind makes the first real
-  // dispatch compile all over again (docs/PERFORMANCE.md). So the stand-in
-  // matches the accumulation image's power-of-two-ness, at 1 or 3 pixels a side.
-  const auto dispatch_start = std::chrono::steady_clock::now();
-  Result<KernelLayout> warm_layout = create_kernel_layout(in.vk.vk_device());
-  if (!warm_layout) return warm_layout.errors();
-  auto stand_in_extent = [](std::uint32_t n) {
-    return (n & (n - 1)) == 0 ? 1u : 3u;
-  };
-  Result<StorageImage> warm_image =
-      in.vk.create_storage_image(stand_in_extent(in.image.width), stand_in_extent(in.image.height),
-                                 VK_FORMAT_R32G32B32A32_SFLOAT);
-  if (!warm_image) return warm_image.errors();
-  const VkDeviceSize scratch_bytes =
-      std::max<VkDeviceSize>({scene.layout.size_bytes(), kStatsBytes, 16});
-  Result<ParamBuffer> scratch = create_param_buffer(in.vk, scratch_bytes);
-  if (!scratch) return scratch.errors();
-  KernelBindings stand_ins;
-  stand_ins.accumulation = warm_image->view.get();
-  bind_params(stand_ins, *scratch);
-  stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
-  stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
-  write_kernel_bindings(in.vk.vk_device(), warm_layout->set, stand_ins);
-  Status warmed = in.vk.submit_and_wait([&](VkCommandBuffer cmd) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, next.pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, in.layout.pipeline_layout.get(), 0,
-                            1, &warm_layout->set, 0, nullptr);
-    si::PushConstants push{};
-    push.tile_size[0] = push.tile_size[1] = 1;
-    push.image_size[0] = push.image_size[1] = 1;
-    vkCmdPushConstants(cmd, in.layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                       sizeof(push), &push);
-    vkCmdDispatch(cmd, 1, 1, 1);
-  });
-  if (!warmed) return warmed.errors();
-  next.first_dispatch_ms = ms_since(dispatch_start);
+  // Only the pipeline of the view now is warmed (or, for a debug view, made): a render of another
+  // view would spend the compile for nothing.
+  if (in.view == 0) {
+    Result<double> warmed = in.warm_up(next.pipeline.get(), scene.layout.size_bytes());
+    if (!warmed) return warmed.errors();
+    next.first_dispatch_ms = *warmed;
+    next.pipeline_warm = true;
+  } else if (Status s = in.add_debug_pipeline(next); !s) {
+    return s.errors();
+  }
   return out;
 }
 

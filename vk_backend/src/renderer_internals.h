@@ -45,7 +45,9 @@ struct Renderer::Internals {
 
   struct Program {
     UniquePipeline pipeline;        // the beauty view's: no debug code (DEBUG_VIEWS false)
-    // The debug views' (DEBUG_VIEWS true), made from `spirv` when a debug view first renders.
+    bool pipeline_warm = false;     // its warm-up dispatch is done (warm_up)
+    // The debug views' (DEBUG_VIEWS true), made from `spirv` and warmed when a debug view is the
+    // view at prepare_program, or else when one first renders.
     UniquePipeline debug_pipeline;
     std::vector<std::uint32_t> spirv;
     std::uint64_t key = 0;  // source hash
@@ -84,7 +86,8 @@ struct Renderer::Internals {
   };
   AtomicCacheStats cache_stats;  // prepare_program may run on another thread
 
-  std::uint32_t view = 0;
+  // The debug view; prepare_program (on any thread) warms the pipeline of the view it finds.
+  std::atomic<std::uint32_t> view = 0;
   std::uint32_t samples_done = 0;
   // A pass that render_tiles has begun: the next tile to render (0 = none begun) and the samples
   // each of its tiles takes. samples_done counts the pass once its last tile is done.
@@ -109,6 +112,11 @@ struct Renderer::Internals {
 
   // The pipeline for the current view: the debug one, created on first use, for any view but 0.
   Result<VkPipeline> view_pipeline();
+  // Makes and warms `p`'s debug-views pipeline, booking its times to p.
+  Status add_debug_pipeline(Program& p);
+  // One dispatch of `pipeline` that touches nothing, on stand-in resources: where lavapipe
+  // compiles it (see renderer.cpp). Its milliseconds.
+  Result<double> warm_up(VkPipeline pipeline, VkDeviceSize param_bytes);
   // Records the pending clear of the image, the moments and the counters, if any. Returns
   // whether it did.
   bool record_pending_clear(VkCommandBuffer cmd);

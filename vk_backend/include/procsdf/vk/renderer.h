@@ -58,6 +58,9 @@ struct RendererOptions {
   // process skips glslang. cache_dir "" = default_cache_dir(); false = the memory cache only.
   bool disk_cache = true;
   std::string cache_dir;
+  // The debug view the renderer starts in (set_view): its pipeline is the one prepared and
+  // warmed, so a render of that view compiles nothing in its first pass.
+  std::uint32_t view = 0;
 };
 
 struct RenderCallbacks {
