@@ -1,10 +1,9 @@
 # The procsdf command: render, view, devices, nodes. Links core and vk_backend; only `view` uses
 # GLFW, and only after it has checked for a display.
-# The viewer's window-free parts (camera moves, file watching, the program worker) and the
-# commands' interrupt handling and PNG text are a library of their own, so the tests can link
-# them without GLFW.
-add_library(procsdf_viewer_support STATIC orbit_camera.cpp scene_watcher.cpp program_worker.cpp interrupt.cpp
-)
+# The viewer's window-free parts (camera moves, file watching; the live-edit state machine is the
+# API's LiveSession) and the commands' interrupt handling and PNG text are a library of their own,
+# so the tests can link them without GLFW.
+add_library(procsdf_viewer_support STATIC orbit_camera.cpp scene_watcher.cpp interrupt.cpp)
 target_include_directories(procsdf_viewer_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(procsdf_viewer_support PUBLIC procsdf_vk procsdf_core Threads::Threads)
 

@@ -207,7 +207,8 @@ int render_command(int argc, char** argv) {
   options.crop = *part;
   options.disk_cache = !no_cache;
   options.generic = generic;
-  Result<Renderer> api = unless_interrupted([&] { return Renderer::create(scene, options); });
+  Result<Renderer> api =
+      unless_interrupted([&] { return Renderer::create(scene, std::move(compiled).value(), options); });
   if (!api) {
     print_errors(api.errors());
     return 1;

@@ -1,8 +1,9 @@
 // procsdf view: a window that converges while the scene file is edited. It adds a swapchain
-// (vk::Presenter), input and file watching to the same Renderer `procsdf render` uses, nothing
-// else. Each frame renders as many samples (or tiles of a pass) as fit a frame budget, then
-// presents; camera moves and parameter edits are parameter-buffer writes; structural edits
-// compile on a worker thread while the old image keeps showing. Every event is logged on stderr ("view: ...") so tests can follow.
+// (vk::Presenter), input and file watching to the API's LiveSession (procsdf/procsdf.h), which
+// holds the live edit: camera moves and parameter edits are parameter-buffer writes; structural
+// edits show at once in the generic program, or keep the old image, while the scene's own kernel
+// compiles on a worker thread. Each frame renders as many samples (or tiles of a pass) as fit a
+// frame budget, then presents. Every event is logged on stderr ("view: ...") so tests can follow.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <optional>
 #include <string>
 
 #define GLFW_INCLUDE_VULKAN
@@ -22,11 +22,11 @@
 #include "orbit_camera.h"
 #include "procsdf/generator.h"
 #include "procsdf/image.h"
+#include "procsdf/procsdf.h"
 #include "procsdf/scene_io.h"
 #include "procsdf/vk/context.h"
 #include "procsdf/vk/presenter.h"
 #include "procsdf/vk/renderer.h"
-#include "program_worker.h"
 #include "scene_watcher.h"
 
 namespace procsdf::cli {
@@ -39,15 +39,6 @@ constexpr double kPollIntervalMs = 100;   // scene file mtime polling
 constexpr double kTitleIntervalMs = 250;  // title updates (X round trips) at most this often
 constexpr std::uint32_t kViewCount = 5;   // debug views 0 (beauty) .. 4
 constexpr double kExposureStep = 0.5;     // stops per key press
-// While the generic program shows a structural edit, the scene's own kernel starts compiling this
-// long after the edit (the compile holds the queue, and an edit made in steps compiles once).
-constexpr int kOwnKernelDelayMs = 300;
-
-GeneratorOptions generic_options() {
-  GeneratorOptions options;
-  options.generic = true;
-  return options;
-}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -149,31 +140,6 @@ struct GlfwSession {
   }
 };
 
-// The scene the renderer shows, and the edit waiting for its new program, if any.
-struct LiveScene {
-  Scene scene;              // the camera in it is the interactive one
-  CompiledScene compiled;   // the renderer's current program: the layout parameters pack into
-  Camera file_camera;       // the camera as the file last said, to tell a file edit from a drag
-  bool in_error = false;    // the last reload failed; the next good one says "recovered"
-
-  struct Pending {
-    Scene scene;
-    CompiledScene compiled;
-    Clock::time_point since;
-    bool started = false;
-    Clock::time_point start_after;  // while the generic program shows the edit: a moment later
-  };
-  std::optional<Pending> pending;  // a structural edit whose program is being (or to be) built
-  // The generic program (GeneratorOptions::generic): built on the worker once the first image is
-  // up and kept warm in the renderer, it shows a structural edit of built-in types at once, while
-  // the scene's own kernel compiles. `compiled` is it while `shows_generic`.
-  bool shows_generic = false;
-  bool generic_wanted = true;      // build (or rebuild) it when the worker is free
-  bool generic_broken = false;     // its build failed on this device: never again
-  std::uint64_t generic_job = 0;   // the source hash of the worker's generic build, or 0
-  std::string generic_refusal;     // why the live scene has no generic program, as last logged
-};
-
 OutputSettings output_settings(const Scene& scene, double exposure_offset) {
   OutputSettings out;
   out.exposure = scene.render.exposure + exposure_offset;
@@ -225,21 +191,21 @@ int view_command(int argc, char** argv) {
     for (const Diagnostic& d : loaded.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
   }
-  LiveScene live;
-  live.scene = std::move(loaded).value();
-  live.file_camera = live.scene.camera;
+  Scene scene = std::move(loaded).value();
+  // The camera as the file last said, to tell a file edit from a drag.
+  Camera file_camera = scene.camera;
+  // Generated here, before the window opens, so a scene the generator refuses opens none.
   const auto compile_start = Clock::now();
-  Result<CompiledScene> compiled = compile_scene(live.scene);
+  Result<CompiledScene> compiled = compile_scene(scene);
   if (!compiled) {
     for (const Diagnostic& d : compiled.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
   }
-  live.compiled = std::move(compiled).value();
   const double generator_ms = ms_between(compile_start, Clock::now());
-  const int initial_width = width_arg.value_or(live.scene.render.width);
-  const int initial_height = height_arg.value_or(live.scene.render.height);
+  const int initial_width = width_arg.value_or(scene.render.width);
+  const int initial_height = height_arg.value_or(scene.render.height);
   const std::uint32_t max_samples =
-      static_cast<std::uint32_t>(max_samples_arg.value_or(live.scene.render.samples));
+      static_cast<std::uint32_t>(max_samples_arg.value_or(scene.render.samples));
 
   GlfwSession glfw;
   glfwSetErrorCallback(on_glfw_error);
@@ -274,30 +240,38 @@ int view_command(int argc, char** argv) {
     fb_height = initial_height;
   }
 
-  vk::ContextOptions options;
+  RendererOptions options;
   options.device = device.value_or("");
   options.validation = validation;
   options.presentation = true;
   std::uint32_t extension_count = 0;
   const char** extensions = glfwGetRequiredInstanceExtensions(&extension_count);
   for (std::uint32_t i = 0; i < extension_count; ++i) options.instance_extensions.emplace_back(extensions[i]);
-  auto context = vk::VulkanContext::create(options);
-  if (!context) {
-    for (const Diagnostic& d : context.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
-    return 1;
-  }
   // Small tiles, so a frame can stop after a part of the image where one pass is too slow for
   // the frame budget; on lavapipe tiles of any size cost the same per pixel.
-  vk::RendererOptions renderer_options;
-  renderer_options.tile_size = 64;
-  auto renderer = vk::Renderer::create(**context, live.compiled, fb_width, fb_height, renderer_options);
-  if (!renderer) {
-    for (const Diagnostic& d : renderer.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+  options.tile_size = 64;
+  Result<LiveSession> session = [&]() -> Result<LiveSession> {
+    Scene sized = scene;  // the image is the window's framebuffer
+    sized.render.width = fb_width;
+    sized.render.height = fb_height;
+    Result<Renderer> renderer = Renderer::create(sized, std::move(compiled).value(), options);
+    if (!renderer) return renderer.errors();
+    // glfwPostEmptyEvent may be called from any thread; it ends the main loop's event wait so a
+    // finished program is swapped in at once.
+    LiveSessionOptions live_options;
+    live_options.on_build_done = [] { glfwPostEmptyEvent(); };
+    return LiveSession::create(std::move(renderer).value(), std::move(live_options));
+  }();
+  if (!session) {
+    for (const Diagnostic& d : session.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
   }
-  vk::Renderer& r = **renderer;
+  LiveSession& live = *session;
+  vk::VulkanContext& context = live.renderer().context();
+  vk::Renderer& r = live.renderer().backend();
+  // After the session: destroyed before it (and its context).
   auto presenter = vk::Presenter::create(
-      **context,
+      context,
       [&](VkInstance instance, VkSurfaceKHR* surface) {
         return glfwCreateWindowSurface(instance, glfw.window, nullptr, surface);
       },
@@ -307,16 +281,13 @@ int view_command(int argc, char** argv) {
     return 1;
   }
   vk::Presenter& screen = **presenter;
-  // After the renderer: destroyed (joined) before it. glfwPostEmptyEvent may be called from any
-  // thread; it ends the main loop's event wait so the program is swapped in at once.
-  ProgramWorker worker(r, [] { glfwPostEmptyEvent(); });
   SceneWatcher watcher(scene_path);
-  watcher.set_custom_files(live.scene.custom);
+  watcher.set_custom_files(scene.custom);
 
   int window_x = 0, window_y = 0;
   glfwGetWindowPos(glfw.window, &window_x, &window_y);
   log_line(std::to_string(fb_width) + "x" + std::to_string(fb_height) + " on " +
-           (*context)->device().name + " (" + screen.describe() + "), window at " +
+           context.device().name + " (" + screen.describe() + "), window at " +
            std::to_string(window_x) + "," + std::to_string(window_y) + ", max " +
            std::to_string(max_samples) + " samples");
   {
@@ -354,185 +325,38 @@ int view_command(int argc, char** argv) {
   std::string last_title_text;
   bool run = true;
 
-  // A parameter buffer write of the live scene's values: camera moves and parameter edits.
-  auto push_parameters = [&]() -> bool {
-    Result<ParamBlock> block = pack_parameters(live.scene, live.compiled);
-    if (!block) {
-      report(block.errors(), title_error);
-      return false;
-    }
-    if (Status s = r.update_params(*block); !s) {
-      report(s.errors(), title_error);
-      return false;
-    }
-    live.compiled.params = std::move(block.value());
-    if (live.pending) {
-      live.pending->scene.camera = live.scene.camera;
-      if (auto p = pack_parameters(live.pending->scene, live.pending->compiled)) {
-        live.pending->compiled.params = std::move(p.value());
-      }
-    }
-    return true;
-  };
-
-  auto reload = [&] {
-    const auto start = Clock::now();
-    Result<Scene> next_loaded = load_scene_file(scene_path, load_options);
-    if (!next_loaded) {
-      report(next_loaded.errors(), title_error);
-      live.in_error = true;
-      dirty = true;
-      return;
-    }
-    Scene next = std::move(next_loaded).value();
-    watcher.set_custom_files(next.custom);
-    // A camera the file did not change stays where the user dragged it.
-    if (next.camera == live.file_camera) {
-      next.camera = live.scene.camera;
-    } else {
-      live.file_camera = next.camera;
-    }
-    Result<CompiledScene> next_compiled = compile_scene(next);
-    if (!next_compiled) {
-      report(next_compiled.errors(), title_error);
-      live.in_error = true;
-      dirty = true;
-      return;
-    }
-    if (live.in_error) {
-      log_line("recovered: " + scene_path + " loads again");
-      live.in_error = false;
-    }
-    title_error.clear();
-    dirty = true;
-    // While the generic program shows a structure whose own kernel is still to come, the edit is
-    // measured against that kernel: equal, it is a parameter edit of the generic program too.
-    if (live.shows_generic && live.pending && next_compiled->source == live.pending->compiled.source) {
-      Result<CompiledScene> generic = compile_scene(next, generic_options());
-      if (!generic) return;  // it took the structure a moment ago; nothing else changed
-      const bool values_changed = next_compiled->params != live.pending->compiled.params;
-      live.pending->scene = next;
-      live.pending->compiled = std::move(next_compiled).value();
-      live.scene = std::move(next);
-      live.compiled = std::move(generic).value();
-      if (values_changed) {
-        if (Status s = r.set_program(live.compiled); !s) {
-          report(s.errors(), title_error);
-          return;
-        }
-        log_line("parameters updated");
-      }
-      return;
-    }
-    const bool same_structure = next_compiled->source_hash == live.compiled.source_hash &&
-                                next_compiled->source == live.compiled.source;
-    if (same_structure) {
-      live.pending.reset();  // an edit back to the current structure cancels a pending one
-      const bool values_changed = next_compiled->params != live.compiled.params;
-      live.scene = std::move(next);
-      live.compiled = std::move(next_compiled).value();
-      if (values_changed) {
-        if (Status s = r.update_params(live.compiled.params); !s) {
-          report(s.errors(), title_error);
-          return;
-        }
-        log_line("parameters updated");
-      }
-      return;
-    }
-    // The generic program, when warm, shows the new structure now: a new parameter block and
-    // nothing compiled. The scene's own kernel follows a moment later, so an edit made in quick
-    // steps compiles once, at its end.
-    if (Result<CompiledScene> generic = compile_scene(next, generic_options()); generic && r.is_warm(*generic)) {
-      if (Status s = r.set_program(*generic); s) {
-        live.pending = LiveScene::Pending{next, std::move(next_compiled).value(), start, false,
-                                          Clock::now() + std::chrono::milliseconds(kOwnKernelDelayMs)};
-        live.scene = std::move(next);
-        live.compiled = std::move(generic).value();
-        live.shows_generic = true;
-        restart_frame_share();
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "structure changed; showing it with the generic program in %.1f ms, its own kernel compiles next",
-                      ms_between(start, Clock::now()));
-        log_line(text);
-        return;
-      } else {
-        report(s.errors(), title_error);
-      }
-    }
-    live.pending = LiveScene::Pending{std::move(next), std::move(next_compiled).value(), start, false, start};
-    log_line("structure changed; compiling in the background");
-  };
-
-  // Collects a finished program build and swaps it in, and starts the next one wanted.
-  auto service_worker = [&] {
-    if (std::optional<ProgramWorker::Finished> done = worker.take(); done && done->source_hash == live.generic_job) {
-      live.generic_job = 0;
-      if (!done->program) {
-        // The device cannot build it (it needs subgroup votes): edits compile, as without it.
-        live.generic_broken = true;
-        log_line("the generic program does not build here (" + done->program.errors().front().format() +
-                 "); structural edits compile");
-      } else {
-        r.keep_warm(std::move(done->program.value()));
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "generic program ready in %.0f ms: structural edits of built-in types show at once", done->ms);
-        log_line(text);
-      }
-      dirty = true;
-    } else if (done) {
-      const bool current = live.pending && live.pending->started &&
-                           done->source_hash == live.pending->compiled.source_hash;
-      if (current) {
-        LiveScene::Pending pending = std::move(*live.pending);
-        live.pending.reset();
-        const auto swap_start = Clock::now();
-        if (!done->program) {
-          report(done->program.errors(), title_error);  // bad custom GLSL and the like
-        } else if (Status s = r.set_program(std::move(done->program.value())); !s) {
-          report(s.errors(), title_error);
-        } else {
-          live.scene = std::move(pending.scene);
-          live.compiled = std::move(pending.compiled);
-          live.shows_generic = false;
+  // What the session did, logged, and shown in the title when it is an error.
+  auto log_events = [&] {
+    for (const LiveEvent& e : live.take_events()) {
+      switch (e.kind) {
+        case LiveEvent::Kind::Error: report(e.errors, title_error); break;
+        case LiveEvent::Kind::Recovered: log_line("recovered: " + scene_path + " loads again"); break;
+        case LiveEvent::Kind::ShowingGeneric:
+        case LiveEvent::Kind::Swapped:
           restart_frame_share();
-          live.generic_wanted = true;  // still warm, unless four other programs pushed it out
-          // Values edited (or camera moved) while the program was building are the newest.
-          if (Status p = r.update_params(live.compiled.params); !p) report(p.errors(), title_error);
-          // The swap includes the warm-up dispatch, where lavapipe compiles the shader (LLVM).
-          char text[160];
-          std::snprintf(text, sizeof text,
-                        "recompiled in %.0f ms (off the render loop: glslang %.1f, pipeline %.1f, "
-                        "first dispatch %.1f; swap %.1f)",
-                        ms_between(pending.since, Clock::now()), r.stats().glslang_ms,
-                        r.stats().pipeline_ms, r.stats().first_dispatch_ms,
-                        ms_between(swap_start, Clock::now()));
-          log_line(text);
-        }
-        dirty = true;
+          log_line(e.describe());
+          break;
+        default: log_line(e.describe()); break;
       }
-      // Otherwise the job was for an edit superseded since; its program is dropped here.
+      dirty = true;
     }
-    if (live.pending && !live.pending->started && !worker.busy() && Clock::now() >= live.pending->start_after) {
-      live.pending->started = true;
-      worker.start(live.pending->compiled);
-    }
-    // The generic program, once the first sample of the image is up (its build holds the queue).
-    if (live.generic_wanted && !live.generic_broken && !live.pending && !worker.busy() && r.samples_done() > 0) {
-      live.generic_wanted = false;
-      Result<CompiledScene> generic = compile_scene(live.scene, generic_options());
-      if (!generic) {
-        const std::string why = generic.errors().front().format();
-        if (why != live.generic_refusal) log_line("no generic program for this scene (" + why + "); structural edits compile");
-        live.generic_refusal = why;
-      } else if (!r.is_warm(*generic)) {
-        live.generic_refusal.clear();
-        live.generic_job = generic->source_hash;
-        worker.start(std::move(generic).value());
+  };
+
+  // The scene file (or a custom file it names) changed.
+  auto reload = [&] {
+    Result<Scene> next = load_scene_file(scene_path, load_options);
+    if (next) {
+      watcher.set_custom_files(next->custom);
+      // A camera the file did not change stays where the user dragged it.
+      if (next->camera == file_camera) {
+        next->camera = live.scene().camera;
+      } else {
+        file_camera = next->camera;
       }
     }
+    if (live.set_scene(next) != LiveEdit::Refused) title_error.clear();
+    dirty = true;
+    log_events();
   };
 
   while (run && !glfwWindowShouldClose(glfw.window) && !stop_requested) {
@@ -540,11 +364,11 @@ int view_command(int argc, char** argv) {
     // While the worker builds a program it holds the queue for the warm-up dispatch (on lavapipe
     // the LLVM compile, up to a second): the loop then only takes input and polls files, and the
     // window keeps the last image, so nothing here waits for the queue.
-    const bool building = worker.busy();
+    const bool building = live.building();
     const bool refining = !paused && r.samples_done() < max_samples && !building;
     // Idle (converged, paused or building): sleep in the event wait instead of spinning, waking
     // for input, for the worker's end (glfwPostEmptyEvent) and for the next file poll.
-    if (refining || (dirty && !building) || (live.pending && !live.pending->started)) {
+    if (refining || (dirty && !building) || live.build_waiting()) {
       glfwPollEvents();
     } else {
       glfwWaitEventsTimeout(kPollIntervalMs / 1000.0);
@@ -567,25 +391,30 @@ int view_command(int argc, char** argv) {
       dirty = true;
     }
     bool camera_moved = false;
+    Camera camera = live.scene().camera;
     if (input.orbit_dx != 0 || input.orbit_dy != 0) {
       // A drag across the window's width turns the camera half way round.
       const double scale = M_PI / std::max(1, r.width());
-      orbit_camera(live.scene.camera, input.orbit_dx * scale, input.orbit_dy * scale);
+      orbit_camera(camera, input.orbit_dx * scale, input.orbit_dy * scale);
       camera_moved = true;
     }
     if (input.pan_dx != 0 || input.pan_dy != 0) {
       const double scale = 1.0 / std::max(1, r.height());
-      pan_camera(live.scene.camera, input.pan_dx * scale, input.pan_dy * scale);
+      pan_camera(camera, input.pan_dx * scale, input.pan_dy * scale);
       camera_moved = true;
     }
     if (input.zoom != 0) {
-      zoom_camera(live.scene.camera, input.zoom);
+      zoom_camera(camera, input.zoom);
       camera_moved = true;
     }
     input.orbit_dx = input.orbit_dy = input.pan_dx = input.pan_dy = input.zoom = 0;
-    if (camera_moved && push_parameters()) dirty = true;
+    if (camera_moved) {
+      // A parameter-buffer write; the camera of a structure on its way moves with it.
+      if (Status s = live.set_camera(camera); s) dirty = true;
+      else report(s.errors(), title_error);
+    }
     for (; input.print_camera > 0; --input.print_camera) {
-      std::printf("%s\n", camera_to_json(live.scene.camera).c_str());
+      std::printf("%s\n", camera_to_json(live.scene().camera).c_str());
       std::fflush(stdout);
     }
     if (input.reset > 0) {
@@ -605,7 +434,7 @@ int view_command(int argc, char** argv) {
       exposure_offset += kExposureStep * input.exposure_steps;
       input.exposure_steps = 0;
       char text[64];
-      std::snprintf(text, sizeof text, "exposure %+.1f stops", live.scene.render.exposure + exposure_offset);
+      std::snprintf(text, sizeof text, "exposure %+.1f stops", live.scene().render.exposure + exposure_offset);
       log_line(text);
       dirty = true;  // a display change only: the samples stay
     }
@@ -625,7 +454,7 @@ int view_command(int argc, char** argv) {
         path = stem + name;
       } while (std::filesystem::exists(path));
       Result<ImageRGBA32F> image = r.read_image();
-      Status saved = image ? save_image(*image, path, output_settings(live.scene, exposure_offset))
+      Status saved = image ? save_image(*image, path, output_settings(live.scene(), exposure_offset))
                            : Status(image.errors());
       if (saved) log_line("saved " + path + " (" + std::to_string(r.samples_done()) + " samples)");
       else report(saved.errors(), title_error);
@@ -636,11 +465,12 @@ int view_command(int argc, char** argv) {
       last_poll = Clock::now();
       if (watcher.poll()) reload();
     }
-    service_worker();
+    live.poll();
+    log_events();
 
     // ---- render ----
     const std::uint32_t done_before = r.samples_done();
-    if (done_before < max_samples && !paused && !worker.busy()) {
+    if (done_before < max_samples && !paused && !live.building()) {
       reached_logged = false;
       const std::uint32_t samples = std::min(per_frame_samples, max_samples - done_before);
       Result<vk::TileProgress> step = r.render_tiles(samples, per_frame_tiles);
@@ -671,9 +501,9 @@ int view_command(int argc, char** argv) {
     }
 
     // ---- present ----
-    if (dirty && !worker.busy()) {
+    if (dirty && !live.building()) {
       const auto present_start = Clock::now();
-      if (Status s = screen.present(r, output_settings(live.scene, exposure_offset)); !s) {
+      if (Status s = screen.present(r, output_settings(live.scene(), exposure_offset)); !s) {
         report(s.errors(), title_error);
         run = false;  // a lost surface or device cannot come back
       }
@@ -696,7 +526,7 @@ int view_command(int argc, char** argv) {
       std::string title = base_title + stats;
       if (view != 0) title += " - view " + std::to_string(view);
       if (paused) title += " - paused";
-      if (live.pending) title += live.shows_generic ? " - generic program, compiling" : " - compiling";
+      if (live.compiling()) title += live.shows_generic() ? " - generic program, compiling" : " - compiling";
       if (!title_error.empty()) title += " - ERROR " + first_line(title_error);
       if (title != last_title_text) {
         glfwSetWindowTitle(glfw.window, title.c_str());
@@ -706,11 +536,11 @@ int view_command(int argc, char** argv) {
   }
 
   int status = 0;
-  if ((*context)->validation_error_count() > 0) {
-    for (const std::string& e : (*context)->validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
+  if (context.validation_error_count() > 0) {
+    for (const std::string& e : context.validation_errors()) std::fprintf(stderr, "validation: %s\n", e.c_str());
     status = 1;
   }
-  if (worker.busy()) {
+  if (live.building()) {
     // A pipeline compile cannot be cut short and the worker holds the renderer, so destroying it
     // would wait for the compile (a minute for a large structure on lavapipe). Quit without it:
     // the window, the device's memory and the thread go with the process.

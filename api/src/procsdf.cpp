@@ -7,6 +7,7 @@
 
 #include "procsdf/generator.h"
 #include "procsdf/vk/context.h"
+#include "renderer_state.h"
 
 namespace procsdf {
 
@@ -117,14 +118,6 @@ Result<Scene> SceneBuilder::build() const {
 
 // ---- Renderer -------------------------------------------------------------------------------
 
-struct Renderer::State {
-  std::unique_ptr<vk::VulkanContext> context;
-  std::unique_ptr<vk::Renderer> renderer;  // declared after context: destroyed before it
-  Scene scene;
-  CompiledScene compiled;  // the current program: its layout packs parameter edits
-  GeneratorOptions generator;
-};
-
 Renderer::Renderer(std::unique_ptr<State> state) : state_(std::move(state)) {}
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
@@ -136,12 +129,22 @@ Result<Renderer> Renderer::create(const Scene& scene, const RendererOptions& opt
   generator.generic = options.generic;
   Result<CompiledScene> compiled = compile_scene(scene, generator);
   if (!compiled) return compiled.errors();
+  return create(scene, std::move(compiled).value(), options);
+}
 
+Result<Renderer> Renderer::create(const Scene& scene, CompiledScene program, const RendererOptions& options) {
+  if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
+  if (program.generic != options.generic)
+    return make_error(std::string("Renderer::create: the program given is ") +
+                      (program.generic ? "the generic program" : "the scene's own kernel") +
+                      ", and RendererOptions::generic says " + (options.generic ? "generic" : "own"));
   auto state = std::make_unique<State>();
-  state->generator = generator;
+  state->generator.generic = options.generic;
   vk::ContextOptions context_options;
   context_options.device = options.device;
   context_options.validation = options.validation;
+  context_options.instance_extensions = options.instance_extensions;
+  context_options.presentation = options.presentation;
   auto context = vk::VulkanContext::create(context_options);
   if (!context) return context.errors();
   state->context = std::move(context.value());
@@ -151,12 +154,12 @@ Result<Renderer> Renderer::create(const Scene& scene, const RendererOptions& opt
   renderer_options.crop = options.crop;
   renderer_options.disk_cache = options.disk_cache;
   renderer_options.cache_dir = options.cache_dir;
-  auto renderer = vk::Renderer::create(*state->context, *compiled, scene.render.width,
+  auto renderer = vk::Renderer::create(*state->context, program, scene.render.width,
                                        scene.render.height, renderer_options);
   if (!renderer) return renderer.errors();
   state->renderer = std::move(renderer.value());
   state->scene = scene;
-  state->compiled = std::move(compiled.value());
+  state->compiled = std::move(program);
   return Renderer(std::move(state));
 }
 
@@ -179,9 +182,13 @@ Status Renderer::set_scene(const Scene& scene) {
   if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
   Result<CompiledScene> compiled = compile_scene(scene, state_->generator);
   if (!compiled) return compiled.errors();
-  // Same source (the same structure, or any structure in the generic program): set_program only
-  // writes the parameter buffer.
-  if (Status s = state_->renderer->set_program(*compiled); !s) return s;
+  // Values only: a buffer write (which restarts accumulation even when they are equal, as
+  // documented). Otherwise set_program, which compiles only a source it has not built: the
+  // generic program given another structure takes a new block and nothing else.
+  const bool values_only = classify_edit(state_->compiled, *compiled) != EditKind::Structure;
+  Status shown = values_only ? state_->renderer->update_params(compiled->params)
+                             : state_->renderer->set_program(*compiled);
+  if (!shown) return shown;
   state_->scene = scene;
   state_->compiled = std::move(compiled.value());
   return Ok{};

@@ -9,6 +9,7 @@
 // advanced layer for programs that want statistics, debug views or the device itself.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -18,6 +19,7 @@
 
 #include <glm/glm.hpp>
 
+#include "procsdf/compiled_scene.h"
 #include "procsdf/diagnostics.h"
 #include "procsdf/image.h"
 #include "procsdf/image_parts.h"
@@ -98,8 +100,14 @@ struct RendererOptions {
   std::string cache_dir;
   // The generic program (GeneratorOptions::generic): one kernel for every scene of built-in types,
   // so set_scene with another structure compiles nothing. Slower per sample than the scene's own
-  // kernel; a scene it cannot take (custom types) fails with the reason.
+  // kernel; a scene it cannot take (custom types) fails with the reason. A LiveSession refuses
+  // it: the session shows the generic program itself, only while a scene's own kernel compiles.
   bool generic = false;
+  // For a program that shows the image in a window of its own (vk::Presenter, as `procsdf view`
+  // does): the instance extensions its window system needs (GLFW: glfwGetRequiredInstanceExtensions)
+  // and the swapchain on the device, which then must have one. Headless use leaves both empty.
+  std::vector<std::string> instance_extensions;
+  bool presentation = false;
 };
 
 // progress(done, total) after each pass; cancelled() asked after each pass (true stops early,
@@ -119,6 +127,9 @@ class Renderer {
   // Compiles `scene` and prepares it on a device. Fails with the scene's diagnostics, or "no
   // Vulkan driver" / the devices there are when none fits options.device.
   static Result<Renderer> create(const Scene& scene, const RendererOptions& options = {});
+  // The same with the program already generated: compile_scene(scene) (GeneratorOptions::generic
+  // as options.generic), for a caller that generated it first (to time it, or to dump its source).
+  static Result<Renderer> create(const Scene& scene, CompiledScene program, const RendererOptions& options);
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
   ~Renderer();
@@ -154,7 +165,130 @@ class Renderer {
   struct State;
 
  private:
+  friend class LiveSession;  // it edits the scene and program shown
   explicit Renderer(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+// ---- Live editing ---------------------------------------------------------------------------
+//
+// A LiveSession is a Renderer whose scene is edited while it renders, as `procsdf view` edits the
+// scene file: each new scene is shown as soon as it can be without stopping the owner's loop.
+//   values only (a parameter, the camera): a parameter-buffer write, nothing compiled;
+//   another structure of built-in types: shown at once by the generic program (a kernel for every
+//     such scene, built on a worker thread once the first sample is up and kept warm), while the
+//     scene's own, faster kernel compiles on the worker and is swapped in when built;
+//   another structure with custom types: compiled on the worker while the old scene shows;
+//   a scene that does not load or generate, or whose kernel does not compile: the old scene stays,
+//     the error is reported with its file and line, and the next good scene recovers.
+// The session has no window and no thread of the owner's: the owner calls set_scene when it has a
+// new scene and poll() once a frame (or whenever it likes), renders when !building(), and takes
+// the events to show what happened.
+//   Result<LiveSession> live = LiveSession::create(scene);
+//   live->set_scene(load_scene_file("scene.json"));  // after the file changed
+//   live->poll();
+//   for (const LiveEvent& e : live->take_events()) std::puts(e.describe().c_str());
+//   if (!live->building()) live->renderer().render(1);
+
+// What LiveSession::set_scene made of a new scene.
+enum class LiveEdit {
+  Refused,         // it did not load or generate: the scene shown stays, and the session is in
+                   // error until a good one comes (an Error event says why, where)
+  Failed,          // it generated, but the device would not show it (an Error event says why)
+  Unchanged,       // the same structure and values as the scene shown (or on its way)
+  Values,          // values only: a parameter-buffer write, nothing compiled
+  ShowingGeneric,  // another structure, shown now by the generic program; its own kernel compiles next
+  Compiling,       // another structure the generic program cannot show (custom types, or the
+                   // generic program not built yet): the old scene shows until its kernel is built
+};
+
+// One thing a LiveSession did, in order; what `procsdf view` logs as one "view: ..." line.
+struct LiveEvent {
+  enum class Kind {
+    ParametersUpdated,      // a values-only edit was written
+    ShowingGeneric,         // ms: from the edit until the generic program showed it
+    CompilingInBackground,  // a structure the generic program cannot show went to the worker
+    Swapped,                // the edited scene's own kernel is current; ms: from the edit,
+                            // swap_ms: the swap on the owner's thread, and the build's times
+    GenericReady,           // the generic program is built and warm; ms: its build
+    GenericUnavailable,     // the device cannot build the generic program (reason): never again
+    NoGenericForScene,      // the scene shown has types the generic program cannot take (reason)
+    Error,                  // errors: a scene refused, a kernel that did not compile, a failed write
+    Recovered,              // the first good scene after a refused one
+  };
+  Kind kind = Kind::Error;
+  double ms = 0;
+  double swap_ms = 0;
+  double glslang_ms = 0, pipeline_ms = 0, first_dispatch_ms = 0;  // Swapped (vk::RenderStats)
+  Diagnostics errors;  // Error
+  std::string reason;  // GenericUnavailable, NoGenericForScene: the first diagnostic, formatted
+  // What happened, as `procsdf view` logs it (an Error: one "error: FILE:LINE: ..." line for
+  // each diagnostic).
+  std::string describe() const;
+};
+
+struct LiveSessionOptions {
+  // Build the generic program (once the first sample is up) to show structural edits of built-in
+  // types at once. False: every structural edit waits for its own kernel.
+  bool generic_stand_in = true;
+  // While the generic program shows a structural edit, the scene's own kernel starts compiling
+  // this long after the edit: the compile holds the device queue for its warm-up, and an edit made
+  // in quick steps compiles once, at its end.
+  std::chrono::milliseconds own_kernel_delay{300};
+  // Runs on the worker thread when a build finishes; a viewer wakes its event wait here so that
+  // poll() comes at once. Must be thread-safe and quick.
+  std::function<void()> on_build_done;
+};
+
+class LiveSession {
+ public:
+  // A renderer of `scene` (Renderer::create) taken over by a session.
+  static Result<LiveSession> create(const Scene& scene, const RendererOptions& options = {},
+                                    LiveSessionOptions live = {});
+  // Takes over `renderer` (one made without RendererOptions::generic; such a one is refused).
+  static Result<LiveSession> create(Renderer renderer, LiveSessionOptions live = {});
+  LiveSession(LiveSession&&) noexcept;
+  LiveSession& operator=(LiveSession&&) noexcept;
+  // Waits for a build that is running (a large structure on lavapipe: up to a minute); a program
+  // that must not wait checks building() and ends its process instead.
+  ~LiveSession();
+
+  // Shows `scene` as soon as it can be (see LiveEdit); validated first. The overload with a load's
+  // result takes its errors as a refused scene, so a file that stops loading is reported and its
+  // fix recovers.
+  LiveEdit set_scene(const Scene& scene);
+  LiveEdit set_scene(const Result<Scene>& loaded);
+  // Moves the camera of the scene shown, and of one on its way: a parameter-buffer write.
+  Status set_camera(const Camera& camera);
+  // Collects a finished build and swaps it in, and starts the next build wanted (the scene's own
+  // kernel once its delay has passed; the generic program once a sample of the image is done).
+  void poll();
+  // The events since the last call, oldest first.
+  std::vector<LiveEvent> take_events();
+
+  // The worker is building a program. Its warm-up dispatch holds the device queue, so the owner's
+  // own submissions would wait: a frame loop renders and presents only when this is false.
+  bool building() const;
+  // A structural edit is on its way (its kernel being built, or waiting to be).
+  bool compiling() const;
+  // A structural edit waits for its build to start: poll() again soon rather than sleeping long.
+  bool build_waiting() const;
+  // The generic program shows a structure whose own kernel is still to come.
+  bool shows_generic() const;
+  // The last scene given was refused; the next good one recovers.
+  bool in_error() const;
+
+  // The scene shown (while the generic program shows an edit, the edited scene).
+  const Scene& scene() const;
+  // The renderer: render, read and save through it, and backend() for statistics and the rest.
+  // Change its scene through the session only: the renderer's own set_scene and set_parameter do
+  // not know of a build on its way.
+  Renderer& renderer();
+
+  struct State;
+
+ private:
+  explicit LiveSession(std::unique_ptr<State> state);
   std::unique_ptr<State> state_;
 };
 

@@ -1,6 +1,7 @@
 // Builds a new program for a structural scene edit on a worker thread (glslang, reflection check,
-// pipeline creation: Renderer::prepare_program), so the view keeps rendering and presenting the
-// old program meanwhile. One job at a time; the render thread collects the result and swaps it in.
+// pipeline creation: vk::Renderer::prepare_program), so a LiveSession's owner keeps rendering and
+// presenting the old program meanwhile. One job at a time; the owner's thread collects the result
+// and swaps it in. Private to the API library (live_session.cpp).
 #pragma once
 
 #include <atomic>
@@ -13,11 +14,11 @@
 #include "procsdf/compiled_scene.h"
 #include "procsdf/vk/renderer.h"
 
-namespace procsdf::cli {
+namespace procsdf {
 
 class ProgramWorker {
  public:
-  // `on_done` runs on the worker thread when a job finishes (the viewer wakes its event wait).
+  // `on_done` runs on the worker thread when a job finishes (a viewer wakes its event wait).
   explicit ProgramWorker(vk::Renderer& renderer, std::function<void()> on_done = {})
       : renderer_(renderer), on_done_(std::move(on_done)) {}
   ~ProgramWorker();  // waits for a running job: it uses the renderer
@@ -44,4 +45,4 @@ class ProgramWorker {
   std::optional<Finished> result_;  // written by the worker before done_, read after
 };
 
-}  // namespace procsdf::cli
+}  // namespace procsdf

@@ -1,7 +1,7 @@
 // The worker thread of ProgramWorker.
 #include "program_worker.h"
 
-namespace procsdf::cli {
+namespace procsdf {
 
 ProgramWorker::~ProgramWorker() {
   if (thread_.joinable()) thread_.join();
@@ -29,4 +29,4 @@ std::optional<ProgramWorker::Finished> ProgramWorker::take() {
   return out;
 }
 
-}  // namespace procsdf::cli
+}  // namespace procsdf
