@@ -181,6 +181,24 @@ double time_to_reach(const std::vector<Point>& points, double threshold) {
   return -1;
 }
 
+// A scene of the suite at the bench's image size: what every measurement starts from.
+Result<Scene> load_at_bench_size(const fs::path& file, const BenchSettings& b, const LoadOptions& load_options) {
+  Result<Scene> loaded = load_scene_file(file.string(), load_options);
+  if (!loaded) return loaded.errors();
+  loaded->render.width = b.width;
+  loaded->render.height = b.height;
+  return loaded;
+}
+
+// A renderer of `scene`'s own kernel at the bench's size, on the context all the bench's
+// renderers share (one context: its creation stays out of every figure).
+Result<std::unique_ptr<vk::Renderer>> own_kernel_renderer(vk::VulkanContext& context, const Scene& scene,
+                                                          const BenchSettings& b, const vk::RendererOptions& options) {
+  Result<CompiledScene> kernel = compile_scene(scene);
+  if (!kernel) return kernel.errors();
+  return vk::Renderer::create(context, *kernel, b.width, b.height, options);
+}
+
 // The converged image of one hit threshold: two halves with their own seeds, so their noise is
 // independent of each other's and of the measured render's. Rendered with culling as the scene
 // sets it (on by default), plain steps and no adaptive sampling: culling changes no pixel beyond
@@ -238,11 +256,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
                                              const std::vector<Switches>& configs, const fs::path& cache_dir,
                                              std::FILE* csv, const std::string& settings_text,
                                              const LoadOptions& load_options, double& footprint_bias) {
-  Result<Scene> loaded = load_scene_file(file.string(), load_options);
+  Result<Scene> loaded = load_at_bench_size(file, b, load_options);
   if (!loaded) return loaded.errors();
-  Scene scene = std::move(loaded).value();
-  scene.render.width = b.width;
-  scene.render.height = b.height;
+  const Scene scene = std::move(loaded).value();
   vk::RendererOptions renderer_options;
   renderer_options.disk_cache = b.disk_cache;
   const std::string name = file.stem().string();
@@ -276,9 +292,7 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     Result<const Reference*> own_reference = reference_for(config.footprint);
     if (!own_reference) return own_reference.errors();
     const Reference& reference = **own_reference;
-    Result<CompiledScene> kernel = compile_scene(variant);
-    if (!kernel) return kernel.errors();
-    auto created = vk::Renderer::create(context, *kernel, b.width, b.height, renderer_options);
+    auto created = own_kernel_renderer(context, variant, b, renderer_options);
     if (!created) return created.errors();
     vk::Renderer& renderer = **created;
     {
@@ -462,17 +476,13 @@ Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::pat
   for (const bool on : {true, false}) {
     std::unique_ptr<vk::Renderer> renderers[2];
     for (int k = 0; k < 2; ++k) {
-      Result<Scene> loaded = load_scene_file((k == 0 ? many_file : few_file).string(), load_options);
+      Result<Scene> loaded = load_at_bench_size(k == 0 ? many_file : few_file, b, load_options);
       if (!loaded) return loaded.errors();
       Scene scene = std::move(loaded).value();
-      scene.render.width = b.width;
-      scene.render.height = b.height;
       apply_switches(on ? Switches{"", true, true, true, false} : Switches{"", false, false, false, false}, b, scene);
-      Result<CompiledScene> kernel = compile_scene(scene);
-      if (!kernel) return kernel.errors();
       vk::RendererOptions options;
       options.disk_cache = b.disk_cache;
-      auto created = vk::Renderer::create(context, *kernel, b.width, b.height, options);
+      auto created = own_kernel_renderer(context, scene, b, options);
       if (!created) return created.errors();
       renderers[k] = std::move(created).value();
     }
@@ -513,11 +523,9 @@ struct EditTiming {
 
 Result<std::vector<EditTiming>> measure_edits(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
                                               const LoadOptions& load_options, const fs::path& cache_dir) {
-  Result<Scene> loaded = load_scene_file(file.string(), load_options);
+  Result<Scene> loaded = load_at_bench_size(file, b, load_options);
   if (!loaded) return loaded.errors();
-  Scene before = std::move(loaded).value();
-  before.render.width = b.width;
-  before.render.height = b.height;
+  const Scene before = std::move(loaded).value();
   Scene after = before;
   auto smooth = std::find_if(after.nodes.begin(), after.nodes.end(), [](const Node& n) { return n.type == "smooth_union"; });
   if (smooth == after.nodes.end())
