@@ -14,3 +14,5 @@ add_executable(animation animation.cpp)  # move a parameter over frames, write a
 target_link_libraries(animation PRIVATE procsdf::procsdf)
 add_executable(custom_node custom_node.cpp)  # a custom GLSL node type from a string
 target_link_libraries(custom_node PRIVATE procsdf::procsdf)
+add_executable(live_edit live_edit.cpp)  # a LiveSession: a structural edit shown at once, then its own kernel
+target_link_libraries(live_edit PRIVATE procsdf::procsdf)
