@@ -154,6 +154,47 @@ void report(const Diagnostics& errors, std::string& title_error) {
 
 std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
 
+// Each frame's share of work, adapted to the frame budget: samples per pixel, and tiles of the pass.
+struct FrameShare {
+  std::uint32_t samples = 1;
+  std::uint32_t tiles = 4;
+
+  // Another program costs another time per sample: the share starts small again.
+  void restart() {
+    samples = 1;
+    tiles = 1;
+  }
+
+  // Work in tile-samples: when a whole pass fits the budget, the frame takes several samples of
+  // every tile; when not (lavapipe at 640x480), one sample of as many tiles as fit. Measured on
+  // this frame and, to damp noise on a shared machine, grown at most 2x.
+  void adapt(const vk::TileProgress& step, std::uint32_t tile_count, double present_ms) {
+    const double units = double(step.tiles) * step.samples;
+    const double total = tile_count;
+    const double budget = std::max(kFrameBudgetMs - present_ms, kFrameBudgetMs / 5);
+    const double capacity = step.ms > 0 ? budget * units / step.ms : 2 * units;
+    if (capacity >= total) {
+      tiles = tile_count;
+      samples = static_cast<std::uint32_t>(std::clamp(std::floor(capacity / total), 1.0, 2.0 * samples));
+    } else {
+      samples = 1;
+      tiles = static_cast<std::uint32_t>(std::clamp(std::floor(capacity), 1.0, 2.0 * std::max(tiles, 1u)));
+    }
+  }
+};
+
+// SCENE-view-NNN.png in the working folder, the first NNN after `saved_count` not taken.
+std::string next_save_path(const std::string& scene_path, int& saved_count) {
+  const std::string stem = std::filesystem::path(scene_path).stem().string();
+  std::string path;
+  do {
+    char name[32];
+    std::snprintf(name, sizeof name, "-view-%03d.png", ++saved_count);
+    path = stem + name;
+  } while (std::filesystem::exists(path));
+  return path;
+}
+
 }  // namespace
 
 int view_command(int argc, char** argv) {
@@ -311,14 +352,7 @@ int view_command(int argc, char** argv) {
   bool dirty = true;  // the window needs a present
   std::string title_error;
   int saved_count = 0;
-  // Each frame's share of work, adapted to the budget: samples per pixel, and tiles of the pass.
-  std::uint32_t per_frame_samples = 1;
-  std::uint32_t per_frame_tiles = 4;
-  // Another program costs another time per sample: the share starts small again.
-  auto restart_frame_share = [&] {
-    per_frame_samples = 1;
-    per_frame_tiles = 1;
-  };
+  FrameShare share;
   double frame_ms = 0, render_ms = 0, present_ms = 0, msamples_per_s = 0;
   auto last_poll = Clock::now();
   auto last_title = Clock::now() - std::chrono::seconds(1);
@@ -333,7 +367,7 @@ int view_command(int argc, char** argv) {
         case LiveEvent::Kind::Recovered: log_line("recovered: " + scene_path + " loads again"); break;
         case LiveEvent::Kind::ShowingGeneric:
         case LiveEvent::Kind::Swapped:
-          restart_frame_share();
+          share.restart();
           log_line(e.describe());
           break;
         default: log_line(e.describe()); break;
@@ -446,13 +480,7 @@ int view_command(int argc, char** argv) {
     input.pause = 0;
     if (input.save > 0) {
       input.save = 0;
-      const std::string stem = std::filesystem::path(scene_path).stem().string();
-      std::string path;
-      do {
-        char name[32];
-        std::snprintf(name, sizeof name, "-view-%03d.png", ++saved_count);
-        path = stem + name;
-      } while (std::filesystem::exists(path));
+      const std::string path = next_save_path(scene_path, saved_count);
       Result<ImageRGBA32F> image = r.read_image();
       Status saved = image ? save_image(*image, path, output_settings(live.scene(), exposure_offset))
                            : Status(image.errors());
@@ -472,30 +500,17 @@ int view_command(int argc, char** argv) {
     const std::uint32_t done_before = r.samples_done();
     if (done_before < max_samples && !paused && !live.building()) {
       reached_logged = false;
-      const std::uint32_t samples = std::min(per_frame_samples, max_samples - done_before);
-      Result<vk::TileProgress> step = r.render_tiles(samples, per_frame_tiles);
+      const std::uint32_t samples = std::min(share.samples, max_samples - done_before);
+      Result<vk::TileProgress> step = r.render_tiles(samples, share.tiles);
       if (!step) {
         report(step.errors(), title_error);
         paused = true;  // a failing device would fail every frame; wait for the user
       } else {
-        // Work in tile-samples: when a whole pass fits the budget, the frame takes several
-        // samples of every tile; when not (lavapipe at 640x480), one sample of as many tiles as
-        // fit. Measured on this frame and, to damp noise on a shared machine, grown at most 2x.
         const double units = double(step->tiles) * step->samples;
-        const double total = r.tile_count();
         render_ms = step->ms;
-        msamples_per_s = render_ms > 0 ? double(r.width()) * r.height() * units / total / (render_ms * 1e3) : 0;
-        const double budget = std::max(kFrameBudgetMs - present_ms, kFrameBudgetMs / 5);
-        const double capacity = render_ms > 0 ? budget * units / render_ms : 2 * units;
-        if (capacity >= total) {
-          per_frame_tiles = r.tile_count();
-          per_frame_samples = static_cast<std::uint32_t>(
-              std::clamp(std::floor(capacity / total), 1.0, 2.0 * per_frame_samples));
-        } else {
-          per_frame_samples = 1;
-          per_frame_tiles = static_cast<std::uint32_t>(
-              std::clamp(std::floor(capacity), 1.0, 2.0 * std::max(per_frame_tiles, 1u)));
-        }
+        msamples_per_s =
+            render_ms > 0 ? double(r.width()) * r.height() * units / r.tile_count() / (render_ms * 1e3) : 0;
+        share.adapt(*step, r.tile_count(), present_ms);
       }
       dirty = true;
     }

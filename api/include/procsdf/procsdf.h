@@ -181,9 +181,9 @@ class Renderer {
 //   another structure with custom types: compiled on the worker while the old scene shows;
 //   a scene that does not load or generate, or whose kernel does not compile: the old scene stays,
 //     the error is reported with its file and line, and the next good scene recovers.
-// The session has no window and no thread of the owner's: the owner calls set_scene when it has a
-// new scene and poll() once a frame (or whenever it likes), renders when !building(), and takes
-// the events to show what happened.
+// The session has no window and never blocks its owner's loop: the owner calls set_scene when it
+// has a new scene and poll() once a frame (or whenever it likes), renders when !building(), and
+// takes the events to show what happened.
 //   Result<LiveSession> live = LiveSession::create(scene);
 //   live->set_scene(load_scene_file("scene.json"));  // after the file changed
 //   live->poll();
