@@ -207,6 +207,7 @@ int render_command(int argc, char** argv) {
   options.crop = *part;
   options.disk_cache = !no_cache;
   options.generic = generic;
+  options.view = view;
   Result<Renderer> api =
       unless_interrupted([&] { return Renderer::create(scene, std::move(compiled).value(), options); });
   if (!api) {
@@ -215,7 +216,6 @@ int render_command(int argc, char** argv) {
   }
   vk::Renderer* renderer = &api->backend();
   vk::VulkanContext* context = &api->context();
-  renderer->set_view(view);
   auto print_warnings = [&] {
     for (const std::string& w : renderer->take_warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   };

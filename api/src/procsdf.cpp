@@ -154,6 +154,7 @@ Result<Renderer> Renderer::create(const Scene& scene, CompiledScene program, con
   renderer_options.crop = options.crop;
   renderer_options.disk_cache = options.disk_cache;
   renderer_options.cache_dir = options.cache_dir;
+  renderer_options.view = options.view;
   auto renderer = vk::Renderer::create(*state->context, program, scene.render.width,
                                        scene.render.height, renderer_options);
   if (!renderer) return renderer.errors();

@@ -108,6 +108,9 @@ struct RendererOptions {
   // and the swapchain on the device, which then must have one. Headless use leaves both empty.
   std::vector<std::string> instance_extensions;
   bool presentation = false;
+  // The debug view to start in (0 beauty, 1 normals, 2 depth, 3 steps, 4 albedo; backend().
+  // set_view changes it): its pipeline is the one compiled ahead of the first pass.
+  std::uint32_t view = 0;
 };
 
 // progress(done, total) after each pass; cancelled() asked after each pass (true stops early,
@@ -121,7 +124,8 @@ struct ImageSRGB8 {
   std::vector<unsigned char> pixels;  // RGBA, row 0 at the top; alpha 255
 };
 
-// One scene on one device. Move-only; owns its Vulkan context (see create_shared for several).
+// One scene on one device. Move-only; owns its Vulkan context (several renderers on one device:
+// the advanced layer, procsdf/vk/renderer.h, over one vk::VulkanContext).
 class Renderer {
  public:
   // Compiles `scene` and prepares it on a device. Fails with the scene's diagnostics, or "no
