@@ -168,6 +168,25 @@ TEST_CASE("render: a parameter edit changes the image without a new pipeline") {
   test::check_validation_clean(*context);
 }
 
+// A render of a debug view compiles the debug pipeline before its first pass (the warm-up), not
+// in it: a renderer made in that view has both pipelines at once, and its passes add none.
+TEST_CASE("render: a renderer made in a debug view has that view's pipeline before its first pass") {
+  auto context = test::make_context();
+  Scene scene = test::load_sample("default.json");
+  auto compiled = compile_scene(scene);
+  REQUIRE(compiled.ok());
+  vk::RendererOptions options;
+  options.view = 1;  // normals
+  auto renderer = vk::Renderer::create(*context, *compiled, 24, 16, options);
+  REQUIRE(renderer.ok());
+  vk::Renderer& r = **renderer;
+  CHECK(r.pipelines_created() == 2);  // the beauty pipeline, and the debug views', made and warmed
+  REQUIRE(r.render(2).ok());
+  CHECK(r.pipelines_created() == 2);
+  CHECK(r.stats().first_dispatch_ms > 0);
+  test::check_validation_clean(*context);
+}
+
 TEST_CASE("render: the same scene and seed give the same image - another seed does not") {
   auto context = test::make_context();
   Scene scene = test::load_sample("default.json");
