@@ -79,7 +79,7 @@ for i in 0 1; do
 done
 keep="part-0.png part-1.png part-0.png.json"
 refused "merge -o over a part" "\"$procsdf\" merge -o part-0.png part-*.png" "the merged image would replace part 1"
-refused "merge -o over a sidecar" "\"$procsdf\" merge -o part-0.png.json part-*.png" "expected a path ending in .png or .hdr"
+refused "merge -o over a sidecar" "\"$procsdf\" merge -o part-0.png.json part-*.png" "expected a path ending in .png, .hdr or .pfm"
 ln -s part-1.png.json link.png
 refused "merge -o a link to a sidecar" "\"$procsdf\" merge -o link.png part-*.png" "the sidecar of part 2"
 # A render writing a part's sidecar over its scene (part image named after the scene).
@@ -91,11 +91,11 @@ refused "render --tile whose sidecar would replace the scene" \
 
 # Checked before the work.
 keep=""
-refused "render -o out.jpg" "\"$procsdf\" render scene.json -o out.jpg" "expected a path ending in .png or .hdr"
+refused "render -o out.jpg" "\"$procsdf\" render scene.json -o out.jpg" "expected a path ending in .png, .hdr or .pfm"
 refused "render into a missing folder" "\"$procsdf\" render scene.json -o nowhere/out.png" \
   "its folder 'nowhere' does not exist"
 [ -e nowhere ] && fail "render made the folder nowhere/"
-refused "merge -o x.jpg" "\"$procsdf\" merge -o x.jpg part-*.png" "expected a path ending in .png or .hdr"
+refused "merge -o x.jpg" "\"$procsdf\" merge -o x.jpg part-*.png" "expected a path ending in .png, .hdr or .pfm"
 refused "merge PNG parts into an HDR" "\"$procsdf\" merge -o x.hdr part-*.png" "merges from '.hdr' parts only"
 [ -e x.hdr ] && fail "merge wrote x.hdr from PNG parts"
 refused "bench --csv into a missing folder" "\"$procsdf\" bench --quick --csv $work/nonexistent/x.csv" \

@@ -24,18 +24,21 @@ if(differ)
   message(FATAL_ERROR "the merged tiles differ from the full render (${WORK}/merged.png vs full.png)")
 endif()
 
-# Linear parts: HDR tiles merge into the full render's HDR file byte for byte.
-run(${PROCSDF} render ${common} -o ${WORK}/full.hdr)
-set(hdr_parts)
-foreach(i 0 1 2)
-  run(${PROCSDF} render ${common} --tile ${i}/3 -o ${WORK}/part${i}.hdr)
-  list(APPEND hdr_parts ${WORK}/part${i}.hdr)
+# Linear parts: HDR and PFM tiles merge into the full render's file of their format byte for byte.
+foreach(format hdr pfm)
+  run(${PROCSDF} render ${common} -o ${WORK}/full.${format})
+  set(linear_parts)
+  foreach(i 0 1 2)
+    run(${PROCSDF} render ${common} --tile ${i}/3 -o ${WORK}/part${i}.${format})
+    list(APPEND linear_parts ${WORK}/part${i}.${format})
+  endforeach()
+  run(${PROCSDF} merge -o ${WORK}/merged.${format} ${linear_parts})
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/full.${format} ${WORK}/merged.${format}
+                  RESULT_VARIABLE differ)
+  if(differ)
+    message(FATAL_ERROR "the merged ${format} tiles differ from the full ${format} render")
+  endif()
 endforeach()
-run(${PROCSDF} merge -o ${WORK}/merged.hdr ${hdr_parts})
-execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/full.hdr ${WORK}/merged.hdr RESULT_VARIABLE differ)
-if(differ)
-  message(FATAL_ERROR "the merged HDR tiles differ from the full HDR render")
-endif()
 
 # Parts of another render do not merge: another seed, or another frame of a sequence.
 run(${PROCSDF} render ${common} --seed 9 --tile 1/4 -o ${WORK}/other_seed.png)

@@ -152,7 +152,7 @@ TEST_CASE("api: a loaded scene renders and reads back as linear and 8-bit sRGB a
   CHECK(fs::file_size(dir / "a.png") > 0);
   Status bad = r.save((dir / "a.tiff").string());
   REQUIRE_FALSE(bad.ok());
-  CHECK(contains(bad.error_text(), "expected a path ending in .png or .hdr"));
+  CHECK(contains(bad.error_text(), "expected a path ending in .png, .hdr or .pfm"));
   check_clean(r);
 }
 

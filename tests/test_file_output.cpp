@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -155,7 +156,7 @@ TEST_CASE("files: outputs are checked before the work") {
   CHECK(check_output_path((dir / "a.HDR").string(), images, "the image").ok());
   Status jpg = check_output_path((dir / "a.jpg").string(), images, "the image");
   REQUIRE_FALSE(jpg.ok());
-  CHECK(contains(jpg.error_text(), "cannot write the image as '.jpg'; expected a path ending in .png or .hdr"));
+  CHECK(contains(jpg.error_text(), "cannot write the image as '.jpg'; expected a path ending in .png, .hdr or .pfm"));
   Status none = check_output_path((dir / "a").string(), images, "the image");
   REQUIRE_FALSE(none.ok());
   CHECK(contains(none.error_text(), "(no extension)"));
@@ -320,6 +321,50 @@ std::vector<std::string> write_parts(const fs::path& dir, const ImageRGBA32F& fu
 
 }  // namespace
 
+// PFM keeps the renderer's floats exactly (HDR keeps 8 bits of mantissa): decoding a written PFM
+// gives back every float's bits, rows in order; and PFM parts merge into the full PFM byte for byte.
+TEST_CASE("images: a PFM holds the image's floats exactly - and its parts merge into the full PFM byte for byte") {
+  const fs::path dir = fresh_dir("pfm_parts");
+  const ImageRGBA32F full = synthetic_image(37, 23, 9);
+  REQUIRE(save_image(full, (dir / "full.pfm").string(), {}).ok());
+  const std::string bytes = bytes_of(dir / "full.pfm");
+  CHECK(bytes.rfind("PF\n37 23\n-1.0\n", 0) == 0);
+  int w = 0, h = 0;
+  Result<std::vector<float>> rgb = decode_pfm_rgb(bytes, w, h);
+  REQUIRE_MESSAGE(rgb.ok(), rgb.error_text());
+  REQUIRE(w == 37);
+  REQUIRE(h == 23);
+  std::size_t differing = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::memcmp(&(*rgb)[(std::size_t(y) * w + x) * 3 + c], &full.at(x, y)[c], 4) != 0) ++differing;
+  CHECK(differing == 0);
+
+  const std::vector<std::string> parts = write_parts(dir, full, ".pfm");
+  Status merged = merge_parts(parts, (dir / "merged.pfm").string());
+  INFO(merged.error_text());
+  REQUIRE(merged.ok());
+  CHECK(bytes_of(dir / "merged.pfm") == bytes);
+
+  // Damaged files are errors that say what is wrong, never a read past the bytes.
+  CHECK(contains(decode_pfm_rgb("Pf\n2 2\n-1.0\n", w, h).error_text(), "greyscale"));
+  CHECK(contains(decode_pfm_rgb("P6\n2 2\n255\n", w, h).error_text(), "not a PFM"));
+  CHECK(contains(decode_pfm_rgb("PF\n0 2\n-1.0\n", w, h).error_text(), "expected a size of 1 to"));
+  CHECK(contains(decode_pfm_rgb("PF\n2 2\n-1.0\n" + std::string(47, '\0'), w, h).error_text(), "needs 48"));
+  CHECK(contains(decode_pfm_rgb(bytes.substr(0, bytes.size() / 2), w, h).error_text(), "bytes of pixels"));
+  // A big-endian file (positive scale) reads the same floats.
+  std::string big = "PF\n1 1\n1.0\n";
+  for (float f : {1.5f, -2.0f, 0.25f}) {
+    std::uint32_t word;
+    std::memcpy(&word, &f, 4);
+    for (int k = 3; k >= 0; --k) big += char((word >> (8 * k)) & 0xff);
+  }
+  Result<std::vector<float>> one = decode_pfm_rgb(big, w, h);
+  REQUIRE(one.ok());
+  CHECK(*one == std::vector<float>{1.5f, -2.0f, 0.25f});
+}
+
 TEST_CASE("parts: linear HDR parts merge into the full image's HDR file byte for byte") {
   const fs::path dir = fresh_dir("hdr_parts");
   const ImageRGBA32F full = synthetic_image(37, 23, 5);
@@ -339,7 +384,7 @@ TEST_CASE("parts: linear HDR parts merge into the full image's HDR file byte for
   CHECK(contains(cross.error_text(), "a '.hdr' merges from '.hdr' parts only"));
   Status jpg = merge_parts(png, (dir / "x.jpg").string());
   REQUIRE_FALSE(jpg.ok());
-  CHECK(contains(jpg.error_text(), "expected a path ending in .png or .hdr"));
+  CHECK(contains(jpg.error_text(), "expected a path ending in .png, .hdr or .pfm"));
   CHECK_FALSE(fs::exists(dir / "cross.hdr"));
   CHECK_FALSE(fs::exists(dir / "x.jpg"));
 }

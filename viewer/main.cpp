@@ -18,7 +18,7 @@ struct CommandHelp {
 
 const CommandHelp kCommands[] = {
     {"render",
-     "  render SCENE -o OUT.png   render a scene (.json or .procsdf) to a PNG (or .hdr, linear)\n"
+     "  render SCENE -o OUT.png   render a scene (.json or .procsdf) to a PNG (or .hdr, .pfm: linear)\n"
      "      --width W --height H  image size (default: the scene's render block)\n"
      "      --samples N --seed S  samples per pixel and sampler seed (default: the scene's)\n"
      "      --device D            Vulkan device: index or part of its name (see `devices`)\n"
@@ -52,8 +52,8 @@ const CommandHelp kCommands[] = {
      true},
     {"merge",
      "  merge -o OUT.png PARTS... assemble the parts of render --crop / --tile into one image: PNG\n"
-     "                            parts into a .png, HDR parts into a .hdr, byte for byte; parts of\n"
-     "                            another scene, frame, seed or device are refused\n"
+     "                            parts into a .png, HDR into a .hdr, PFM into a .pfm, byte for byte;\n"
+     "                            parts of another scene, frame, seed or device are refused\n"
      "      --mixed-devices       take parts rendered on different devices\n",
      false},
     {"devices", "  devices                   list the Vulkan devices and which one is chosen by default\n", false},

@@ -1,4 +1,4 @@
-// procsdf merge: assembles the parts written by `render --crop` / `render --tile I/N` (PNG or HDR
+// procsdf merge: assembles the parts written by `render --crop` / `render --tile I/N` (PNG, HDR or PFM
 // images with sidecars) into the full image, byte for byte, refusing parts that do not belong
 // together.
 #include <cstdio>
@@ -31,7 +31,7 @@ int merge_command(int argc, char** argv) {
     parts.push_back(a);
   }
   if (!out_path || parts.empty()) {
-    std::fprintf(stderr, "usage: procsdf merge -o FULL.png PART.png... (or -o FULL.hdr PART.hdr...) [--mixed-devices]\n");
+    std::fprintf(stderr, "usage: procsdf merge -o FULL.png PART.png... (or .hdr, .pfm parts into the same) [--mixed-devices]\n");
     return 2;
   }
   if (Status s = check_output_path(*out_path, image_extensions(), "the merged image"); !s) {

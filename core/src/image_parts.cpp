@@ -1,4 +1,4 @@
-// Crop and tile rectangles, part sidecars (JSON) and the merge of PNG or HDR parts (stb_image).
+// Crop and tile rectangles, part sidecars (JSON) and the merge of PNG, HDR (stb_image) or PFM parts.
 #include "procsdf/image_parts.h"
 
 #include "procsdf/file_output.h"
@@ -9,7 +9,9 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -168,6 +170,48 @@ std::string disagreement(const PartPlacement& a, const PartPlacement& first, boo
 }
 
 
+// A part's pixels, packed RGB (8-bit for PNG, floats for HDR and PFM), checked to be the size of
+// its sidecar's crop `r`. The size is read first, so a damaged part cannot make the decoder
+// allocate more than the (bounded) crop.
+Result<std::vector<unsigned char>> read_part_pixels(const std::string& path, const std::string& format, const PixelRect& r) {
+  auto wrong_size = [&](int w, int h) {
+    return make_error("the part is " + std::to_string(w) + "x" + std::to_string(h) + "; its sidecar says crop " +
+                          rect_text(r),
+                      path);
+  };
+  if (format == ".pfm") {
+    const std::uint64_t most = 64 + std::uint64_t(r.width()) * std::uint64_t(r.height()) * 12;
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec) return make_error("cannot read the part: " + ec.message(), path);
+    if (size > most) return make_error("the part is " + std::to_string(size) + " bytes, more than its sidecar's crop " +
+                                           rect_text(r) + " takes as a PFM",
+                                       path);
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && !in.eof()) return make_error("cannot read the part: " + std::string(std::strerror(errno)), path);
+    int w = 0, h = 0;
+    Result<std::vector<float>> rgb = decode_pfm_rgb(bytes, w, h);
+    if (!rgb) return make_error("cannot read the part: " + rgb.errors().front().message, path);
+    if (w != r.width() || h != r.height()) return wrong_size(w, h);
+    std::vector<unsigned char> out(rgb->size() * sizeof(float));
+    std::memcpy(out.data(), rgb->data(), out.size());
+    return out;
+  }
+  int w = 0, h = 0, channels = 0;
+  if (!stbi_info(path.c_str(), &w, &h, &channels))
+    return make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path);
+  if (w != r.width() || h != r.height()) return wrong_size(w, h);
+  const bool linear = format == ".hdr";
+  void* data = linear ? static_cast<void*>(stbi_loadf(path.c_str(), &w, &h, &channels, 3))
+                      : static_cast<void*>(stbi_load(path.c_str(), &w, &h, &channels, 3));
+  if (!data) return make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path);
+  const std::size_t n = std::size_t(w) * std::size_t(h) * 3 * (linear ? sizeof(float) : 1);
+  std::vector<unsigned char> out(static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + n);
+  stbi_image_free(data);
+  return out;
+}
+
 }  // namespace
 
 Status merge_parts(const std::vector<std::string>& part_paths, const std::string& output_path,
@@ -175,7 +219,7 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
   if (part_paths.empty()) return make_error("no parts to merge");
   if (Status s = check_output_path(output_path, image_extensions(), "the merged image"); !s) return s;
   const std::string format = lower_extension(output_path);
-  const bool linear = format == ".hdr";
+  const bool linear = format != ".png";  // .hdr and .pfm: floats
   // No output over a part or its sidecar, checked before anything is read.
   std::vector<NamedPath> inputs;
   for (std::size_t i = 0; i < part_paths.size(); ++i) {
@@ -215,26 +259,13 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
   for (std::size_t i = 0; i < part_paths.size(); ++i) {
     const std::string& path = part_paths[i];
     const PixelRect& r = placements[i].rect;
-    int w = 0, h = 0, channels = 0;
-    // The image's size is read first, so a damaged part cannot make the decoder allocate more
-    // than its sidecar's (bounded) crop.
-    if (!stbi_info(path.c_str(), &w, &h, &channels)) {
-      errors.push_back(make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path));
+    Result<std::vector<unsigned char>> read = read_part_pixels(path, format, r);
+    if (!read) {
+      errors.insert(errors.end(), read.errors().begin(), read.errors().end());
       continue;
     }
-    if (w != r.width() || h != r.height()) {
-      errors.push_back(make_error("the part is " + std::to_string(w) + "x" + std::to_string(h) +
-                                      "; its sidecar says crop " + rect_text(r),
-                                  path));
-      continue;
-    }
-    void* data = linear ? static_cast<void*>(stbi_loadf(path.c_str(), &w, &h, &channels, 3))
-                        : static_cast<void*>(stbi_load(path.c_str(), &w, &h, &channels, 3));
-    if (!data) {
-      errors.push_back(make_error(std::string("cannot read the part: ") + stbi_failure_reason(), path));
-      continue;
-    }
-    const auto* bytes = static_cast<const unsigned char*>(data);
+    const unsigned char* bytes = read->data();
+    const int w = r.width(), h = r.height();
     int overlaps = 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -244,7 +275,6 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
         std::copy_n(bytes + (std::size_t(y) * w + x) * 3 * channel_bytes, 3 * channel_bytes,
                     pixels.data() + at * 3 * channel_bytes);
       }
-    stbi_image_free(data);
     if (overlaps > 0)
       errors.push_back(make_error(std::to_string(overlaps) + " of its pixels are also in an earlier part", path));
   }
@@ -256,9 +286,12 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
     return make_error(std::to_string(missing) + " pixels are in no part (the first at x " +
                       std::to_string(first_missing % width) + ", y " + std::to_string(first_missing / width) + ")",
                       output_path);
-  // Radiance HDR: each part's RGBE pixels decode to floats that encode back to the same bytes.
-  const std::string encoded = linear ? encode_hdr_rgb(width, height, reinterpret_cast<const float*>(pixels.data()))
-                                     : encode_png_rgb8(width, height, pixels.data());
+  // Radiance HDR: each part's RGBE pixels decode to floats that encode back to the same bytes;
+  // PFM's floats are the renderer's own.
+  const float* floats = reinterpret_cast<const float*>(pixels.data());
+  const std::string encoded = format == ".pfm"   ? encode_pfm_rgb(width, height, floats)
+                              : format == ".hdr" ? encode_hdr_rgb(width, height, floats)
+                                                 : encode_png_rgb8(width, height, pixels.data());
   if (encoded.empty()) return make_error("could not encode the merged image", output_path);
   return write_file_atomically(output_path, encoded, "the merged image");
 }

@@ -152,8 +152,8 @@ class Renderer {
   Result<ImageRGBA32F> read_linear();
   // The image so far as 8-bit sRGB, as a PNG would hold it.
   Result<ImageSRGB8> read_srgb8();
-  // Writes the image so far: .png (sRGB, the scene's exposure and tone map, and `png_text`) or
-  // .hdr (linear), through a temporary file and a rename; a failed write says why.
+  // Writes the image so far: .png (sRGB, the scene's exposure and tone map, and `png_text`), .hdr
+  // or .pfm (linear; PFM exact), through a temporary file and a rename; a failed write says why.
   Status save(const std::string& path, const std::vector<PngText>& png_text = {});
 
   const Scene& scene() const;

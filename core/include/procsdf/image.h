@@ -32,14 +32,16 @@ struct OutputSettings {
   std::vector<PngText> png_text;  // written after a PNG's header; ignored by HDR
 };
 
-// The file formats save_image writes, by extension: {".png", ".hdr"}.
+// The file formats save_image writes, by extension: {".png", ".hdr", ".pfm"}. PNG is 8-bit sRGB
+// after exposure and tone map; Radiance HDR is linear with 8 bits of mantissa (about 1% relative
+// error); PFM (portable float map) is linear and exact, the renderer's 32-bit floats.
 const std::vector<std::string>& image_extensions();
 
 // Linear value -> 8-bit sRGB, after exposure and tone mapping.
 unsigned char encode_srgb8(float linear, const OutputSettings& settings);
 
-// The bytes of a PNG (sRGB, 8-bit, with settings.png_text) or, for a path ending in ".hdr", of a
-// linear Radiance HDR file. The path only chooses the format; an unknown extension is an error.
+// The bytes of a PNG (sRGB, 8-bit, with settings.png_text) or, for a path ending in ".hdr" or
+// ".pfm", of a linear Radiance HDR or PFM file. The path only chooses the format; an unknown extension is an error.
 Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& path,
                                  const OutputSettings& settings);
 
@@ -47,6 +49,12 @@ Result<std::string> encode_image(const ImageRGBA32F& image, const std::string& p
 // them: 8-bit PNG, or Radiance HDR of floats. Empty when the encoder fails.
 std::string encode_png_rgb8(int width, int height, const unsigned char* rgb);
 std::string encode_hdr_rgb(int width, int height, const float* rgb);
+std::string encode_pfm_rgb(int width, int height, const float* rgb);
+
+// A colour PFM file's pixels as packed RGB floats, top row first (the file stores the bottom row
+// first), and its size. An error says what is wrong with the bytes: not a colour PFM ("PF"), a
+// size past limits::kMaxImageSide, fewer or more bytes than the size needs.
+Result<std::vector<float>> decode_pfm_rgb(const std::string& bytes, int& width, int& height);
 
 // encode_image, written to `path` through a temporary file and a rename (procsdf/file_output.h).
 Status save_image(const ImageRGBA32F& image, const std::string& path, const OutputSettings& settings);
