@@ -1,12 +1,13 @@
 // Light transport on lavapipe, held to independent truth: white furnaces (energy is neither lost
 // nor made), a clear glass sphere that returns the sky, next-event estimation with MIS against
-// material sampling alone, and error that falls like 1/sqrt(samples). Tolerances come from the
+// material sampling alone and the CPU reference, and error that falls like 1/sqrt(samples). Tolerances come from the
 // sample count or from the measured spread of the pixels, as stated at each check.
 #include <doctest/doctest.h>
 
 #include <cmath>
 
 #include "procsdf/generator.h"
+#include "procsdf/reference_tracer.h"
 #include "procsdf/vk/renderer.h"
 #include "test_support.h"
 
@@ -129,6 +130,23 @@ TEST_CASE("light transport: next-event estimation with MIS cuts the error of the
   CHECK(e_plain >= 4 * e_nee);
   // Both estimate the same image: their means agree with the reference's.
   CHECK(mean_channel(with_nee) == doctest::Approx(mean_channel(reference)).epsilon(0.05));
+  // And the reference is the truth: its mean agrees with the independent CPU path tracer's
+  // (procsdf/reference_tracer.h) within 4 standard errors of the CPU's mean, measured from its
+  // samples (the 1,024-sample render's own noise is a small part of it, and is left out).
+  ReferenceOptions cpu;
+  cpu.width = 64;
+  cpu.height = 40;
+  cpu.samples = 32;
+  const Result<ReferenceImage> truth = render_reference(scene, cpu);
+  REQUIRE(truth.ok());
+  double variance_of_mean = 0;
+  for (std::size_t i = 0; i < truth->variance.pixels.size(); i += 4) variance_of_mean += truth->variance.pixels[i];
+  const double pixels = double(truth->variance.pixels.size() / 4);
+  const double standard_error = std::sqrt(variance_of_mean) / pixels;
+  INFO("red mean: renderer " << mean_channel(reference) << ", CPU reference " << mean_channel(truth->image)
+                             << " +- " << standard_error);
+  CHECK(truth->dropped_samples == 0);
+  CHECK(std::abs(mean_channel(reference) - mean_channel(truth->image)) <= 4 * standard_error);
   test::check_validation_clean(*context);
 }
 

@@ -428,29 +428,24 @@ Tracer::Sample Tracer::pixel_sample(int px, int py, int width, int height, Rando
 Result<ReferenceImage> render_reference(const Scene& scene, const ReferenceOptions& options) {
   if (options.width < 1 || options.height < 1 || options.samples < 1)
     return make_error("the CPU reference needs a size and a sample count of at least 1");
-  PixelRect rect{0, 0, options.width, options.height};
-  if (options.crop) {
-    rect = *options.crop;
-    if (rect.x < 0 || rect.y < 0 || rect.width < 1 || rect.height < 1 || rect.x + rect.width > options.width ||
-        rect.y + rect.height > options.height)
-      return make_error("the CPU reference's crop lies outside the image");
-  }
+  const PixelRect rect = options.crop ? *options.crop : PixelRect{0, 0, options.width, options.height};
+  if (Status s = check_crop(rect, options.width, options.height); !s.ok()) return s.errors();
   Tracer tracer(scene, options);
   if (Status s = tracer.prepare(); !s.ok()) return s.errors();
 
   ReferenceImage out;
   out.sphere_lights = tracer.light_count();
   for (ImageRGBA32F* image : {&out.image, &out.variance}) {
-    image->width = rect.width;
-    image->height = rect.height;
-    image->pixels.assign(std::size_t(rect.width) * rect.height * 4, 0.0f);
+    image->width = rect.width();
+    image->height = rect.height();
+    image->pixels.assign(std::size_t(rect.width()) * rect.height() * 4, 0.0f);
   }
   std::atomic<int> next_row{0};
   std::atomic<std::uint64_t> samples{0}, dropped{0}, cut{0};
   auto work = [&] {
-    for (int row = next_row++; row < rect.height; row = next_row++) {
-      for (int col = 0; col < rect.width; ++col) {
-        const int px = rect.x + col, py = rect.y + row;
+    for (int row = next_row++; row < rect.height(); row = next_row++) {
+      for (int col = 0; col < rect.width(); ++col) {
+        const int px = rect.x0 + col, py = rect.y0 + row;
         Random rng{options.seed * 0x2545f4914f6cdd1dull + std::uint64_t(py) * std::uint64_t(options.width) + px};
         rng.next();
         dvec3 sum(0.0), sum2(0.0);
@@ -481,7 +476,7 @@ Result<ReferenceImage> render_reference(const Scene& scene, const ReferenceOptio
     }
   };
   const int threads =
-      std::max(1, std::min(rect.height, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency())));
+      std::max(1, std::min(rect.height(), options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency())));
   std::vector<std::thread> pool;
   for (int i = 1; i < threads; ++i) pool.emplace_back(work);
   work();

@@ -12,17 +12,10 @@
 
 #include "procsdf/diagnostics.h"
 #include "procsdf/image.h"
+#include "procsdf/image_parts.h"
 #include "procsdf/scene.h"
 
 namespace procsdf {
-
-// A rectangle of pixels of the full image: columns [x, x + width), rows [y, y + height).
-struct PixelRect {
-  int x = 0;
-  int y = 0;
-  int width = 0;
-  int height = 0;
-};
 
 struct ReferenceOptions {
   int width = 32;  // of the full image, which sets the camera's pixels
@@ -30,7 +23,7 @@ struct ReferenceOptions {
   int samples = 64;  // per pixel, every pixel (no adaptive stopping)
   std::uint64_t seed = 1;
   int threads = 0;  // 0: one per hardware thread
-  std::optional<PixelRect> crop;  // render only these pixels of the full image
+  std::optional<PixelRect> crop;  // render only these pixels of the full image (as render --crop)
   // The tracer: a hit is a distance under hit_epsilon x (camera-to-target distance), within
   // max_steps plain steps (no relaxation, no culling). Both far tighter than the renderer's.
   double hit_epsilon = 1e-7;
