@@ -143,8 +143,8 @@ TEST_CASE("light transport: next-event estimation with MIS cuts the error of the
   for (std::size_t i = 0; i < truth->variance.pixels.size(); i += 4) variance_of_mean += truth->variance.pixels[i];
   const double pixels = double(truth->variance.pixels.size() / 4);
   const double standard_error = std::sqrt(variance_of_mean) / pixels;
-  INFO("red mean: renderer " << mean_channel(reference) << ", CPU reference " << mean_channel(truth->image)
-                             << " +- " << standard_error);
+  MESSAGE("red mean: renderer " << mean_channel(reference) << ", CPU reference " << mean_channel(truth->image)
+                                << " +- " << standard_error);
   CHECK(truth->dropped_samples == 0);
   CHECK(std::abs(mean_channel(reference) - mean_channel(truth->image)) <= 4 * standard_error);
   test::check_validation_clean(*context);

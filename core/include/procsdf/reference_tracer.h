@@ -35,7 +35,9 @@ struct ReferenceImage {
   ImageRGBA32F variance;  // per channel, the variance of that mean: sample variance / samples
   std::uint64_t samples = 0;            // accumulated, in all
   std::uint64_t dropped_samples = 0;    // NaN or infinite: counted, never accumulated
-  std::uint64_t rays_out_of_steps = 0;  // ended their path black (a bias the tests can bound)
+  // Samples in which a ray ran out of steps: a path's ray ends it black, a shadow ray counts as
+  // blocked (a bias the tests bound; none on the test scenes).
+  std::uint64_t rays_out_of_steps = 0;
   int sphere_lights = 0;                // emissive spheres sampled directly from diffuse surfaces
 };
 
