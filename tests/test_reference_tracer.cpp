@@ -255,6 +255,28 @@ TEST_CASE("reference tracer: the bench scene grid_thousand agrees with the rende
   check_agreement(bench("grid_thousand.json"), "grid_thousand", sizes);
 }
 
+// Glass where its Fresnel reflectance is what the image shows: under a sky bright above and
+// black below, seen from above, the paths that leave a glass surface upwards (reflected) carry the
+// light and those that go through look down at black, so each pixel weighs the reflectance at its
+// angle. A smooth sphere (every angle from its centre to its rim) and a rough slab, tilted.
+TEST_CASE("reference tracer: smooth and rough glass under a sky bright above agree with the renderer") {
+  Scene scene = test::load_text(R"({
+    "camera": { "position": [0, 2.6, 3.0], "target": [0, 0, 0], "fov_y": 50 },
+    "world": { "sky_top": [3, 3, 3], "sky_bottom": [0, 0, 0] },
+    "render": { "max_bounces": 8 },
+    "materials": { "glass": { "type": "dielectric", "color": [1, 1, 1], "ior": 1.5 },
+                   "frosted": { "type": "dielectric", "color": [0.9, 0.95, 1], "ior": 1.5, "roughness": 0.3 } },
+    "nodes": { "ball": { "type": "sphere", "radius": 1.0 },
+               "placed_ball": { "type": "translate", "input": "ball", "offset": [-0.9, 0, 0] },
+               "o_ball": { "type": "object", "input": "placed_ball", "material": "glass" },
+               "slab": { "type": "box", "size": [1.6, 0.2, 1.6] },
+               "tilted": { "type": "rotate_z", "input": "slab", "degrees": 35 },
+               "placed_slab": { "type": "translate", "input": "tilted", "offset": [1.1, 0, 0] },
+               "o_slab": { "type": "object", "input": "placed_slab", "material": "frosted" } },
+    "objects": ["o_ball", "o_slab"] })");
+  check_agreement(scene, "glass under a bright-above sky");
+}
+
 // The sample scenes (lights.json is the bench's).
 TEST_CASE("reference tracer: the sample scene default agrees with the renderer") {
   check_agreement(test::load_sample("default.json"), "default");
