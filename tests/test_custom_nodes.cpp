@@ -295,7 +295,7 @@ TEST_CASE("custom: the CPU evaluator names custom nodes without a CPU twin - wit
   double worst = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const double want = cpu.evaluate(glm::dvec3(points[i][0], points[i][1], points[i][2])).distance;
-    worst = std::max(worst, std::abs((*gpu)[i] - want) / std::max(1.0, std::abs(want)));
+    test::keep_worst(worst, std::abs((*gpu)[i] - want) / std::max(1.0, std::abs(want)));
   }
   CHECK(worst < 1e-4);  // float against double, a few operations deep
   test::check_validation_clean(*context);

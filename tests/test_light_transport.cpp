@@ -40,7 +40,7 @@ const char* kTorus = R"({ "type": "torus", "major_radius": 1, "minor_radius": 0.
 void check_exactly_one(const ImageRGBA32F& image, const vk::RenderStats& stats) {
   double worst = 0;
   for (std::size_t i = 0; i < image.pixels.size(); i += 4)
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(double(image.pixels[i + c]) - 1.0));
+    for (int c = 0; c < 3; ++c) test::keep_worst(worst, std::abs(double(image.pixels[i + c]) - 1.0));
   INFO("worst |pixel - 1| = " << worst << ", paths cut by the bounce limit: "
                               << stats.counters[shader_interface::kCounterBouncesExhausted]);
   CHECK(stats.counters[shader_interface::kCounterBouncesExhausted] == 0);

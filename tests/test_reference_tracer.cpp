@@ -155,6 +155,15 @@ Scene bench(const std::string& name) {
   return std::move(s).value();
 }
 
+// The largest |value - 1| over an image's colour values, for a scene that is 1 everywhere;
+// infinity where a value is NaN.
+double worst_distance_from_one(const ImageRGBA32F& image) {
+  double worst = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    if (i % 4 != 3) test::keep_worst(worst, std::abs(double(image.pixels[i]) - 1.0));
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("reference tracer: a diffuse torus of albedo 1 under a uniform sky of 1 is 1 everywhere") {
@@ -171,9 +180,7 @@ TEST_CASE("reference tracer: a diffuse torus of albedo 1 under a uniform sky of 
   options.height = 9;
   options.samples = 8;
   const ReferenceImage ref = reference(scene, options);
-  double worst = 0;
-  for (std::size_t i = 0; i < ref.image.pixels.size(); ++i)
-    if (i % 4 != 3) worst = std::max(worst, std::abs(double(ref.image.pixels[i]) - 1.0));
+  const double worst = worst_distance_from_one(ref.image);
   INFO("worst |pixel - 1| " << worst);
   CHECK(worst <= 1e-6);
   CHECK(ref.rays_out_of_steps == 0);
@@ -195,9 +202,7 @@ TEST_CASE("reference tracer: a clear glass sphere under a uniform sky returns th
     options.height = 9;
     options.samples = 8;
     const ReferenceImage ref = reference(scene, options);
-    double worst = 0;
-    for (std::size_t i = 0; i < ref.image.pixels.size(); ++i)
-      if (i % 4 != 3) worst = std::max(worst, std::abs(double(ref.image.pixels[i]) - 1.0));
+    const double worst = worst_distance_from_one(ref.image);
     INFO("worst |pixel - 1| " << worst);
     CHECK(worst <= 1e-6);
   }

@@ -94,7 +94,7 @@ void check_sky_gradient(glm::dvec3 centre) {
       const double expected = analytic_pixel(scene, centre, i, j, &on_sphere);
       for (int ch = 0; ch < 3; ++ch) {
         const double err = double(image.at(i, j)[ch]) - expected;
-        worst = std::max(worst, std::abs(err));
+        test::keep_worst(worst, std::abs(err));
         squared += err * err;
       }
       if (on_sphere) {
@@ -262,12 +262,12 @@ TEST_CASE("render: the normals and depth views show the analytic sphere's normal
       mean_n /= 256.0;
       mean_t /= 256.0;
       for (int ch = 0; ch < 3; ++ch)
-        worst_normal = std::max(worst_normal, std::abs((2.0 * normals.at(i, j)[ch] - 1.0) - mean_n[ch]));
+        test::keep_worst(worst_normal, std::abs((2.0 * normals.at(i, j)[ch] - 1.0) - mean_n[ch]));
       // The hit threshold: a quarter of the pixel's footprint at the hit, up to twice that along
       // the ray at cos 0.5, in depth-view units (1 / max_distance).
       const double threshold = 0.25 * 2.0 * t / size * mean_t;
-      worst_depth = std::max(worst_depth, (std::abs(depth.at(i, j)[0] - (1.0 - mean_t / scene.render.max_distance)) *
-                                           scene.render.max_distance) / (2.0 * threshold));
+      test::keep_worst(worst_depth, (std::abs(depth.at(i, j)[0] - (1.0 - mean_t / scene.render.max_distance)) *
+                                     scene.render.max_distance) / (2.0 * threshold));
       ++checked;
     }
   // 64 samples of a normal that varies by at most about 0.15 across a pixel (at cos 0.5) leave a

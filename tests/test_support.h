@@ -29,6 +29,12 @@ inline Scene load_sample(const std::string& name) {
   return std::move(s).value();
 }
 
+// Keeps the largest error seen, a NaN counting as infinitely bad: std::max(worst, NaN) keeps
+// worst, which would let a NaN pass a later `worst <= tolerance`.
+inline void keep_worst(double& worst, double error) {
+  if (!(error <= worst)) worst = std::isnan(error) ? INFINITY : error;
+}
+
 // A parameter value in the row's typical range (node_table.h, test_range): one source for every
 // test that samples parameters, in the few-units scale of the test volumes.
 inline glm::dvec3 random_param_value(const ParamSpec& spec, std::mt19937& rng) {
