@@ -7,7 +7,9 @@
 #      warm, once the first image is up), then exactly one "recompiled": its own kernel;
 #   3. invalid JSON: the viewer stays alive, logs the error with file:line, shows it in the title;
 #   4. the fix: "recovered", and no further recompile (same structure as before the error).
-# Finally SIGTERM, which the viewer handles like Q: it must exit 0 (no validation errors).
+# Then SIGTERM, which the viewer handles like Q: it must exit 0 (no validation errors).
+# Last, a viewer started on a broken file opens its window anyway, with the error in its title,
+# and waits: the fix starts it, and its window matches procsdf render.
 #
 # Tolerance of the screenshot comparison: both programs take the same samples (same seed, sample
 # indices 0..N-1, same kernel), so they differ only in float summation order (the viewer adds
@@ -246,4 +248,38 @@ if [ "$compiled_before" -eq 1 ]; then
 else
   echo "quit during a compile: the 2,000-sphere structure compiled within a second here; nothing to cut short"
 fi
+
+# 6. Started on a broken file (the comma after the camera block removed): the window opens with
+# the error (file:line) in its title and waits; the fix starts the viewer as if it had been good.
+log="$work/viewer-broken.log"
+broken="$work/broken.json"
+sed '3s/},$/}/' "$source_scene" >"$broken"
+"$procsdf" view "$broken" --width $width --height $height --max-samples $samples --validation 2>"$log" &
+viewer_pid=$!
+wait_for "error: .*broken\.json:[0-9]+:" 1 10
+wait_for "waiting for .*broken\.json to load" 1 10
+titled=""
+for _ in $(seq 30); do
+  xwininfo -root -tree | grep '"procsdf view' | grep -q "ERROR .*broken.json:[0-9]*:.*waiting for the fix" && { titled=1; break; }
+  sleep 0.1
+done
+[ -n "$titled" ] || fail "the window of a broken scene does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
+cp "$source_scene" "$work/fixed.json" && mv "$work/fixed.json" "$broken"
+wait_for "recovered: .*broken\.json loads again" 1 10
+wait_for "reached $samples samples" 1 30
+matched=""
+for _ in $(seq 20); do
+  shot "$work/window-fixed.png"
+  pae=$(metric PAE "$work/window-fixed.png" "$work/reference.png")
+  mae=$(metric MAE "$work/window-fixed.png" "$work/reference.png")
+  if [ -n "$pae" ] && less_than "$pae" 0.0079 && less_than "$mae" 0.002; then matched=1; break; fi
+  sleep 0.2
+done
+[ -n "$matched" ] || fail "the fixed scene's window differs from procsdf render: peak $pae, mean $mae"
+kill -TERM "$viewer_pid"
+wait "$viewer_pid"
+status=$?
+viewer_pid=""
+[ "$status" -eq 0 ] || fail "the viewer started on a broken file exited with $status"
+echo "started on a broken file: waited with the error in its title; the fix started it (peak $pae, mean $mae)"
 echo "PASS in $(elapsed_ms) ms"

@@ -183,6 +183,72 @@ struct FrameShare {
   }
 };
 
+// A scene file loaded and generated (its own kernel), or the errors that stopped it.
+struct LoadedScene {
+  Scene scene;
+  CompiledScene compiled;
+  Diagnostics errors;
+  bool ok() const { return errors.empty(); }
+};
+
+LoadedScene load_and_generate(const std::string& path, const LoadOptions& options) {
+  LoadedScene out;
+  Result<Scene> loaded = load_scene_file(path, options);
+  if (!loaded) {
+    out.errors = loaded.errors();
+    return out;
+  }
+  Result<CompiledScene> compiled = compile_scene(*loaded);
+  if (!compiled) {
+    out.errors = compiled.errors();
+    return out;
+  }
+  out.scene = std::move(loaded).value();
+  out.compiled = std::move(compiled).value();
+  return out;
+}
+
+// The window of a scene that does not load yet, and how often it is tried again: the file by its
+// modification time, and on a timer too, since a custom file the broken scene names is unknown.
+constexpr int kWaitingWidth = 640, kWaitingHeight = 480;
+constexpr double kRetryMs = 500;
+
+// Waits with the window open until the scene loads and generates, logging each new error as the
+// viewer logs errors after an edit (and the first in the title); nothing when the window is closed,
+// Q or Esc is pressed, or a signal asks to stop.
+std::optional<LoadedScene> wait_for_a_good_scene(GLFWwindow* window, const std::string& scene_path,
+                                                 const LoadOptions& options, LoadedScene broken) {
+  const std::string base_title = "procsdf view - " + std::filesystem::path(scene_path).filename().string();
+  std::string title_error;
+  auto show = [&](const Diagnostics& errors) {
+    report(errors, title_error);
+    const std::string title = base_title + " - ERROR " + first_line(title_error) + " - waiting for the fix";
+    glfwSetWindowTitle(window, title.c_str());
+  };
+  show(broken.errors);
+  log_line("waiting for " + scene_path + " to load");
+  SceneWatcher watcher(scene_path);
+  auto last_try = Clock::now();
+  std::string last_errors = format_diagnostics(broken.errors);
+  const auto* input = static_cast<const InputState*>(glfwGetWindowUserPointer(window));
+  while (!glfwWindowShouldClose(window) && !stop_requested && !(input && input->quit)) {
+    glfwWaitEventsTimeout(kPollIntervalMs / 1000.0);
+    if (!watcher.poll() && ms_between(last_try, Clock::now()) < kRetryMs) continue;
+    last_try = Clock::now();
+    LoadedScene next = load_and_generate(scene_path, options);
+    if (next.ok()) {
+      log_line("recovered: " + scene_path + " loads again");
+      glfwSetWindowTitle(window, base_title.c_str());
+      return next;
+    }
+    if (const std::string errors = format_diagnostics(next.errors); errors != last_errors) {
+      last_errors = errors;
+      show(next.errors);
+    }
+  }
+  return std::nullopt;
+}
+
 // SCENE-view-NNN.png in the working folder, the first NNN after `saved_count` not taken.
 std::string next_save_path(const std::string& scene_path, int& saved_count) {
   const std::string stem = std::filesystem::path(scene_path).stem().string();
@@ -227,26 +293,18 @@ int view_command(int argc, char** argv) {
     return 1;
   }
 
-  Result<Scene> loaded = load_scene_file(scene_path, load_options);
-  if (!loaded) {
-    for (const Diagnostic& d : loaded.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+  // A path that names no file is a mistake to say at once; a file that does not load or generate
+  // opens the window anyway, with the error in its title, and waits for the fix (see below).
+  std::error_code exists_error;
+  if (!std::filesystem::is_regular_file(scene_path, exists_error)) {
+    std::fprintf(stderr, "procsdf view: '%s' is not a file\n", scene_path.c_str());
     return 1;
   }
-  Scene scene = std::move(loaded).value();
-  // The camera as the file last said, to tell a file edit from a drag.
-  Camera file_camera = scene.camera;
-  // Generated here, before the window opens, so a scene the generator refuses opens none.
   const auto compile_start = Clock::now();
-  Result<CompiledScene> compiled = compile_scene(scene);
-  if (!compiled) {
-    for (const Diagnostic& d : compiled.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
-    return 1;
-  }
-  const double generator_ms = ms_between(compile_start, Clock::now());
-  const int initial_width = width_arg.value_or(scene.render.width);
-  const int initial_height = height_arg.value_or(scene.render.height);
-  const std::uint32_t max_samples =
-      static_cast<std::uint32_t>(max_samples_arg.value_or(scene.render.samples));
+  std::optional<LoadedScene> first = load_and_generate(scene_path, load_options);
+  double generator_ms = ms_between(compile_start, Clock::now());
+  const int initial_width = width_arg.value_or(first->ok() ? first->scene.render.width : kWaitingWidth);
+  const int initial_height = height_arg.value_or(first->ok() ? first->scene.render.height : kWaitingHeight);
 
   GlfwSession glfw;
   glfwSetErrorCallback(on_glfw_error);
@@ -274,6 +332,24 @@ int view_command(int argc, char** argv) {
   glfwSetScrollCallback(glfw.window, on_scroll);
   glfwSetFramebufferSizeCallback(glfw.window, on_framebuffer_size);
   glfwSetWindowRefreshCallback(glfw.window, on_refresh);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  // A broken scene: the window waits, showing the error in its title, until the file (or a
+  // custom file it names) loads and generates; then the viewer starts as if it had from the first.
+  if (!first->ok()) {
+    first = wait_for_a_good_scene(glfw.window, scene_path, load_options, std::move(*first));
+    if (!first) return 0;  // closed, or stopped by a signal, while waiting
+    generator_ms = 0;
+    if (!width_arg && !height_arg) glfwSetWindowSize(glfw.window, first->scene.render.width, first->scene.render.height);
+  }
+  Scene scene = std::move(first->scene);
+  CompiledScene compiled = std::move(first->compiled);
+  first.reset();
+  // The camera as the file last said, to tell a file edit from a drag.
+  Camera file_camera = scene.camera;
+  const std::uint32_t max_samples =
+      static_cast<std::uint32_t>(max_samples_arg.value_or(scene.render.samples));
+
   int fb_width = 0, fb_height = 0;
   glfwGetFramebufferSize(glfw.window, &fb_width, &fb_height);
   if (fb_width <= 0 || fb_height <= 0) {
@@ -295,7 +371,7 @@ int view_command(int argc, char** argv) {
     Scene sized = scene;  // the image is the window's framebuffer
     sized.render.width = fb_width;
     sized.render.height = fb_height;
-    Result<Renderer> renderer = Renderer::create(sized, std::move(compiled).value(), options);
+    Result<Renderer> renderer = Renderer::create(sized, std::move(compiled), options);
     if (!renderer) return renderer.errors();
     // glfwPostEmptyEvent may be called from any thread; it ends the main loop's event wait so a
     // finished program is swapped in at once.
@@ -340,8 +416,6 @@ int view_command(int argc, char** argv) {
                   st.glslang_ms, st.pipeline_ms, st.first_dispatch_ms);
     log_line(text);
   }
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
   log_line("keys: drag = orbit, right/middle drag = pan, wheel = zoom, S = save PNG, R = reset, "
            "V = debug view, +/- = exposure, space = pause, C = print camera, Q/Esc = quit");
 
