@@ -276,6 +276,9 @@ for _ in $(seq 20); do
   sleep 0.2
 done
 [ -n "$matched" ] || fail "the fixed scene's window differs from procsdf render: peak $pae, mean $mae"
+# The title names the view and the exposure.
+xwininfo -root -tree | grep '"procsdf view' | grep -q " - beauty - exposure +0.0" ||
+  fail "the title does not name the view and exposure: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
 kill -TERM "$viewer_pid"
 wait "$viewer_pid"
 status=$?

@@ -38,6 +38,8 @@ constexpr double kFrameBudgetMs = 50;     // render + present per frame: keeps t
 constexpr double kPollIntervalMs = 100;   // scene file mtime polling
 constexpr double kTitleIntervalMs = 250;  // title updates (X round trips) at most this often
 constexpr std::uint32_t kViewCount = 5;   // debug views 0 (beauty) .. 4
+// Their names, in the kernel's order (Renderer::set_view), as the title shows them.
+constexpr const char* kViewNames[kViewCount] = {"beauty", "normals", "depth", "steps", "albedo"};
 constexpr double kExposureStep = 0.5;     // stops per key press
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
@@ -416,7 +418,7 @@ int view_command(int argc, char** argv) {
                   st.glslang_ms, st.pipeline_ms, st.first_dispatch_ms);
     log_line(text);
   }
-  log_line("keys: drag = orbit, right/middle drag = pan, wheel = zoom, S = save PNG, R = reset, "
+  log_line("keys: drag = orbit, right/middle drag = pan, wheel = zoom, S = save PNG, R = reset camera and samples, "
            "V = debug view, +/- = exposure, space = pause, C = print camera, Q/Esc = quit");
 
   double exposure_offset = 0;
@@ -526,16 +528,19 @@ int view_command(int argc, char** argv) {
       std::fflush(stdout);
     }
     if (input.reset > 0) {
+      // The camera as the scene file has it, and the samples from none.
       input.reset = 0;
+      if (!(live.scene().camera == file_camera))
+        if (Status s = live.set_camera(file_camera); !s) report(s.errors(), title_error);
       r.reset_accumulation();
-      log_line("accumulation reset");
+      log_line("camera and samples reset to the scene's");
       dirty = true;
     }
     if (input.cycle_view > 0) {
       view = (view + static_cast<std::uint32_t>(input.cycle_view)) % kViewCount;
       input.cycle_view = 0;
       r.set_view(view);
-      log_line("debug view " + std::to_string(view));
+      log_line("debug view " + std::to_string(view) + " (" + kViewNames[view] + ")");
       dirty = true;
     }
     if (input.exposure_steps != 0) {
@@ -612,8 +617,9 @@ int view_command(int argc, char** argv) {
       char stats[160];
       std::snprintf(stats, sizeof stats, " - %u/%u spp - %.1f ms/frame - %.2f Msamples/s",
                     r.samples_done(), max_samples, frame_ms, msamples_per_s);
-      std::string title = base_title + stats;
-      if (view != 0) title += " - view " + std::to_string(view);
+      char exposure[48];
+      std::snprintf(exposure, sizeof exposure, " - exposure %+.1f", live.scene().render.exposure + exposure_offset);
+      std::string title = base_title + stats + " - " + kViewNames[view] + exposure;
       if (paused) title += " - paused";
       if (live.compiling()) title += live.shows_generic() ? " - generic program, compiling" : " - compiling";
       if (!title_error.empty()) title += " - ERROR " + first_line(title_error);
