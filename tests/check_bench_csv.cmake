@@ -1,9 +1,10 @@
 cmake_policy(SET CMP0057 NEW)
 # ctest helper (cmake -P): runs `procsdf bench --quick` and checks the CSV's shape (not its
 # times): the header, seven columns a row, numeric samples/seconds/errors, samples doubling from 1
-# for every scene of the quick suite, the SVG plot written, the summary with the grid pair's
-# side-by-side cost, and the edits' CSV: a row per edit, where only the own kernels build a
-# pipeline (a parameter edit and the generic program's structural edit build none).
+# for every scene of the quick suite, the SVG plot (a solid and a dashed curve a scene, ticks, the
+# threshold, a legend), the summary with the grid pair's side-by-side cost, and the edits' CSV: a
+# row per edit, where only the own kernels build a pipeline (a parameter edit and the generic
+# program's structural edit build none).
 # The folder is the caller's to make: bench makes none for its outputs.
 file(MAKE_DIRECTORY ${WORK})
 execute_process(COMMAND ${PROCSDF} bench --quick --csv ${WORK}/bench.csv --plot ${WORK}/bench.svg
@@ -40,6 +41,27 @@ endforeach()
 if(NOT EXISTS ${WORK}/bench.svg)
   message(FATAL_ERROR "no plot written")
 endif()
+# The plot: per scene its switches-on curve (solid) and switches-off curve (dashed), tick values on
+# both axes, the threshold line with its label, and the legend.
+file(READ ${WORK}/bench.svg svg)
+foreach(expected glass_metal grid_ten grid_thousand lights mandelbulb primitives taj17)
+  string(REGEX MATCHALL "<polyline class='series' data-label='${expected}'[^>]*>" curves "${svg}")
+  list(LENGTH curves curve_count)
+  string(REGEX MATCHALL "<polyline class='series' data-label='${expected}'[^>]*stroke-dasharray[^>]*>" dashed "${svg}")
+  list(LENGTH dashed dashed_count)
+  if(NOT curve_count EQUAL 2 OR NOT dashed_count EQUAL 1)
+    message(FATAL_ERROR "the plot should have a solid and a dashed curve for ${expected}; it has ${curve_count} curves, ${dashed_count} dashed")
+  endif()
+  if(NOT svg MATCHES "<text class='legend'[^>]*>${expected}<")
+    message(FATAL_ERROR "the plot's legend does not name ${expected}")
+  endif()
+endforeach()
+foreach(part "<text class='tick-x'" "<text class='tick-y'" "<line class='threshold'" ">threshold [0-9.e-]+<"
+             ">switches off<" ">device seconds<" ">relMSE<")
+  if(NOT svg MATCHES "${part}")
+    message(FATAL_ERROR "the plot has no ${part}")
+  endif()
+endforeach()
 string(FIND "${out}" "t_thresh_s" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "no summary table:\n${out}")

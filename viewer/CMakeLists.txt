@@ -3,7 +3,7 @@
 # The viewer's window-free parts (camera moves, file watching; the live-edit state machine is the
 # API's LiveSession) and the commands' interrupt handling and PNG text are a library of their own,
 # so the tests can link them without GLFW.
-add_library(procsdf_viewer_support STATIC orbit_camera.cpp scene_watcher.cpp interrupt.cpp)
+add_library(procsdf_viewer_support STATIC orbit_camera.cpp scene_watcher.cpp svg_plot.cpp interrupt.cpp)
 target_include_directories(procsdf_viewer_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(procsdf_viewer_support PUBLIC procsdf_vk procsdf_core Threads::Threads)
 

@@ -29,6 +29,7 @@
 #include "procsdf/scene_io.h"
 #include "procsdf/vk/context.h"
 #include "procsdf/vk/renderer.h"
+#include "svg_plot.h"
 
 namespace procsdf::cli {
 namespace {
@@ -358,42 +359,34 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   return results;
 }
 
-// Error against time on log-log axes, one polyline per scene.
+// Error against time on log-log axes: a colour per scene, its switches-on run solid and its
+// switches-off run dashed, and the threshold the summary's times are to.
 Status write_plot(const std::vector<SceneResult>& results, const std::string& path, double threshold) {
-  double t0 = 1e30, t1 = 0, e0 = 1e30, e1 = 0;
-  for (const SceneResult& r : results)
-    for (const Point& p : r.points) {
-      if (p.seconds <= 0 || p.relmse <= 0) continue;
-      t0 = std::min(t0, p.seconds);
-      t1 = std::max(t1, p.seconds);
-      e0 = std::min(e0, p.relmse);
-      e1 = std::max(e1, p.relmse);
-    }
-  if (t1 <= t0 || e1 <= e0) return Ok{};  // nothing to draw
-  e0 = std::min(e0, threshold);
-  const double w = 720, h = 480, left = 70, right = 200, top = 20, bottom = 50;
-  auto x = [&](double t) { return left + (std::log10(t) - std::log10(t0)) / (std::log10(t1) - std::log10(t0)) * (w - left - right); };
-  auto y = [&](double e) { return top + (std::log10(e1) - std::log10(e)) / (std::log10(e1) - std::log10(e0)) * (h - top - bottom); };
-  std::ostringstream svg;
-  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n"
-      << "<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << left << "' y='" << h - 12 << "'>device seconds (log)</text>\n"
-      << "<text x='12' y='" << top + 12 << "' transform='rotate(0)'>relMSE (log)</text>\n"
-      << "<line x1='" << left << "' y1='" << y(threshold) << "' x2='" << w - right << "' y2='" << y(threshold)
-      << "' stroke='#999' stroke-dasharray='4 4'/>\n"
-      << "<rect x='" << left << "' y='" << top << "' width='" << w - left - right << "' height='" << h - top - bottom
-      << "' fill='none' stroke='black'/>\n";
-  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-  for (std::size_t k = 0; k < results.size(); ++k) {
-    const char* c = colours[k % 8];
-    svg << "<polyline fill='none' stroke='" << c << "' stroke-width='2' points='";
-    for (const Point& p : results[k].points)
-      if (p.seconds > 0 && p.relmse > 0) svg << x(p.seconds) << "," << y(p.relmse) << " ";
-    svg << "'/>\n<text x='" << w - right + 10 << "' y='" << top + 16 * (k + 1) << "' fill='" << c << "'>"
-        << results[k].name << "</text>\n";
+  LogLogPlot plot;
+  plot.x_label = "device seconds";
+  plot.y_label = "relMSE";
+  plot.threshold = threshold;
+  plot.threshold_label = "threshold " + [&] {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", threshold);
+    return std::string(text);
+  }();
+  plot.style_notes = {{"switches on", false}, {"switches off", true}};
+  std::vector<std::string> scenes;
+  for (const SceneResult& r : results) {
+    if (r.switches != "on" && r.switches != "off") continue;
+    auto at = std::find(scenes.begin(), scenes.end(), r.name);
+    if (at == scenes.end()) at = scenes.insert(scenes.end(), r.name);
+    PlotSeries series;
+    series.label = r.name;
+    series.colour = plot_colour(std::size_t(at - scenes.begin()));
+    series.dashed = r.switches == "off";
+    for (const Point& p : r.points) series.points.emplace_back(p.seconds, p.relmse);
+    plot.series.push_back(std::move(series));
   }
-  svg << "</svg>\n";
-  return write_file_atomically(path, svg.str(), "the plot");
+  const std::string svg = render_svg(plot);
+  if (svg.empty()) return Ok{};  // nothing to draw
+  return write_file_atomically(path, svg, "the plot");
 }
 
 const SceneResult* find_result(const std::vector<SceneResult>& results, const std::string& scene,
@@ -810,10 +803,7 @@ int bench_command(int argc, char** argv) {
       }
     }
   }
-  std::vector<SceneResult> on;
-  for (const SceneResult& r : results)
-    if (r.switches == "on") on.push_back(r);
-  if (Status written = write_plot(on, plot.empty() ? "bench.svg" : plot, b.threshold_relmse); !written) {
+  if (Status written = write_plot(results, plot.empty() ? "bench.svg" : plot, b.threshold_relmse); !written) {
     for (const Diagnostic& d : written.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     ++failures;
   }
