@@ -302,9 +302,10 @@ PartPlacement placement_of(int w, int h, const PixelRect& r) {
   return p;
 }
 
-// Writes the four bands of `full` as parts of `ext` with sidecars (`edit` changes part 2's).
+// Writes the four bands of `full` as parts of `ext` with sidecars (`edit` changes part 2's;
+// `as_tiles`: the sidecars say which band of four each is, as --tile writes them).
 std::vector<std::string> write_parts(const fs::path& dir, const ImageRGBA32F& full, const std::string& ext,
-                                     const std::function<void(PartPlacement&)>& edit = {}) {
+                                     const std::function<void(PartPlacement&)>& edit = {}, bool as_tiles = false) {
   std::vector<std::string> parts;
   for (int i = 0; i < 4; ++i) {
     Result<PixelRect> r = tile_rect(i, 4, full.width, full.height);
@@ -312,6 +313,10 @@ std::vector<std::string> write_parts(const fs::path& dir, const ImageRGBA32F& fu
     const std::string path = (dir / ("part" + std::to_string(i) + ext)).string();
     REQUIRE(save_image(crop_of(full, *r), path, {}).ok());
     PartPlacement p = placement_of(full.width, full.height, *r);
+    if (as_tiles) {
+      p.tile_index = i;
+      p.tile_count = 4;
+    }
     if (edit && i == 2) edit(p);
     REQUIRE(write_part_sidecar(path, p).ok());
     parts.push_back(path);
@@ -363,6 +368,33 @@ TEST_CASE("images: a PFM holds the image's floats exactly - and its parts merge 
   Result<std::vector<float>> one = decode_pfm_rgb(big, w, h);
   REQUIRE(one.ok());
   CHECK(*one == std::vector<float>{1.5f, -2.0f, 0.25f});
+}
+
+// A merge short of --tile parts names the missing bands, so only they are rendered again; a
+// sidecar's band must be its crop.
+TEST_CASE("parts: a merge short of tiles names the missing ones - and a sidecar's tile must be its crop") {
+  const fs::path dir = fresh_dir("missing_tiles");
+  const ImageRGBA32F full = synthetic_image(37, 23, 3);
+  const std::vector<std::string> parts = write_parts(dir, full, ".png", {}, /*as_tiles=*/true);
+  Result<PartPlacement> read = read_part_sidecar(parts[2]);
+  REQUIRE_MESSAGE(read.ok(), read.error_text());
+  CHECK(read->tile_index == 2);
+  CHECK(read->tile_count == 4);
+  Status short_of_two = merge_parts({parts[0], parts[3]}, (dir / "merged.png").string());
+  REQUIRE_FALSE(short_of_two.ok());
+  CHECK(contains(short_of_two.error_text(), "2 of the 4 tiles are missing: 1/4, 2/4; render each again"));
+  CHECK_FALSE(fs::exists(dir / "merged.png"));
+  REQUIRE(merge_parts(parts, (dir / "merged.png").string()).ok());
+
+  // A band that is not the sidecar's crop, and a band past the count, are refused.
+  PartPlacement wrong = placement_of(full.width, full.height, tile_rect(1, 4, full.width, full.height).value());
+  wrong.tile_index = 2;
+  wrong.tile_count = 4;
+  REQUIRE(write_part_sidecar(parts[1], wrong).ok());
+  CHECK(contains(read_part_sidecar(parts[1]).error_text(), "is not tile 2/4 of the 37x23 image"));
+  wrong.tile_index = 4;
+  REQUIRE(write_part_sidecar(parts[1], wrong).ok());
+  CHECK(contains(read_part_sidecar(parts[1]).error_text(), "\"tile\" must be [I, N] with 0 <= I < N"));
 }
 
 TEST_CASE("parts: linear HDR parts merge into the full image's HDR file byte for byte") {

@@ -282,6 +282,8 @@ int render_command(int argc, char** argv) {
         placement.tonemap = api->scene().render.tonemap;
         placement.view = kViews[view];
         placement.device = context->device().name;
+        placement.tile_index = split->tile_index;
+        placement.tile_count = split->tile_count;
         saved = write_part_sidecar(written, placement);
       }
       if (!saved) {

@@ -79,6 +79,7 @@ Status write_part_sidecar(const std::string& image_path, const PartPlacement& p)
                       {"view", p.view},
                       {"device", p.device}};
   j["frame"] = p.frame >= 0 ? nlohmann::json(p.frame) : nlohmann::json(nullptr);
+  if (p.tile_count > 0) j["tile"] = {p.tile_index, p.tile_count};
   return write_file_atomically(part_sidecar_path(image_path), j.dump() + "\n", "the part's sidecar");
 }
 
@@ -102,8 +103,8 @@ Result<PartPlacement> read_part_sidecar(const std::string& image_path) {
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   const char* expected =
       "expected {\"image_size\": [W, H], \"crop\": [x0, y0, x1, y1], \"scene_hash\", \"seed\", \"samples\", "
-      "\"samples_done\", \"frame\", \"exposure\", \"tonemap\", \"view\", \"device\"} as render --crop or --tile "
-      "writes it";
+      "\"samples_done\", \"frame\", \"exposure\", \"tonemap\", \"view\", \"device\"} (and \"tile\": [I, N] for a "
+      "--tile part) as render --crop or --tile writes it";
   if (!j.is_object()) return make_error(std::string("the sidecar is not a JSON object; ") + expected, path);
   // Integers within [lo, hi], checked as JSON numbers before any conversion.
   auto ints = [&](const char* key, std::size_t n, long long lo, long long hi) {
@@ -143,6 +144,19 @@ Result<PartPlacement> read_part_sidecar(const std::string& image_path) {
   p.device = j["device"].get<std::string>();
   if (Status s = check_crop(p.rect, p.image_width, p.image_height); !s)
     return make_error(s.errors().front().message, path);
+  if (j.contains("tile")) {
+    // A band of the image: its index and count, and the rect they give.
+    if (!ints("tile", 2, 0, side) || j["tile"][0].get<long long>() >= j["tile"][1].get<long long>())
+      return make_error(std::string("\"tile\" must be [I, N] with 0 <= I < N; ") + expected, path);
+    p.tile_index = j["tile"][0].get<int>();
+    p.tile_count = j["tile"][1].get<int>();
+    Result<PixelRect> band = tile_rect(p.tile_index, p.tile_count, p.image_width, p.image_height);
+    if (!band || !(*band == p.rect))
+      return make_error("the sidecar's crop " + rect_text(p.rect) + " is not tile " + std::to_string(p.tile_index) + "/" +
+                            std::to_string(p.tile_count) + " of the " + std::to_string(p.image_width) + "x" +
+                            std::to_string(p.image_height) + " image",
+                        path);
+  }
   return p;
 }
 
@@ -166,6 +180,8 @@ std::string disagreement(const PartPlacement& a, const PartPlacement& first, boo
   differ("tone map", a.tonemap, first.tonemap);
   differ("view", a.view, first.view);
   if (!allow_mixed_devices) differ("device", "'" + a.device + "'", "'" + first.device + "'");
+  if (a.tile_count > 0 && first.tile_count > 0)
+    differ("a tile of", std::to_string(a.tile_count) + " bands", std::to_string(first.tile_count) + " bands");
   return out;
 }
 
@@ -282,6 +298,28 @@ Status merge_parts(const std::vector<std::string>& part_paths, const std::string
   std::size_t missing = 0, first_missing = 0;
   for (std::size_t at = 0; at < owner.size(); ++at)
     if (owner[at] < 0 && missing++ == 0) first_missing = at;
+  if (missing > 0 && !placements.empty() && placements.front().tile_count > 0) {
+    // Tiles of one split: which of them are missing, so only those are rendered again.
+    const int count = placements.front().tile_count;
+    std::vector<bool> present(std::size_t(count), false);
+    bool one_split = true;
+    for (const PartPlacement& p : placements) {
+      if (p.tile_count != count) one_split = false;
+      else present[std::size_t(p.tile_index)] = true;
+    }
+    std::string names;
+    int absent = 0;
+    for (int t = 0; t < count && one_split; ++t)
+      if (!present[std::size_t(t)]) {
+        ++absent;
+        if (absent <= 20) names += (names.empty() ? "" : ", ") + std::to_string(t) + "/" + std::to_string(count);
+      }
+    if (one_split && absent > 0)
+      return make_error(std::to_string(absent) + " of the " + std::to_string(count) + " tiles are missing: " + names +
+                            (absent > 20 ? ", ..." : "") + "; render each again (the same scene and flags, --tile I/" +
+                            std::to_string(count) + ") and merge all the parts (docs/DISTRIBUTED.md, \"When a part fails\")",
+                        output_path);
+  }
   if (missing > 0)
     return make_error(std::to_string(missing) + " pixels are in no part (the first at x " +
                       std::to_string(first_missing % width) + ", y " + std::to_string(first_missing / width) + ")",

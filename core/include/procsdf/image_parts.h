@@ -49,6 +49,10 @@ struct PartPlacement {
   std::string tonemap = "clamp";
   std::string view = "beauty";
   std::string device;              // the Vulkan device's name: devices may differ in the last bits
+  // The part's place among --tile I/N's bands (tile_rect(I, N, ...) is its rect), or -1 and 0
+  // for a --crop: with it, a merge short of parts names the tiles that are missing.
+  int tile_index = -1;
+  int tile_count = 0;
 };
 
 std::string part_sidecar_path(const std::string& image_path);
