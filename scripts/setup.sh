@@ -12,7 +12,7 @@ packages=(
   vulkan-tools vulkan-validationlayers
   xvfb imagemagick x11-utils
   clang libclang-rt-14-dev
-  python3-jsonschema
+  python3-jsonschema python3-yaml
 )
 
 missing=()

@@ -63,6 +63,17 @@ add_test(NAME "docs/scene.schema.json accepts every sample scene and rejects pla
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_scene_schema.py
                  ${PROJECT_SOURCE_DIR}/docs/scene.schema.json ${PROJECT_SOURCE_DIR}/samples)
 
+# The Kubernetes examples of docs/DISTRIBUTED.md: parsed as YAML (python3-yaml, which
+# scripts/setup.sh installs) and checked as Indexed Jobs, then each pod's command run as written,
+# made small, and the doc's merge command: the merged tiles equal the full render. Mesa's shader
+# cache is kept (in the build folder), as the 20 processes compile one kernel.
+add_test(NAME "docs/DISTRIBUTED.md: the Kubernetes Jobs parse and their commands render and merge as written"
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_k8s_manifests.py $<TARGET_FILE:procsdf>
+                 ${PROJECT_SOURCE_DIR}/docs/DISTRIBUTED.md ${PROJECT_SOURCE_DIR}/samples/scenes/default.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/k8s_manifests)
+set_tests_properties("docs/DISTRIBUTED.md: the Kubernetes Jobs parse and their commands render and merge as written"
+  PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/k8s_mesa_cache" TIMEOUT 300)
+
 # Without any Vulkan driver the command says so instead of crashing.
 add_test(NAME "procsdf render without a Vulkan driver gives a clear error"
          COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/default.json -o ${CMAKE_CURRENT_BINARY_DIR}/none.png)
