@@ -72,7 +72,8 @@ add_test(NAME "docs/DISTRIBUTED.md: the Kubernetes Jobs parse and their commands
                  ${PROJECT_SOURCE_DIR}/docs/DISTRIBUTED.md ${PROJECT_SOURCE_DIR}/samples/scenes/default.json
                  ${CMAKE_CURRENT_BINARY_DIR}/k8s_manifests)
 set_tests_properties("docs/DISTRIBUTED.md: the Kubernetes Jobs parse and their commands render and merge as written"
-  PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/k8s_mesa_cache" TIMEOUT 300)
+  PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=false;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/k8s_mesa_cache"
+  TIMEOUT 300)
 
 # Without any Vulkan driver the command says so instead of crashing.
 add_test(NAME "procsdf render without a Vulkan driver gives a clear error"
