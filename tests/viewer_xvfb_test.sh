@@ -112,6 +112,20 @@ metric() {
 
 less_than() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
 
+# window_matches OUT REFERENCE: screenshots the window into OUT until it matches REFERENCE within
+# the tolerance above (presentation may land a moment after vkQueuePresentKHR returns, in mailbox
+# mode: retried briefly); leaves the last figures in $pae and $mae.
+window_matches() {
+  for _ in $(seq 20); do
+    shot "$1"
+    pae=$(metric PAE "$1" "$2")
+    mae=$(metric MAE "$1" "$2")
+    if [ -n "$pae" ] && less_than "$pae" 0.0079 && less_than "$mae" 0.002; then return 0; fi
+    sleep 0.2
+  done
+  return 1
+}
+
 cp "$source_scene" "$scene"
 "$procsdf" view "$scene" --width $width --height $height --max-samples $samples --validation \
   2>"$log" &
@@ -122,16 +136,8 @@ wait_for "generic program ready in [0-9]+ ms" 1 30
 "$procsdf" render "$scene" -o "$work/reference.png" --width $width --height $height \
   --samples $samples --quiet 2>>"$work/render.log" || fail "procsdf render failed: $(cat "$work/render.log")"
 
-# Presentation may land a moment after vkQueuePresentKHR returns (mailbox mode): retry briefly.
-matched=""
-for _ in $(seq 20); do
-  shot "$work/window-1.png"
-  pae=$(metric PAE "$work/window-1.png" "$work/reference.png")
-  mae=$(metric MAE "$work/window-1.png" "$work/reference.png")
-  if [ -n "$pae" ] && less_than "$pae" 0.0079 && less_than "$mae" 0.002; then matched=1; break; fi
-  sleep 0.2
-done
-[ -n "$matched" ] || fail "window differs from procsdf render: peak $pae, mean $mae (allowed 0.0079, 0.002)"
+window_matches "$work/window-1.png" "$work/reference.png" ||
+  fail "window differs from procsdf render: peak $pae, mean $mae (allowed 0.0079, 0.002)"
 echo "screenshot matches procsdf render: peak $pae, mean $mae"
 
 # 1. A parameter edit. Written to a temporary and renamed, as editors do, so no half file is read.
@@ -267,15 +273,8 @@ done
 cp "$source_scene" "$work/fixed.json" && mv "$work/fixed.json" "$broken"
 wait_for "recovered: .*broken\.json loads again" 1 10
 wait_for "reached $samples samples" 1 30
-matched=""
-for _ in $(seq 20); do
-  shot "$work/window-fixed.png"
-  pae=$(metric PAE "$work/window-fixed.png" "$work/reference.png")
-  mae=$(metric MAE "$work/window-fixed.png" "$work/reference.png")
-  if [ -n "$pae" ] && less_than "$pae" 0.0079 && less_than "$mae" 0.002; then matched=1; break; fi
-  sleep 0.2
-done
-[ -n "$matched" ] || fail "the fixed scene's window differs from procsdf render: peak $pae, mean $mae"
+window_matches "$work/window-fixed.png" "$work/reference.png" ||
+  fail "the fixed scene's window differs from procsdf render: peak $pae, mean $mae"
 # The title names the view and the exposure.
 xwininfo -root -tree | grep '"procsdf view' | grep -q " - beauty - exposure +0.0" ||
   fail "the title does not name the view and exposure: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
