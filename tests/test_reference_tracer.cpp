@@ -155,6 +155,15 @@ Scene bench(const std::string& name) {
   return std::move(s).value();
 }
 
+// A 12x9 image of 8 samples a pixel: enough for scenes whose every pixel is known exactly.
+ReferenceOptions small_options() {
+  ReferenceOptions options;
+  options.width = 12;
+  options.height = 9;
+  options.samples = 8;
+  return options;
+}
+
 // The largest |value - 1| over an image's colour values, for a scene that is 1 everywhere;
 // infinity where a value is NaN.
 double worst_distance_from_one(const ImageRGBA32F& image) {
@@ -175,11 +184,7 @@ TEST_CASE("reference tracer: a diffuse torus of albedo 1 under a uniform sky of 
     "nodes": { "t": { "type": "torus", "major_radius": 1, "minor_radius": 0.45 },
                "o": { "type": "object", "input": "t", "material": "m" } },
     "objects": ["o"] })");
-  ReferenceOptions options;
-  options.width = 12;
-  options.height = 9;
-  options.samples = 8;
-  const ReferenceImage ref = reference(scene, options);
+  const ReferenceImage ref = reference(scene, small_options());
   const double worst = worst_distance_from_one(ref.image);
   INFO("worst |pixel - 1| " << worst);
   CHECK(worst <= 1e-6);
@@ -197,11 +202,7 @@ TEST_CASE("reference tracer: a clear glass sphere under a uniform sky returns th
       "nodes": { "s": { "type": "sphere", "radius": 1.2 },
                  "o": { "type": "object", "input": "s", "material": "m" } },
       "objects": ["o"] })");
-    ReferenceOptions options;
-    options.width = 12;
-    options.height = 9;
-    options.samples = 8;
-    const ReferenceImage ref = reference(scene, options);
+    const ReferenceImage ref = reference(scene, small_options());
     const double worst = worst_distance_from_one(ref.image);
     INFO("worst |pixel - 1| " << worst);
     CHECK(worst <= 1e-6);

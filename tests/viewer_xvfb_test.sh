@@ -112,6 +112,15 @@ metric() {
 
 less_than() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
 
+# title_shows PATTERN: waits up to 3 s for the window's title to match PATTERN (grep).
+title_shows() {
+  for _ in $(seq 30); do
+    xwininfo -root -tree | grep '"procsdf view' | grep -q "$1" && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
 # window_matches OUT REFERENCE: screenshots the window into OUT until it matches REFERENCE within
 # the tolerance above (presentation may land a moment after vkQueuePresentKHR returns, in mailbox
 # mode: retried briefly); leaves the last figures in $pae and $mae.
@@ -200,12 +209,8 @@ mv "$work/edit.json" "$scene"
 wait_for "error: .*scene\.json:[0-9]+:" 1 10
 sleep 0.5
 kill -0 "$viewer_pid" 2>/dev/null || fail "the viewer died on invalid JSON"
-titled=""
-for _ in $(seq 30); do
-  xwininfo -root -tree | grep '"procsdf view' | grep -q "ERROR .*scene.json:[0-9]*:" && { titled=1; break; }
-  sleep 0.1
-done
-[ -n "$titled" ] || fail "the window title does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
+title_shows "ERROR .*scene.json:[0-9]*:" ||
+  fail "the window title does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
 echo "invalid JSON: $(grep -m1 'error: ' "$log" | sed 's/^view: //')"
 
 # 4. The fix: the structure as before the error, so it recovers without compiling.
@@ -264,19 +269,15 @@ sed '3s/},$/}/' "$source_scene" >"$broken"
 viewer_pid=$!
 wait_for "error: .*broken\.json:[0-9]+:" 1 10
 wait_for "waiting for .*broken\.json to load" 1 10
-titled=""
-for _ in $(seq 30); do
-  xwininfo -root -tree | grep '"procsdf view' | grep -q "ERROR .*broken.json:[0-9]*:.*waiting for the fix" && { titled=1; break; }
-  sleep 0.1
-done
-[ -n "$titled" ] || fail "the window of a broken scene does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
+title_shows "ERROR .*broken.json:[0-9]*:.*waiting for the fix" ||
+  fail "the window of a broken scene does not show the error: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
 cp "$source_scene" "$work/fixed.json" && mv "$work/fixed.json" "$broken"
 wait_for "recovered: .*broken\.json loads again" 1 10
 wait_for "reached $samples samples" 1 30
 window_matches "$work/window-fixed.png" "$work/reference.png" ||
   fail "the fixed scene's window differs from procsdf render: peak $pae, mean $mae"
 # The title names the view and the exposure.
-xwininfo -root -tree | grep '"procsdf view' | grep -q " - beauty - exposure +0.0" ||
+title_shows " - beauty - exposure +0.0" ||
   fail "the title does not name the view and exposure: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
 kill -TERM "$viewer_pid"
 wait "$viewer_pid"
