@@ -21,6 +21,8 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" UBSAN_OPTIONS="print_stack
 # keeps it mapped, so what it still holds stays reachable and real leaks are still reported.
 lavapipe=$(ls /usr/lib/*/libvulkan_lvp.so 2>/dev/null | head -1 || true)
 if [ -n "$lavapipe" ]; then export LD_PRELOAD="$lavapipe${LD_PRELOAD:+:$LD_PRELOAD}"; fi
+# tests/lsan.supp lists the few leaks that are glibc's own (each with its reason).
+export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
 export MESA_SHADER_CACHE_DIR="$build/mesa-cache"
 unset MESA_SHADER_CACHE_DISABLE
 cd "$build"
