@@ -10,7 +10,7 @@ packages=(
   spirv-cross libspirv-cross-c-shared-dev spirv-tools
   libglfw3-dev libglm-dev nlohmann-json3-dev libstb-dev doctest-dev
   vulkan-tools vulkan-validationlayers
-  xvfb imagemagick x11-utils
+  xvfb imagemagick x11-utils xdotool
   clang libclang-rt-14-dev
   python3-jsonschema python3-yaml
 )

@@ -29,9 +29,9 @@ samples=16
 width=160
 height=120
 
-for tool in Xvfb import convert compare xwininfo; do
+for tool in Xvfb import convert compare xwininfo xdotool; do
   if ! command -v "$tool" >/dev/null 2>&1; then
-    echo "SKIP: $tool is not installed (scripts/setup.sh installs xvfb, imagemagick, x11-utils)"
+    echo "SKIP: $tool is not installed (scripts/setup.sh installs xvfb, imagemagick, x11-utils, xdotool)"
     exit 77
   fi
 done
@@ -279,10 +279,25 @@ window_matches "$work/window-fixed.png" "$work/reference.png" ||
 # The title names the view and the exposure.
 title_shows " - beauty - exposure +0.0" ||
   fail "the title does not name the view and exposure: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
+# The wheel moves the camera (the window changes); R puts it back where the file has it and starts
+# the samples again, so the window matches the render again; V names the next view in the title.
+xdotool mousemove --sync 80 60 click 4 click 4
+wait_for "reached $samples samples" 2 30
+shot "$work/window-zoomed.png"
+mae=$(metric MAE "$work/window-zoomed.png" "$work/reference.png")
+less_than 0.005 "$mae" || fail "two wheel steps did not move the camera (mean difference $mae)"
+xdotool mousemove --sync 80 60 key r
+wait_for "camera and samples reset to the scene's" 1 10
+wait_for "reached $samples samples" 3 30
+window_matches "$work/window-reset.png" "$work/reference.png" ||
+  fail "after R the window differs from the scene's own view: peak $pae, mean $mae"
+xdotool key v
+title_shows " - normals - exposure +0.0" ||
+  fail "after V the title does not name the normals view: $(xwininfo -root -tree | grep -m1 '"procsdf view')"
 kill -TERM "$viewer_pid"
 wait "$viewer_pid"
 status=$?
 viewer_pid=""
 [ "$status" -eq 0 ] || fail "the viewer started on a broken file exited with $status"
-echo "started on a broken file: waited with the error in its title; the fix started it (peak $pae, mean $mae)"
+echo "started on a broken file: waited with the error in its title; the fix started it; R put back the camera the wheel had moved (peak $pae, mean $mae); V named the normals view"
 echo "PASS in $(elapsed_ms) ms"
