@@ -26,4 +26,7 @@ export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
 export MESA_SHADER_CACHE_DIR="$build/mesa-cache"
 unset MESA_SHADER_CACHE_DISABLE
 cd "$build"
-ctest --output-on-failure -j"$(nproc)" --timeout 900 -E "bench|Xvfb|installed"
+# Left out, as they drive code the rest covers, only slower here: the bench, the window, the
+# install test, the Kubernetes example's twenty renders, and the CPU reference's scene-by-scene
+# agreement with the renderer (its analytic cases run).
+ctest --output-on-failure -j"$(nproc)" --timeout 900 -E "bench|Xvfb|installed|Kubernetes|agrees with the renderer"
