@@ -118,8 +118,7 @@ LiveEdit LiveSession::set_scene(const Result<Scene>& loaded) {
 
 LiveEdit LiveSession::State::edit(Scene next) {
   const auto start = Clock::now();
-  if (Diagnostics errors = validate_scene(next); !errors.empty()) return refuse(errors);
-  Result<CompiledScene> own = compile_scene(next);
+  Result<CompiledScene> own = compile_scene(next);  // validates the scene first
   if (!own) return refuse(own.errors());
   if (in_error) {
     events.push_back(event(LiveEvent::Kind::Recovered));

@@ -124,16 +124,19 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 Renderer::~Renderer() = default;
 
 Result<Renderer> Renderer::create(const Scene& scene, const RendererOptions& options) {
-  if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
   GeneratorOptions generator;
   generator.generic = options.generic;
-  Result<CompiledScene> compiled = compile_scene(scene, generator);
+  Result<CompiledScene> compiled = compile_scene(scene, generator);  // validates the scene first
   if (!compiled) return compiled.errors();
-  return create(scene, std::move(compiled).value(), options);
+  return create_validated(scene, std::move(compiled).value(), options);
 }
 
 Result<Renderer> Renderer::create(const Scene& scene, CompiledScene program, const RendererOptions& options) {
   if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
+  return create_validated(scene, std::move(program), options);
+}
+
+Result<Renderer> Renderer::create_validated(const Scene& scene, CompiledScene program, const RendererOptions& options) {
   if (program.generic != options.generic)
     return make_error(std::string("Renderer::create: the program given is ") +
                       (program.generic ? "the generic program" : "the scene's own kernel") +
@@ -180,8 +183,7 @@ Status Renderer::set_parameter(std::string_view node, std::string_view param, do
 }
 
 Status Renderer::set_scene(const Scene& scene) {
-  if (Diagnostics errors = validate_scene(scene); !errors.empty()) return errors;
-  Result<CompiledScene> compiled = compile_scene(scene, state_->generator);
+  Result<CompiledScene> compiled = compile_scene(scene, state_->generator);  // validates the scene first
   if (!compiled) return compiled.errors();
   // Values only: a buffer write (which restarts accumulation even when they are equal, as
   // documented). Otherwise set_program, which compiles only a source it has not built: the

@@ -171,6 +171,8 @@ class Renderer {
  private:
   friend class LiveSession;  // it edits the scene and program shown
   explicit Renderer(std::unique_ptr<State> state);
+  // create() of a scene already validated (compile_scene validates what it generates from).
+  static Result<Renderer> create_validated(const Scene& scene, CompiledScene program, const RendererOptions& options);
   std::unique_ptr<State> state_;
 };
 
