@@ -148,10 +148,11 @@ struct EventLog {
   }
 };
 
-// Polls as a frame loop would until `kind` is among the events; fails after a bound.
+// Polls as a frame loop would until `kind` is among the events; fails after a bound on the polls
+// (24,000 of them, 10 ms apart: far beyond any build here, so only a hang reaches it).
 void poll_until(LiveSession& s, EventLog& log, Kind kind) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
-  while (!log.has(kind) && std::chrono::steady_clock::now() < deadline) {
+  constexpr int kMaxPolls = 24000;
+  for (int polls = 0; polls < kMaxPolls && !log.has(kind); ++polls) {
     s.poll();
     log.take(s);
     if (!log.has(kind)) std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -5,7 +5,6 @@
 // change the minimum of exact fields.
 #include <doctest/doctest.h>
 
-#include <chrono>
 #include <cmath>
 
 #include "procsdf/generator.h"
@@ -99,14 +98,12 @@ void check_agreement(Scene scene, const std::string& name, const Sizes& sizes = 
   scene.render.relaxation = 1;
   scene.render.adaptive_threshold = 0;
 
-  const auto start = std::chrono::steady_clock::now();
   ReferenceOptions options;
   options.width = sizes.width;
   options.height = sizes.height;
   options.samples = sizes.reference_samples;
   options.seed = 1;
   const ReferenceImage ref = reference(scene, options);
-  const auto cpu_done = std::chrono::steady_clock::now();
 
   auto context = test::make_context();
   auto renderer = test::make_renderer(*context, scene);
@@ -128,16 +125,13 @@ void check_agreement(Scene scene, const std::string& name, const Sizes& sizes = 
     CHECK(renderer->stats().counters[shader_interface::kCounterLoopLimited] == 0);
     out_of_steps += renderer->stats().counters[shader_interface::kCounterStepsExhausted];
   }
-  const auto gpu_done = std::chrono::steady_clock::now();
   const Agreement a = compare(ref, renders);
   const double samples = double(sizes.width) * sizes.height * sizes.reference_samples;
   MESSAGE(name << ": mean clipped z² " << a.mean_z2 << ", |z| > 4 " << 100 * a.beyond_4 << "%, image z (r, g, b) " << a.image_z.x << ", " << a.image_z.y
                << ", " << a.image_z.z << ", worst |z| " << a.worst_z
                << "; image means " << a.mean_reference << " (CPU) and " << a.mean_renderer << " (renderer)"
                << "; reference samples with a ray out of steps " << ref.rays_out_of_steps << " of " << samples
-               << ", renderer rays out of steps " << out_of_steps << "; CPU "
-               << std::chrono::duration<double>(cpu_done - start).count() << " s, device "
-               << std::chrono::duration<double>(gpu_done - cpu_done).count() << " s");
+               << ", renderer rays out of steps " << out_of_steps);
   CHECK(double(ref.rays_out_of_steps) <= 1e-3 * samples);
   CHECK(a.mean_z2 <= 2.0);
   CHECK(a.beyond_4 <= 0.03);
