@@ -164,6 +164,17 @@ Json dispatch_on_type(const std::vector<std::string>& builtin, const std::string
   return cases;
 }
 
+// A node or a material: an object whose "type" is required and chooses its schema
+// (dispatch_on_type).
+Json typed_entry(const std::string& doc, const std::string& type_doc, const std::vector<std::string>& builtin,
+                 const std::string& prefix, const std::string& custom) {
+  return Json{{"description", doc},
+              {"type", "object"},
+              {"required", {"type"}},
+              {"properties", {{"type", Json{{"description", type_doc}, {"type", "string"}, {"examples", names(builtin)}}}}},
+              {"allOf", dispatch_on_type(builtin, prefix, custom)}};
+}
+
 // A map of named entries (nodes, materials): non-empty names, at most `limit` of them.
 Json named_entries(const std::string& doc, std::size_t limit, const std::string& entry) {
   return Json{{"description", doc},
@@ -201,16 +212,10 @@ std::string scene_schema_json() {
 
   Json definitions = Json::object();
   definitions["vec3"] = Json{{"type", "array"}, {"items", Json{{"type", "number"}}}, {"minItems", 3}, {"maxItems", 3}};
-  definitions["node"] = Json{
-      {"description", "A node of the graph: its type, its inputs and its parameters, by name."},
-      {"type", "object"},
-      {"required", {"type"}},
-      {"properties",
-       {{"type", Json{{"description", "A built-in node type (docs/NODES.md) or the name of a custom type in one of "
-                                      "the \"custom\" files."},
-                      {"type", "string"},
-                      {"examples", names(node_names)}}}}},
-      {"allOf", dispatch_on_type(node_names, "node.", "custom_node")}};
+  definitions["node"] = typed_entry("A node of the graph: its type, its inputs and its parameters, by name.",
+                                    "A built-in node type (docs/NODES.md) or the name of a custom type in one of "
+                                    "the \"custom\" files.",
+                                    node_names, "node.", "custom_node");
   for (const NodeType& t : node_types()) definitions["node." + t.name] = node_type_schema(t);
   definitions["custom_node"] = Json{
       {"description", "A node of a custom type: its parameters are those its GLSL file declares, numbers "
@@ -220,16 +225,10 @@ std::string scene_schema_json() {
                           {"inputs", Json{{"description", kInputsDoc}, {"type", "array"}, {"items", Json{{"type", "string"}}}}}}},
       {"not", Json{{"required", {"input", "inputs"}}}},
       {"additionalProperties", custom_param_schema()}};
-  definitions["material"] = Json{
-      {"description", "A material: its type and its parameters, by name."},
-      {"type", "object"},
-      {"required", {"type"}},
-      {"properties",
-       {{"type", Json{{"description", "A built-in material (docs/NODES.md) or the name of a custom material in one "
-                                      "of the \"custom\" files."},
-                      {"type", "string"},
-                      {"examples", names(material_names)}}}}},
-      {"allOf", dispatch_on_type(material_names, "material.", "custom_material")}};
+  definitions["material"] = typed_entry("A material: its type and its parameters, by name.",
+                                        "A built-in material (docs/NODES.md) or the name of a custom material in one "
+                                        "of the \"custom\" files.",
+                                        material_names, "material.", "custom_material");
   for (const MaterialType& t : material_types()) definitions["material." + t.name] = material_type_schema(t);
   definitions["custom_material"] = Json{
       {"description", "A material of a custom type: its parameters are those its GLSL file declares, which only "
