@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <numeric>
 
+#include "graph_folds.h"
 #include "procsdf/node_table.h"
 #include "procsdf/type_registry.h"
 
@@ -67,7 +68,7 @@ class BoundsAnalysis {
     const Node& node = scene_.nodes[std::size_t(index)];
     const NodeType* type = types_.find_node_type(node.type);
     std::optional<Bounds> out;
-    if (type) out = compute(node, *type);
+    if (type) out = compute(index, node, *type);
     memo_[index] = out;
     return out;
   }
@@ -77,7 +78,7 @@ class BoundsAnalysis {
     return i < node.inputs.size() ? of(index_of(node.inputs[i])) : std::nullopt;
   }
 
-  std::optional<Bounds> compute(const Node& node, const NodeType& type) {
+  std::optional<Bounds> compute(int index, const Node& node, const NodeType& type) {
     switch (type.category) {
       case NodeCategory::Object:
         return input(node, 0);
@@ -90,20 +91,69 @@ class BoundsAnalysis {
         return moved(*in, type.cpu_transform(node.params));
       }
       case NodeCategory::Operation:
-        return operation(node, type);
+        return is_fold_link(&type, node) ? fold(index) : operation(node, type, input(node, 0));
     }
     return std::nullopt;
   }
 
+  bool continues_fold(int index) const {
+    if (index < 0 || memo_.count(index)) return false;
+    const Node& node = scene_.nodes[std::size_t(index)];
+    return is_fold_link(types_.find_node_type(node.type), node);
+  }
+
+  // A chain of fold links (graph_folds.h) in a loop, from the innermost out. The reach of the
+  // blends is counted per step rather than per node: a polynomial smooth minimum of x >= m - k
+  // and a >= m is at least m - k, so however many steps a fold of smooth unions takes it lies at
+  // most its largest k (four times the one step's reach of k/4) below the minimum of its inputs,
+  // and a chain of ten thousand links grows its bounds by k, not 2,500 k; a three-input smooth
+  // union, which can lie 0.39 k below, grows by k/2.
+  std::optional<Bounds> fold(int top) {
+    const FoldChain chain = fold_chain(top, [&](int i) { return continues_fold(i); },
+                                       [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+    std::optional<Bounds> raw = of(chain.first);
+    double reach = 0, largest = 0;
+    auto settled = [&]() -> std::optional<Bounds> { return raw && reach > 0 ? grown(*raw, reach) : raw; };
+    for (int link : chain.links) {
+      const Node& node = scene_.nodes[std::size_t(link)];
+      const NodeType& type = *types_.find_node_type(node.type);
+      const OperationBounds& rule = type.operation_bounds;
+      if (rule.kind != OperationBounds::Kind::Enclose) {
+        raw = operation(node, type, settled());
+        reach = largest = 0;
+        continue;
+      }
+      bool bounded = raw.has_value();
+      for (std::size_t i = 1; i < node.inputs.size() && bounded; ++i) {
+        const std::optional<Bounds> in = input(node, i);
+        if (!in) bounded = false;
+        else raw = enclose(*raw, *in);
+      }
+      if (!bounded) {
+        raw.reset();
+        reach = largest = 0;
+        continue;
+      }
+      if (!rule.grows_by) continue;
+      const double step = rule.grows_by(node.params);
+      for (std::size_t i = 1; i < node.inputs.size(); ++i) {
+        largest = std::max(largest, step);
+        reach = std::min(reach + step, 4 * largest);
+      }
+    }
+    return settled();
+  }
+
   // How the row's operation lies relative to its inputs (OperationBounds), grown by its reach.
-  std::optional<Bounds> operation(const Node& node, const NodeType& type) {
+  // `first`: the bounds of its first input.
+  std::optional<Bounds> operation(const Node& node, const NodeType& type, const std::optional<Bounds>& first) {
     if (type.custom) return std::nullopt;
     const OperationBounds& rule = type.operation_bounds;
     std::optional<Bounds> out;
     switch (rule.kind) {
       case OperationBounds::Kind::Enclose:
         for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-          const std::optional<Bounds> in = input(node, i);
+          const std::optional<Bounds> in = i == 0 ? first : input(node, i);
           if (!in) return std::nullopt;
           out = out ? enclose(*out, *in) : *in;
         }
@@ -111,7 +161,7 @@ class BoundsAnalysis {
       case OperationBounds::Kind::Common:
         // Inside every input's bounds, so the smallest sphere will do, and the boxes' common part.
         for (std::size_t i = 0; i < node.inputs.size(); ++i) {
-          const std::optional<Bounds> in = input(node, i);
+          const std::optional<Bounds> in = i == 0 ? first : input(node, i);
           if (!in) continue;
           if (!out) {
             out = in;
@@ -129,7 +179,7 @@ class BoundsAnalysis {
         }
         break;
       case OperationBounds::Kind::FirstInput:
-        out = input(node, 0);
+        out = first;
         break;
     }
     if (out && rule.grows_by) out = grown(*out, rule.grows_by(node.params));
@@ -206,6 +256,14 @@ Bounds enclose(const Bounds& a, const Bounds& b) { return {enclose(a.sphere, b.s
 
 std::optional<Bounds> node_bounds(const Scene& scene, int node_index) {
   return BoundsAnalysis(scene).of(node_index);
+}
+
+std::vector<std::optional<Bounds>> nodes_bounds(const Scene& scene, const std::vector<int>& nodes) {
+  BoundsAnalysis analysis(scene);
+  std::vector<std::optional<Bounds>> out;
+  out.reserve(nodes.size());
+  for (int n : nodes) out.push_back(analysis.of(n));
+  return out;
 }
 
 std::vector<std::optional<Bounds>> object_bounds(const Scene& scene) {

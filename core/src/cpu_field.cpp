@@ -7,6 +7,8 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "graph_folds.h"
+
 namespace procsdf {
 
 namespace {
@@ -63,6 +65,12 @@ CpuField::CpuField(const Scene& scene) : types_(scene.types ? scene.types : Type
     }
     entries_.push_back(std::move(e));
   }
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    Entry& e = entries_[i];
+    if (!is_fold_link(e.type, scene.nodes[i]) || e.inputs[0] < 0) continue;
+    const Entry& first = entries_[std::size_t(e.inputs[0])];
+    e.continues_fold = is_fold_link(first.type, scene.nodes[std::size_t(e.inputs[0])]);
+  }
   for (const std::string& o : scene.objects) objects_.push_back(index_of(o));
 }
 
@@ -73,15 +81,26 @@ double CpuField::evaluate_node(int index, const glm::dvec3& p) const {
     case NodeCategory::Primitive:
       return e.distance_scale * e.type->cpu_primitive(p, *e.params);
     case NodeCategory::Operation: {
-      double inputs[64];
-      std::vector<double> many;
-      double* values = inputs;
-      if (e.inputs.size() > 64) {
-        many.resize(e.inputs.size());
-        values = many.data();
+      // A chain of fold links (graph_folds.h) in a loop, from its innermost link out: each link
+      // takes the value so far as its first input.
+      std::vector<int> chain{index};
+      while (entries_[std::size_t(chain.back())].continues_fold) chain.push_back(entries_[std::size_t(chain.back())].inputs[0]);
+      double acc = 0;
+      for (std::size_t c = chain.size(); c-- > 0;) {
+        const Entry& link = entries_[std::size_t(chain[c])];
+        double inputs[64];
+        std::vector<double> many;
+        double* values = inputs;
+        if (link.inputs.size() > 64) {
+          many.resize(link.inputs.size());
+          values = many.data();
+        }
+        const bool inner = c + 1 == chain.size();
+        for (std::size_t i = 0; i < link.inputs.size(); ++i)
+          values[i] = i == 0 && !inner ? acc : evaluate_node(link.inputs[i], p);
+        acc = link.distance_scale * link.type->cpu_operation(std::span<const double>(values, link.inputs.size()), *link.params);
       }
-      for (std::size_t i = 0; i < e.inputs.size(); ++i) values[i] = evaluate_node(e.inputs[i], p);
-      return e.distance_scale * e.type->cpu_operation(std::span<const double>(values, e.inputs.size()), *e.params);
+      return acc;
     }
     case NodeCategory::Transform:
       if (!e.type->is_similarity())

@@ -441,6 +441,8 @@ ParamBlock GeneratorBase::pack(const std::vector<Texel>& texels, std::size_t tex
   }
   for (std::size_t t = 0; t < texels.size(); ++t)
     for (std::size_t k = 0; k < 4; ++k) block.set_uint(16 * std::uint32_t(texel_at + t) + 4 * std::uint32_t(k), texels[t][k]);
+  for (const auto& [offset, words] : words_)
+    for (std::size_t k = 0; k < words.size(); ++k) block.set_uint(offset + 4 * std::uint32_t(k), words[k]);
   return block;
 }
 

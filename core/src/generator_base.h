@@ -147,6 +147,8 @@ class GeneratorBase {
     glm::dvec4 value;
   };
   std::vector<PendingValue> values_;
+  // Words written as they are from a byte offset on (the pruned folds' cells and lists).
+  std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>> words_;
   std::vector<InstanceValue>* instance_ = nullptr;  // while an instanced object is flattened
   glm::dvec3 frame_origin_{0.0};
   Diagnostics errors_;

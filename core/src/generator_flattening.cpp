@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "graph_folds.h"
+
 namespace procsdf {
 
 void GraphFlattener::use_template(const std::string& name) {
@@ -51,6 +53,10 @@ std::string GraphFlattener::eval(int node_index, int point) {
       break;
     }
     case NodeCategory::Operation: {
+      if (is_fold_link(&type, node)) {
+        result = eval_fold(node_index, point);
+        break;
+      }
       use_code_of(type, node);
       std::vector<std::string> inputs;
       for (const std::string& in : node.inputs) inputs.push_back(eval(index_of(in), point));
@@ -80,6 +86,42 @@ std::string GraphFlattener::eval(int node_index, int point) {
   }
   memo_[key] = result;
   return result;
+}
+
+// A chain of fold links (graph_folds.h) in a loop, from the innermost out, each link's steps one
+// statement each, exactly as one node's: the same statements, names and fields in the same order
+// as evaluating each link's first input first. A link already evaluated at this point ends it.
+std::string GraphFlattener::eval_fold(int top, int point) {
+  if (std::string d = eval_data_fold(top, point); !d.empty()) return d;
+  const FoldChain chain = fold_chain(
+      top,
+      [&](int i) {
+        const Node& n = scene_.nodes[std::size_t(i)];
+        return !memo_.count({i, point}) && is_fold_link(types_.find_node_type(n.type), n);
+      },
+      [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+  for (std::size_t c = chain.links.size(); c-- > 0;) {
+    const Node& node = scene_.nodes[std::size_t(chain.links[c])];
+    use_code_of(*types_.find_node_type(node.type), node);
+  }
+  std::string acc = eval(chain.first, point);
+  for (int link : chain.links) {
+    const Node& node = scene_.nodes[std::size_t(link)];
+    const NodeType& type = *types_.find_node_type(node.type);
+    std::vector<std::string> inputs{acc};
+    for (std::size_t i = 1; i < node.inputs.size(); ++i) inputs.push_back(eval(index_of(node.inputs[i]), point));
+    const std::string params = argument_list(type.params, node_params(link));
+    // One statement a step: one nested call per input would pass the depth glslang's parser
+    // takes ("memory exhausted" at 10,000) for a union of many inputs.
+    acc = inputs[0];
+    for (std::size_t i = 1; i < inputs.size(); ++i) {
+      if (i > 1) acc = emit_distance(acc, link);
+      acc = type.glsl_function + "(" + acc + ", " + inputs[i] + params + ")";
+    }
+    acc = emit_distance(acc, link);
+    memo_[{link, point}] = acc;
+  }
+  return acc;
 }
 
 // A custom transform is its own statement: the point its input is evaluated at. It is not a

@@ -34,6 +34,46 @@ class GraphFlattener : public GeneratorBase {
   // eval_transform_chain). An unused p1 costs nothing: the compiler drops it.
   static constexpr int kWorldPoint = 1;
 
+  // A large fold evaluated from the parameter block over a pruned grid (generator_folds.cpp):
+  // its elements' code grouped by structure, as instanced objects are, and its block arrays.
+  struct FoldGroup {
+    std::string signature;
+    std::vector<Statement> statements;
+    std::string distance;
+    std::size_t stride = 0;
+    std::vector<FieldType> types;
+    std::uint32_t texel = 0;
+    std::vector<std::vector<InstanceValue>> rows;  // until laid out
+  };
+  struct DataFold {
+    std::string name;  // "fold0", ...
+    std::vector<FoldGroup> groups;
+    std::size_t elements = 0;
+    int resolution = 0;
+    std::uint32_t element_texel = 0, cell_texel = 0;
+    std::string origin, inverse_cell, box_center, box_half, reach, lists;  // block fields
+  };
+  // Elements of a fold from which it is evaluated from the block (measured: docs/PERFORMANCE.md).
+  static constexpr std::size_t kDataFoldMinElements = 64;
+  // A fold's element functions take their point as p<kFoldPoint>.
+  static constexpr int kFoldPoint = kWorldPoint + 1;
+
+  // The data fold of chain `top` at `point`, or "" where it stays code (too few elements, an
+  // element without bounds, a context that needs its exact value far from it; see the .cpp).
+  std::string eval_data_fold(int top, int point);
+  // The folds' functions, after the templates and before the scene's function.
+  void write_data_folds(CodeWriter& w) const;
+  // The folds' lists, the block's last array: call once every other field is laid out.
+  void add_fold_lists();
+  // An instanced code's value placeholders (@j@) read from row `row` of its array.
+  static std::string instance_code(const std::string& text, std::uint32_t texel, std::size_t stride,
+                                   const std::vector<FieldType>& types);
+
+  std::vector<DataFold> data_folds_;
+  std::vector<std::uint32_t> fold_lists_;
+  std::uint32_t fold_lists_texel_ = 0;
+  std::vector<char> exact_far_;  // per node: a use of it needs its exact value far from its surface
+
   std::vector<Statement> statements_;
   std::vector<std::string> templates_;
   std::vector<CustomUse> custom_uses_;
@@ -50,6 +90,7 @@ class GraphFlattener : public GeneratorBase {
   std::string lipschitz_scaled(const NodeType& type, const std::string& expression) const;
   std::string eval_custom_transform(int node_index, int point);
   std::string eval_transform_chain(int top, int point);
+  std::string eval_fold(int top, int point);
   const std::vector<std::string>& node_params(int node_index);
   std::string emit_distance(const std::string& expression, int node_index);
 };

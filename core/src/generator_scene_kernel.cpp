@@ -23,6 +23,7 @@ class SceneKernelWriter : public GraphFlattener {
     if (!errors_.empty()) return errors_;
     if (options_.kind != KernelKind::Probe) add_material_fields();
     if (!errors_.empty()) return errors_;
+    add_fold_lists();
     return write();
   }
 
@@ -165,25 +166,6 @@ class SceneKernelWriter : public GraphFlattener {
     if (use_bvh) add_bvh_fields(bounds, bounded);
   }
 
-  // An instanced group's code with its value placeholders (@j@) read from row `row` of its array.
-  static std::string instance_code(const std::string& text, std::uint32_t texel, std::size_t stride,
-                                   const std::vector<FieldType>& types) {
-    std::string out;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      if (text[i] != '@') {
-        out += text[i];
-        continue;
-      }
-      const std::size_t end = text.find('@', i + 1);
-      const std::size_t j = std::stoul(text.substr(i + 1, end - i - 1));
-      const char* swizzle = types[j] == FieldType::Vec4 ? "" : types[j] == FieldType::Vec3 ? ".xyz" : ".x";
-      const std::string element = texel_fetch(texel, "row * " + std::to_string(stride) + " + " + std::to_string(j)) + swizzle;
-      out += types[j] == FieldType::Int ? "int(" + element + ")" : types[j] == FieldType::UInt ? "uint(" + element + ")" : element;
-      i = end;
-    }
-    return out;
-  }
-
   // The hierarchy's nodes, two texels each: (the box's frame-relative centre, the node's code)
   // and (the box's half-size, the radius of the sphere about the same centre). The code is an
   // int: for a leaf -1 - object, for an inner node the node after its subtree (a leaf's is the
@@ -289,6 +271,7 @@ class SceneKernelWriter : public GraphFlattener {
     }
     write_procsdf_wrappers(w);
     write_frame_accessors(w);
+    write_data_folds(w);
 
     if (!object_groups_.empty()) write_instanced_objects(w, written);
     w.line("SceneHit scene_field(vec3 p0, bool planes, int only) {");

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "generator_base.h"
+#include "graph_folds.h"
 
 namespace procsdf {
 namespace {
@@ -161,18 +162,32 @@ class GenericProgramWriter : public GeneratorBase {
       case NodeCategory::Primitive:
         generic_values(node, type, kPush, generic_carried_, generic_carried_world_);
         return;
-      case NodeCategory::Operation:
-        generic_node(index_of(node.inputs[0]), world);
-        if (type.max_inputs == 1) {
+      case NodeCategory::Operation: {
+        if (!is_fold_link(&type, node)) {
+          generic_node(index_of(node.inputs[0]), world);
           generic_values(node, type, kReplace);
           return;
         }
-        for (std::size_t i = 1; i < node.inputs.size(); ++i) {
-          if (generic_placed_primitive(index_of(node.inputs[i]), world, kCombineWith, &node)) continue;
-          generic_node(index_of(node.inputs[i]), world);
-          generic_values(node, type, kCombine);
+        // A chain of fold links (graph_folds.h) in a loop, from the innermost out.
+        const FoldChain chain = fold_chain(
+            node_index,
+            [&](int i) {
+              const Node& n = scene_.nodes[std::size_t(i)];
+              return is_fold_link(types_.find_node_type(n.type), n);
+            },
+            [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+        generic_node(chain.first, world);
+        for (int link : chain.links) {
+          const Node& link_node = scene_.nodes[std::size_t(link)];
+          const NodeType& link_type = *types_.find_node_type(link_node.type);
+          for (std::size_t i = 1; i < link_node.inputs.size(); ++i) {
+            if (generic_placed_primitive(index_of(link_node.inputs[i]), world, kCombineWith, &link_node)) continue;
+            generic_node(index_of(link_node.inputs[i]), world);
+            generic_values(link_node, link_type, kCombine);
+          }
         }
         return;
+      }
       case NodeCategory::Transform: {
         if (generic_placed_primitive(node_index, world, kPush)) return;
         const TransformChain chain = transform_chain(node_index, world);
@@ -230,15 +245,19 @@ class GenericProgramWriter : public GeneratorBase {
   // shared by all: where nothing below is a transform (whose chain would have to be composed
   // with it), and, unless the chain's scale is 1, every operation below is sharp (a scaled min or
   // max is the min or max of the scaled distances, to the bit; a smooth or unary one is not).
+  // A search with a stack of its own: a chain of thousands of unions takes no call stack.
   bool generic_carries(int node_index, bool unit_scale) const {
-    const Node& node = scene_.nodes[std::size_t(node_index)];
-    const NodeType& type = *types_.find_node_type(node.type);
-    if (type.custom) return false;
-    if (type.category == NodeCategory::Primitive) return true;
-    if (type.category != NodeCategory::Operation) return false;
-    if (!unit_scale && !type.commutes_with_scale) return false;
-    for (const std::string& input : node.inputs)
-      if (!generic_carries(index_of(input), unit_scale)) return false;
+    std::vector<int> pending{node_index};
+    while (!pending.empty()) {
+      const Node& node = scene_.nodes[std::size_t(pending.back())];
+      pending.pop_back();
+      const NodeType& type = *types_.find_node_type(node.type);
+      if (type.custom) return false;
+      if (type.category == NodeCategory::Primitive) continue;
+      if (type.category != NodeCategory::Operation) return false;
+      if (!unit_scale && !type.commutes_with_scale) return false;
+      for (const std::string& input : node.inputs) pending.push_back(index_of(input));
+    }
     return true;
   }
 

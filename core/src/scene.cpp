@@ -10,6 +10,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "graph_folds.h"
 #include "procsdf/limits.h"
 #include "scene_checks.h"
 
@@ -264,11 +265,16 @@ Diagnostics validate_scene(const Scene& scene, const SceneLines& lines) {
     int d = 0;
     std::uint64_t size = 1;
     bool inputs_fit = true;
-    for (const std::string& in : n.inputs) {
-      auto it = index.find(in);
+    // A fold link's first input, when it is a fold link too, continues the same fold: the walkers
+    // go down it in a loop, so it adds no depth (graph_folds.h).
+    const bool link = is_fold_link(types.find_node_type(n.type), n);
+    for (std::size_t pin = 0; pin < n.inputs.size(); ++pin) {
+      auto it = index.find(n.inputs[pin]);
       if (it == index.end() || state[it->second] != Done) continue;  // reported above / a cycle
       const std::size_t i = it->second;
-      if (depth[i] > d) d = depth[i], deepest_input[node] = i;
+      const Node& input = scene.nodes[i];
+      const int below = pin == 0 && link && is_fold_link(types.find_node_type(input.type), input) ? depth[i] - 1 : depth[i];
+      if (below > d) d = below, deepest_input[node] = i;
       // Saturating: the sum stops just past the limit, so it never overflows.
       size = std::min(size + unfolded[i], limits::kMaxUnfoldedNodes + 1);
       inputs_fit &= unfolded[i] <= limits::kMaxUnfoldedNodes;

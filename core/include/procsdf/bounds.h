@@ -27,6 +27,8 @@ Bounds enclose(const Bounds& a, const Bounds& b);
 std::optional<Bounds> node_bounds(const Scene& scene, int node_index);
 // The same for every entry of scene.objects, sharing the work of shared sub-graphs.
 std::vector<std::optional<Bounds>> object_bounds(const Scene& scene);
+// The same for each of `nodes`.
+std::vector<std::optional<Bounds>> nodes_bounds(const Scene& scene, const std::vector<int>& nodes);
 
 // A bounding-volume hierarchy over bounds, flattened in depth-first order: node i's first
 // child is i + 1 and its second is `second`; a leaf holds one item. `skip` is the node after

@@ -37,6 +37,7 @@ class CpuField {
     const ParamValues* params;
     Similarity to_local;  // built-in transforms: the inverse of the node's motion
     double distance_scale = 1;  // and its scale; custom nodes: 1 / their Lipschitz bound
+    bool continues_fold = false;  // a fold link whose first input is one too (a chain of them)
   };
   std::shared_ptr<const TypeRegistry> types_;  // keeps the rows `type` points at alive
   std::vector<Entry> entries_;

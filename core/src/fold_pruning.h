@@ -1,0 +1,60 @@
+// Pruning inside a shape: for a large fold (graph_folds.h) evaluated from the parameter block,
+// a grid over its bounds where each cell lists the fold's elements that can change its value
+// there, in fold order. Leaving out the others is exact: a left-out step is a no-op everywhere in
+// the cell (a smooth union with an input at least k above the value so far returns the value so
+// far), so the fold over a cell's list computes what the fold over every element computes, up to
+// float rounding (to the bit for sharp steps).
+//
+// Each element's bounds give an interval of its field over a box: below by its bounding sphere
+// (the field is at least the distance to the sphere, as for the object hierarchy's culling), above
+// by its value at the sphere's centre plus the distance from there (a slope of at most 1). A
+// step's value so far has an interval too, from the kept steps before it, so what is left out
+// depends on the order: that is the fold's own, since smooth operations are not associative.
+//
+// The grid is built top-down, as Lipschitz Pruning builds its tree: a cell keeps a subset of its
+// parent's list (a step that is a no-op over the parent is one over any part of it), so each
+// level tests what the level above kept.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "procsdf/bounding_volumes.h"
+
+namespace procsdf {
+
+// How a step takes its element into the value so far: acc = op(acc, d, k). Their codes are the
+// kernel's (glsl_templates/fold.glsl): a union, an intersection, a subtraction (acc minus d), each
+// smooth over k (k = 0: the sharp one, to the bit).
+enum class FoldOp : std::uint32_t { Union = 0, Intersection = 1, Subtraction = 2 };
+
+struct FoldElement {
+  BoundingSphere sphere;  // holds the element's surface
+  // An upper bound of the field at the sphere's centre (the field there, or the radius).
+  double center_value = 0;
+  FoldOp op = FoldOp::Union;  // element 0's is not used: it is the fold's first value
+  double k = 0;
+};
+
+struct FoldGrid {
+  int resolution = 0;  // cells per axis, a power of two
+  BoundingBox box;     // the grid's box
+  // Per cell (x fastest, then y, then z): its first word in `lists` and its count.
+  std::vector<std::uint32_t> first, count;
+  std::vector<std::uint32_t> lists;  // element indices, each cell's in fold order
+};
+
+// Cells per axis for a fold of `elements`: about 16 cells an element, a power of two in [4, 64].
+int fold_grid_resolution(std::size_t elements);
+
+// The grid of `resolution` cells per axis over `box` for `elements` in fold order.
+FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int resolution);
+
+// The fold's value over `elements` in order at p, given each element's value: the reference the
+// pruned lists are checked against (tests), in double.
+double fold_value(const std::vector<FoldElement>& elements, const std::vector<double>& values,
+                  const std::vector<std::uint32_t>& order);
+
+}  // namespace procsdf

@@ -1,0 +1,309 @@
+// Large folds as data (generator_flattening.h): a chain of unions, intersections and
+// subtractions (graph_folds.h) of many elements is one function that loops over the elements a
+// grid cell lists (fold_pruning.h), each element the case of its structure's group, its values a
+// row of the group's array. Compile time then grows with the structures, not the elements, and
+// the cost of an evaluation with the elements that can change the value where it is evaluated.
+#include <algorithm>
+#include <cmath>
+
+#include "fold_pruning.h"
+#include "generator_flattening.h"
+#include "graph_folds.h"
+#include "procsdf/cpu_field.h"
+
+namespace procsdf {
+namespace {
+
+// The fold operation of a built-in link's type, and its blend radius; false for a link no fold
+// step takes.
+bool fold_op_of(const NodeType& type, const Node& node, FoldOp& op, double& k) {
+  k = 0;
+  const std::string& n = type.name;
+  if (n == "union" || n == "smooth_union") op = FoldOp::Union;
+  else if (n == "intersection" || n == "smooth_intersection") op = FoldOp::Intersection;
+  else if (n == "subtraction" || n == "smooth_subtraction") op = FoldOp::Subtraction;
+  else return false;
+  if (n.rfind("smooth_", 0) == 0) k = node.params[0].v.x;
+  return true;
+}
+
+}  // namespace
+
+std::string GraphFlattener::instance_code(const std::string& text, std::uint32_t texel, std::size_t stride,
+                                          const std::vector<FieldType>& types) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '@') {
+      out += text[i];
+      continue;
+    }
+    const std::size_t end = text.find('@', i + 1);
+    const std::size_t j = std::stoul(text.substr(i + 1, end - i - 1));
+    const char* swizzle = types[j] == FieldType::Vec4 ? "" : types[j] == FieldType::Vec3 ? ".xyz" : ".x";
+    const std::string element = texel_fetch(texel, "row * " + std::to_string(stride) + " + " + std::to_string(j)) + swizzle;
+    out += types[j] == FieldType::Int ? "int(" + element + ")" : types[j] == FieldType::UInt ? "uint(" + element + ")" : element;
+    i = end;
+  }
+  return out;
+}
+
+std::string GraphFlattener::eval_data_fold(int top, int point) {
+  // Inside an instanced object or another fold's element the fold stays code: its values are
+  // that row's, and the grid would be the group's, not the element's.
+  if (instance_) return "";
+  const FoldChain chain = fold_chain(
+      top,
+      [&](int i) {
+        const Node& n = scene_.nodes[std::size_t(i)];
+        return is_fold_link(types_.find_node_type(n.type), n);
+      },
+      [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+  std::vector<int> nodes{chain.first};
+  std::vector<FoldElement> elements(1);
+  for (int link : chain.links) {
+    const Node& node = scene_.nodes[std::size_t(link)];
+    FoldOp op;
+    double k;
+    if (!fold_op_of(*types_.find_node_type(node.type), node, op, k)) return "";
+    for (std::size_t i = 1; i < node.inputs.size(); ++i) {
+      nodes.push_back(index_of(node.inputs[i]));
+      elements.push_back({{}, 0, op, k});
+    }
+  }
+  if (nodes.size() < kDataFoldMinElements) return "";
+  // Far from its elements a render kernel evaluates the fold as a lower bound (below), which a
+  // use that needs the exact value there (a subtraction's cutter, an onion) cannot take.
+  if (options_.kind != KernelKind::Probe) {
+    if (exact_far_.empty()) {
+      exact_far_.assign(scene_.nodes.size(), 0);
+      std::vector<int> pending;
+      for (const Node& n : scene_.nodes) {
+        const NodeType* t = types_.find_node_type(n.type);
+        if (!t || t->category != NodeCategory::Operation) continue;
+        const bool cutter = t->name == "subtraction" || t->name == "smooth_subtraction";
+        for (std::size_t i = 0; i < n.inputs.size(); ++i)
+          if (t->custom || t->name == "onion" || (cutter && i == 1)) pending.push_back(index_of(n.inputs[i]));
+      }
+      while (!pending.empty()) {
+        const int i = pending.back();
+        pending.pop_back();
+        if (i < 0 || exact_far_[std::size_t(i)]) continue;
+        exact_far_[std::size_t(i)] = 1;
+        for (const std::string& in : scene_.nodes[std::size_t(i)].inputs) pending.push_back(index_of(in));
+      }
+    }
+    if (exact_far_[std::size_t(top)]) return "";
+  }
+  const std::vector<std::optional<Bounds>> bounds = nodes_bounds(scene_, nodes);
+  for (const std::optional<Bounds>& b : bounds)
+    if (!b) return "";
+
+  // The elements' bounds, and the fold's: the box holding theirs, below which the fold lies by
+  // at most its reach (bounds.cpp), and the grid's box, that box grown past the reach so the
+  // fold is positive everywhere outside it.
+  const CpuField cpu(scene_);
+  BoundingBox raw = bounds[0]->box;
+  double reach = 0, largest = 0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    FoldElement& e = elements[i];
+    e.sphere = bounds[i]->sphere;
+    const double at_center = cpu.evaluate_node(nodes[i], e.sphere.center);
+    e.center_value = std::isfinite(at_center) ? std::min(at_center, e.sphere.radius) : e.sphere.radius;
+    raw = enclose(raw, bounds[i]->box);
+    if (i > 0 && e.op == FoldOp::Union) {
+      largest = std::max(largest, 0.25 * e.k);
+      reach = std::min(reach + 0.25 * e.k, 4 * largest);
+    }
+  }
+  const glm::dvec3 extent = raw.max - raw.min;
+  const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
+  const BoundingBox box{raw.min - margin, raw.max + margin};
+  const int resolution = fold_grid_resolution(nodes.size());
+  FoldGrid grid = prune_fold(elements, box, resolution);
+
+  DataFold fold;
+  fold.name = "fold" + std::to_string(data_folds_.size());
+  fold.elements = nodes.size();
+  fold.resolution = resolution;
+  // Each element's code, at p<kFoldPoint>, in its structure's group (as flatten_objects groups
+  // objects): names restart per element, so equal structures read alike.
+  std::vector<std::pair<int, int>> group_and_row;
+  {
+    std::vector<Statement> saved_statements = std::move(statements_);
+    auto saved_memo = std::move(memo_);
+    auto saved_params = std::move(node_params_);
+    auto saved_chains = std::move(chain_fields_);
+    const int saved_value = next_value_, saved_point = next_point_;
+    std::vector<InstanceValue> values;
+    for (int n : nodes) {
+      statements_.clear();
+      memo_.clear();
+      node_params_.clear();
+      chain_fields_.clear();
+      values.clear();
+      instance_ = &values;
+      next_value_ = 0;
+      next_point_ = kFoldPoint + 1;
+      const std::string d = eval(n, kFoldPoint);
+      instance_ = nullptr;
+      std::string signature = d;
+      for (const Statement& st : statements_) signature += "\n" + st.text;
+      for (const InstanceValue& v : values) signature += " " + std::to_string(int(v.type));
+      auto g = std::find_if(fold.groups.begin(), fold.groups.end(),
+                            [&](const FoldGroup& fg) { return fg.signature == signature; });
+      if (g == fold.groups.end()) {
+        FoldGroup group;
+        group.signature = signature;
+        group.statements = std::move(statements_);
+        group.distance = d;
+        group.stride = values.size();
+        for (const InstanceValue& v : values) group.types.push_back(v.type);
+        fold.groups.push_back(std::move(group));
+        g = fold.groups.end() - 1;
+      }
+      group_and_row.emplace_back(int(g - fold.groups.begin()), int(g->rows.size()));
+      g->rows.push_back(values);
+    }
+    statements_ = std::move(saved_statements);
+    memo_ = std::move(saved_memo);
+    node_params_ = std::move(saved_params);
+    chain_fields_ = std::move(saved_chains);
+    next_value_ = saved_value;
+    next_point_ = saved_point;
+  }
+
+  // The block: per element (its sphere) and (group, row, operation, k); each group's rows; the
+  // cells, two to a texel (first word, count); the grid's frame and the fold's outer bound.
+  const std::uint32_t element_offset = layout_.add_vec4_array(fold.name + "_element", 2 * std::uint32_t(nodes.size()));
+  fold.element_texel = element_offset / 16;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const FoldElement& e = elements[i];
+    values_.push_back({element_offset + 32 * std::uint32_t(i), FieldType::Vec4, glm::dvec4(e.sphere.center, e.sphere.radius)});
+    values_.push_back({element_offset + 32 * std::uint32_t(i) + 16, FieldType::Vec4,
+                       glm::dvec4(group_and_row[i].first, group_and_row[i].second, double(e.op), e.k)});
+  }
+  for (std::size_t gi = 0; gi < fold.groups.size(); ++gi) {
+    FoldGroup& g = fold.groups[gi];
+    const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
+    const std::uint32_t offset = layout_.add_vec4_array(fold.name + "_group" + std::to_string(gi), count);
+    g.texel = offset / 16;
+    for (std::size_t r = 0; r < g.rows.size(); ++r)
+      for (std::size_t j = 0; j < g.stride; ++j)
+        values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
+    g.rows.clear();
+  }
+  const std::size_t cells = grid.first.size();
+  const std::uint32_t cell_offset = layout_.add_vec4_array(fold.name + "_cells", std::uint32_t((cells + 1) / 2));
+  fold.cell_texel = cell_offset / 16;
+  std::vector<std::uint32_t> words(2 * cells);
+  for (std::size_t c = 0; c < cells; ++c) {
+    words[2 * c] = grid.first[c];
+    words[2 * c + 1] = grid.count[c];
+  }
+  words_.emplace_back(cell_offset, std::move(words));
+  const glm::dvec3 cell_size = (box.max - box.min) / double(resolution);
+  fold.origin = field(fold.name + "_origin", box.min);
+  fold.inverse_cell = field(fold.name + "_inverse_cell", 1.0 / cell_size);
+  fold.box_center = field(fold.name + "_box_center", raw.center());
+  fold.box_half = field(fold.name + "_box_half", raw.half_size());
+  fold.reach = field(fold.name + "_reach", reach);
+  fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));
+  fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
+  use_template("fold.glsl");
+  const std::string call = fold.name + "(p" + std::to_string(point) + ")";
+  data_folds_.push_back(std::move(fold));
+  return emit_distance(call, top);
+}
+
+void GraphFlattener::add_fold_lists() {
+  if (data_folds_.empty()) return;
+  const std::uint32_t offset = layout_.add_runtime_vec4_array("fold_lists", std::uint32_t(std::max<std::size_t>(1, (fold_lists_.size() + 3) / 4)));
+  fold_lists_texel_ = offset / 16;
+  words_.emplace_back(offset, std::move(fold_lists_));
+  fold_lists_.clear();
+}
+
+void GraphFlattener::write_data_folds(CodeWriter& w) const {
+  for (const DataFold& f : data_folds_) {
+    const std::string R = std::to_string(f.resolution);
+    w.line("// " + std::to_string(f.elements) + " elements evaluated from the block, each cell of a " + R + "^3 grid");
+    w.line("// listing those that can change the value in it (core/src/fold_pruning.h).");
+    w.line("float " + f.name + "_element(int e, vec3 p" + std::to_string(kFoldPoint) + ") {");
+    w.line("    vec4 id = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
+    w.line("    int row = int(id.y);");
+    w.line("    switch (int(id.x)) {");
+    for (std::size_t gi = 0; gi < f.groups.size(); ++gi) {
+      const FoldGroup& g = f.groups[gi];
+      w.line("    case " + std::to_string(gi) + ": {");
+      for (const Statement& st : g.statements) {
+        const std::string text = instance_code(st.text, g.texel, g.stride, g.types);
+        if (st.node < 0) {
+          w.line("        " + text);
+        } else {
+          const Node& n = scene_.nodes[std::size_t(st.node)];
+          w.node_line("        " + text + "  // " + n.type + " '" + comment_text(n.name) + "'", scene_.source_file, n.line, n.name);
+        }
+      }
+      w.line("        return " + g.distance + ";");
+      w.line("    }");
+    }
+    w.line("    }");
+    w.line("    return INFINITY;");
+    w.line("}");
+    const bool probe = options_.kind == KernelKind::Probe;
+    w.line("float " + f.name + "(vec3 p) {");
+    w.line("    vec3 cell = (p - " + f.origin + ") * " + f.inverse_cell + ";");
+    w.line("    uint first = 0u;");
+    w.line("    uint count = " + std::to_string(f.elements) + "u;");
+    w.line("    bool listed = false;");
+    w.line("    if (all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(" + R + ".0)))) {");
+    w.line("        ivec3 c = min(ivec3(cell), ivec3(" + std::to_string(f.resolution - 1) + "));");
+    w.line("        int index = (c.z * " + R + " + c.y) * " + R + " + c.x;");
+    w.line("        uvec4 t = " + texel_words(std::to_string(f.cell_texel) + " + (index >> 1)") + ";");
+    w.line("        bool odd = (index & 1) != 0;");
+    w.line("        first = " + f.lists + " + (odd ? t.z : t.x);");
+    w.line("        count = odd ? t.w : t.y;");
+    w.line("        listed = true;");
+    if (!probe) {
+      // Outside the grid the fold is at least its elements' box's distance less its reach, and
+      // that is more than the grid's margin: a step there is safe and meets nothing. (The probe
+      // kernel, the CPU's twin, evaluates every element instead.)
+      w.line("    } else {");
+      w.line("        vec3 q = abs(p - " + f.box_center + ") - " + f.box_half + ";");
+      w.line("        return max(q.x, max(q.y, q.z)) - " + f.reach + ";");
+    }
+    w.line("    }");
+    w.line("    float acc = INFINITY;");
+    // Several elements an iteration: lavapipe ends an invocation's loops after 65,535 iterations
+    // in all (docs/RENDERING.md, "lavapipe's loop limit"). Each copy compiles every group's case.
+    const std::size_t unroll = f.groups.size() <= 4 ? 8 : 2;
+    w.line("    for (uint i = 0u; i < count; i += " + std::to_string(unroll) + "u) {");
+    for (std::size_t j = 0; j < unroll; ++j) {
+      const std::string at = "i + " + std::to_string(j) + "u";
+      w.line("        if (" + at + " < count) {");
+      w.line("            uint at = first + " + at + ";");
+      w.line("            int e = listed ? int(" + texel_words(std::to_string(fold_lists_texel_) + " + int(at >> 2u)") +
+             "[at & 3u]) : int(at);");
+      if (j == 0) {
+        w.line("            if (i == 0u) {");
+        w.line("                acc = " + f.name + "_element(e, p);");
+        w.line("            } else {");
+      } else {
+        w.line("            {");
+      }
+      // A union step whose element's sphere is k above the value so far is a no-op: skipped.
+      w.line("                vec4 step = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
+      w.line("                vec4 sphere = " + texel_fetch(f.element_texel, "2 * e") + ";");
+      w.line("                if (step.z != 0.0 || length(p - sphere.xyz) - sphere.w < acc + step.w) {");
+      w.line("                    acc = fold_step(acc, " + f.name + "_element(e, p), step.z, step.w);");
+      w.line("                }");
+      w.line("            }");
+      w.line("        }");
+    }
+    w.line("    }");
+    w.line("    return acc;");
+    w.line("}");
+  }
+}
+
+}  // namespace procsdf
