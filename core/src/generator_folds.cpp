@@ -51,6 +51,9 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   // Inside an instanced object or another fold's element the fold stays code: its values are
   // that row's, and the grid would be the group's, not the element's.
   if (instance_) return "";
+  // Pruning inside a shape is culling: with it off (render kernels) every element is code, as
+  // it was. The probe kernel, exact everywhere, always takes the data.
+  if (options_.kind != KernelKind::Probe && !scene_.render.culling) return "";
   const FoldChain chain = fold_chain(
       top,
       [&](int i) {

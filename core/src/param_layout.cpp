@@ -61,6 +61,18 @@ std::uint32_t ParamLayout::size_bytes() const {
   return size == 0 ? 16 : size;
 }
 
+bool ParamLayout::accepts(std::size_t bytes) const {
+  if (bytes == size_bytes()) return true;
+  if (fields_.empty() || !fields_.back().runtime_sized) return false;
+  return bytes >= fields_.back().offset + 16 && bytes % 16 == 0;
+}
+
+void ParamLayout::resize_runtime_array(std::size_t bytes) {
+  ParamField& tail = fields_.back();
+  tail.count = std::uint32_t((bytes - tail.offset) / 16);
+  end_ = tail.offset + 16 * tail.count;
+}
+
 std::string ParamLayout::glsl_members() const {
   std::string out;
   for (const ParamField& f : fields_) {

@@ -67,7 +67,7 @@ const std::vector<BlockField<RenderSettings>>& render_fields() {
       {"relaxation", &R::relaxation, "relaxation (1 is plain sphere tracing)", 1, 1.95, {},
        "Over-relaxed sphere tracing: steps of this many times the distance; 1 is plain sphere tracing."},
       {"culling", &R::culling, "culling", 0, 0, {},
-       "Bounds for every object and a bounding-volume hierarchy over them; false: every object everywhere."},
+       "Bounds for every object, a bounding-volume hierarchy over them, and large folds pruned per cell; false: every object and element everywhere."},
       {"footprint_threshold", &R::footprint_threshold, "footprint_threshold", 0, 0, {},
        "The hit threshold grows with a pixel's footprint; false: the near threshold everywhere."},
       {"adaptive_threshold", &R::adaptive_threshold,

@@ -510,13 +510,22 @@ bool Renderer::is_warm(const CompiledScene& scene) const {
 
 Status Renderer::update_params(const ParamBlock& params) {
   Internals& in = *internals_;
-  if (params.size() != in.program.layout.size_bytes()) {
+  if (!in.program.layout.accepts(params.size())) {
     return make_error("parameter block is " + std::to_string(params.size()) +
                       " bytes; the current program's layout is " +
                       std::to_string(in.program.layout.size_bytes()));
   }
   // No submitted work is ever in flight between calls, so the buffer can be written directly.
-  if (Status s = in.vk.write_buffer(in.params.buffer, params.data(), params.size()); !s) return s.errors();
+  // A block of another length (a runtime-sized array's, as a pruned fold's lists after a move)
+  // takes a larger buffer where it needs one, and the same program.
+  if (params.size() != in.program.layout.size_bytes()) {
+    ParamLayout layout = in.program.layout;
+    layout.resize_runtime_array(params.size());
+    if (Status s = write_params(layout, params); !s) return s.errors();
+    in.program.layout = std::move(layout);
+  } else if (Status s = in.vk.write_buffer(in.params.buffer, params.data(), params.size()); !s) {
+    return s.errors();
+  }
   reset_accumulation();
   return Ok{};
 }

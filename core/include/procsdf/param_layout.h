@@ -43,6 +43,13 @@ class ParamLayout {
   const ParamField* find(std::string_view name) const;
   // Size in bytes, rounded up to 16 so the buffer is never empty or misaligned.
   std::uint32_t size_bytes() const;
+  // Whether a block of `bytes` fits: size_bytes(), or, where the last field is runtime-sized, any
+  // whole number of texels from that array's offset on (the same code reads an array of any
+  // length: the generic program's, a pruned fold's lists, whose length follows the values).
+  bool accepts(std::size_t bytes) const;
+  // With a runtime-sized last array, the layout whose array holds a block of `bytes`
+  // (accepts(bytes) must hold).
+  void resize_runtime_array(std::size_t bytes);
 
   // GLSL member declarations, one per line, in offset order ("    float n3_radius;").
   std::string glsl_members() const;

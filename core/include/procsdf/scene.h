@@ -44,8 +44,10 @@ struct RenderSettings {
   // Over-relaxed sphere tracing: steps of this many times the distance, checked and undone when
   // unsafe (docs/RENDERING.md). 1 is plain sphere tracing; below 2.
   double relaxation = 1.6;
-  // Culling: bounds for every object from the graph, a bounding-volume hierarchy over them, and
-  // rays marched only inside the scene's bounds (docs/RENDERING.md). Off: every object everywhere.
+  // Culling: bounds for every object from the graph, a bounding-volume hierarchy over them, rays
+  // marched only inside the scene's bounds, and inside a shape a large fold (a union of many
+  // elements, say) evaluated over the elements that can change it where it is evaluated
+  // (docs/RENDERING.md). Off: every object everywhere, every element compiled as code.
   bool culling = true;
   // The hit threshold grows with distance as a tenth of the pixel's footprint (docs/RENDERING.md).
   // Off: it is the near threshold (1e-5 of the camera's distance to its target) everywhere.
