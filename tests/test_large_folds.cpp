@@ -245,7 +245,6 @@ TEST_CASE("pruned folds: each cell's list gives the full fold's value at random 
       const std::vector<std::uint32_t> list(grid.lists.begin() + grid.first[cell],
                                             grid.lists.begin() + grid.first[cell] + grid.count[cell]);
       REQUIRE_FALSE(list.empty());
-      CHECK(list[0] == 0u);  // the fold's first value is always its first element
       const double full = fold_value(elements, values, all), pruned = fold_value(elements, values, list);
       test::keep_worst(worst, std::abs(full - pruned) / std::max(1.0, std::abs(full)));
     }

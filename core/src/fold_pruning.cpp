@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
+#include <unordered_map>
+#include <thread>
 
 namespace procsdf {
 namespace {
@@ -42,7 +45,13 @@ void keep(const std::vector<FoldElement>& elements, const std::vector<std::uint3
   Interval acc{kInf, kInf};
   for (std::uint32_t i : candidates) {
     const FoldElement& e = elements[i];
-    const double low = nearest(box, e.sphere.center) - e.sphere.radius;
+    // Most candidates of a union are left out for being far: that test first, on squares.
+    const dvec3 gap = glm::max(glm::max(box.min - e.sphere.center, e.sphere.center - box.max), dvec3(0.0));
+    if (e.op == FoldOp::Union && !kept.empty()) {
+      const double reach = acc.high + e.k + e.sphere.radius;  // low >= acc.high + k, below
+      if (reach < 0 || glm::dot(gap, gap) >= reach * reach) continue;
+    }
+    const double low = glm::length(gap) - e.sphere.radius;
     const double high = farthest(box, e.sphere.center) + e.center_value;
     if (kept.empty()) {  // the fold's first value (element 0, always a candidate)
       kept.push_back(i);
@@ -51,6 +60,15 @@ void keep(const std::vector<FoldElement>& elements, const std::vector<std::uint3
     }
     switch (e.op) {
       case FoldOp::Union:
+        // smin(acc, d) is d where acc >= d + k: what came before is a no-op, and the fold may
+        // start here. (Far elements early in the order would otherwise stay in every cell: the
+        // value so far is far above everything until a near one comes.)
+        if (acc.low >= high + e.k) {
+          kept.clear();
+          kept.push_back(i);
+          acc = {low, high};
+          continue;
+        }
         // smin(acc, d) is acc where d >= acc + k.
         if (low >= acc.high + e.k) continue;
         acc = {std::min(acc.low, low) - 0.25 * e.k, std::min(acc.high, high)};
@@ -102,23 +120,47 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
     const dvec3 cell = size / double(per_axis);
     std::vector<Cell> next;
     next.reserve(level.size() * 8);
-    for (const Cell& parent : level)
-      for (int child = 0; child < 8; ++child) {
-        Cell c;
-        c.at = 2 * parent.at + glm::ivec3(child & 1, (child >> 1) & 1, (child >> 2) & 1);
-        const BoundingBox b{box.min + dvec3(c.at) * cell, box.min + dvec3(c.at + 1) * cell};
-        keep(elements, parent.list, b, c.list);
-        next.push_back(std::move(c));
+    next.resize(level.size() * 8);
+    // The cells of a level are independent: split over the machine's threads.
+    auto build = [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p) {
+        const Cell& parent = level[p];
+        for (int child = 0; child < 8; ++child) {
+          Cell& c = next[8 * p + std::size_t(child)];
+          c.at = 2 * parent.at + glm::ivec3(child & 1, (child >> 1) & 1, (child >> 2) & 1);
+          // A list of a few is not worth testing again: the cell keeps its parent's.
+          if (parent.list.size() <= 4) {
+            c.list = parent.list;
+            continue;
+          }
+          const BoundingBox b{box.min + dvec3(c.at) * cell, box.min + dvec3(c.at + 1) * cell};
+          keep(elements, parent.list, b, c.list);
+        }
       }
+    };
+    const std::size_t threads = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), (level.size() + 63) / 64);
+    std::vector<std::thread> workers;
+    for (std::size_t t = 1; t < threads; ++t)
+      workers.emplace_back(build, level.size() * t / threads, level.size() * (t + 1) / threads);
+    build(0, level.size() / threads);
+    for (std::thread& w : workers) w.join();
     level = std::move(next);
   }
+  // Cells of the same list share it (those away from the surface often keep the same few).
+  std::unordered_map<std::string_view, std::uint32_t> stored;
   for (const Cell& c : level) {
     const std::size_t index = (std::size_t(c.at.z) * std::size_t(resolution) + std::size_t(c.at.y)) * std::size_t(resolution) +
                               std::size_t(c.at.x);
-    grid.first[index] = std::uint32_t(grid.lists.size());
+    const std::string_view key(reinterpret_cast<const char*>(c.list.data()), c.list.size() * sizeof(std::uint32_t));
+    const auto [it, fresh] = stored.try_emplace(key, std::uint32_t(grid.lists.size()));
+    if (fresh) {
+      grid.lists.insert(grid.lists.end(), c.list.begin(), c.list.end());
+      grid.lists.resize((grid.lists.size() + 3) / 4 * 4, 0);
+    }
+    grid.first[index] = it->second;
     grid.count[index] = std::uint32_t(c.list.size());
-    grid.lists.insert(grid.lists.end(), c.list.begin(), c.list.end());
   }
+  grid.lists.resize(grid.lists.size() + 8, 0);
   return grid;
 }
 

@@ -5,6 +5,10 @@
 // far), so the fold over a cell's list computes what the fold over every element computes, up to
 // float rounding (to the bit for sharp steps).
 //
+// A step can also make everything before it a no-op: a smooth union's value is its element's
+// where the value so far is at least k above it, so a cell's list may start at such an element,
+// its first value.
+//
 // Each element's bounds give an interval of its field over a box: below by its bounding sphere
 // (the field is at least the distance to the sphere, as for the object hierarchy's culling), above
 // by its value at the sphere's centre plus the distance from there (a slope of at most 1). A
@@ -43,7 +47,9 @@ struct FoldGrid {
   BoundingBox box;     // the grid's box
   // Per cell (x fastest, then y, then z): its first word in `lists` and its count.
   std::vector<std::uint32_t> first, count;
-  std::vector<std::uint32_t> lists;  // element indices, each cell's in fold order
+  // Element indices, each cell's in fold order from a multiple of four words on (a texel), and
+  // eight words of padding at the end: the kernel reads the words four at a time.
+  std::vector<std::uint32_t> lists;
 };
 
 // Cells per axis for a fold of `elements`: about 16 cells an element, a power of two in [4, 64].

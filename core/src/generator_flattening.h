@@ -52,6 +52,9 @@ class GraphFlattener : public GeneratorBase {
     int resolution = 0;
     std::uint32_t element_texel = 0, cell_texel = 0;
     std::string origin, inverse_cell, box_center, box_half, reach, lists;  // block fields
+    bool spheres = false;  // every element a sphere under built-in transforms: no code of its own
+    int uniform_op = -1;   // one n-ary node: its FoldOp, and k its blend (else per element)
+    std::string k;
   };
   // Elements of a fold from which it is evaluated from the block (measured: docs/PERFORMANCE.md).
   static constexpr std::size_t kDataFoldMinElements = 64;

@@ -5,6 +5,8 @@
 // the cost of an evaluation with the elements that can change the value where it is evaluated.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "fold_pruning.h"
 #include "generator_flattening.h"
@@ -121,24 +123,46 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   const glm::dvec3 extent = raw.max - raw.min;
   const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
   const BoundingBox box{raw.min - margin, raw.max + margin};
-  const int resolution = fold_grid_resolution(nodes.size());
+  const int resolution = std::getenv("PROCSDF_FOLD_R") ? std::atoi(std::getenv("PROCSDF_FOLD_R")) : fold_grid_resolution(nodes.size());
   FoldGrid grid = prune_fold(elements, box, resolution);
+  if (std::getenv("PROCSDF_FOLD_STATS")) {
+    std::size_t mx = 0, nonempty = 0; for (auto c : grid.count) { mx = std::max<std::size_t>(mx, c); }
+    std::fprintf(stderr, "fold: %zu elements, R %d, mean list %.1f, max %zu\n", nodes.size(), resolution, double(grid.lists.size()) / grid.count.size(), mx);
+    (void)nonempty;
+  }
 
   DataFold fold;
   fold.name = "fold" + std::to_string(data_folds_.size());
   fold.elements = nodes.size();
   fold.resolution = resolution;
+  // Spheres under built-in transforms (an atom, a ball of a crowd) are their bounding sphere:
+  // the kernel computes their distance from it, with no code of their own.
+  fold.spheres = std::all_of(nodes.begin(), nodes.end(), [&](int n) {
+    while (true) {
+      const Node& node = scene_.nodes[std::size_t(n)];
+      const NodeType& type = *types_.find_node_type(node.type);
+      if (!type.is_similarity()) return type.category == NodeCategory::Primitive && !type.custom && type.name == "sphere";
+      n = index_of(node.inputs[0]);
+    }
+  });
+  // One n-ary node: one operation and one k for every step, read once.
+  if (chain.links.size() == 1) {
+    const Node& node = scene_.nodes[std::size_t(chain.links[0])];
+    const NodeType& type = *types_.find_node_type(node.type);
+    fold.uniform_op = int(elements[1].op);
+    fold.k = type.params.empty() ? "0.0" : param_expression(fold.name, type.params[0], node.params[0]);
+  }
   // Each element's code, at p<kFoldPoint>, in its structure's group (as flatten_objects groups
   // objects): names restart per element, so equal structures read alike.
-  std::vector<std::pair<int, int>> group_and_row;
-  {
+  std::vector<std::pair<int, int>> group_and_row(nodes.size(), {-1, 0});
+  if (!fold.spheres) {
     std::vector<Statement> saved_statements = std::move(statements_);
     auto saved_memo = std::move(memo_);
     auto saved_params = std::move(node_params_);
     auto saved_chains = std::move(chain_fields_);
     const int saved_value = next_value_, saved_point = next_point_;
     std::vector<InstanceValue> values;
-    for (int n : nodes) {
+    for (const int& n : nodes) {
       statements_.clear();
       memo_.clear();
       node_params_.clear();
@@ -164,7 +188,7 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
         fold.groups.push_back(std::move(group));
         g = fold.groups.end() - 1;
       }
-      group_and_row.emplace_back(int(g - fold.groups.begin()), int(g->rows.size()));
+      group_and_row[std::size_t(&n - nodes.data())] = {int(g - fold.groups.begin()), int(g->rows.size())};
       g->rows.push_back(values);
     }
     statements_ = std::move(saved_statements);
@@ -210,7 +234,7 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   fold.box_center = field(fold.name + "_box_center", raw.center());
   fold.box_half = field(fold.name + "_box_half", raw.half_size());
   fold.reach = field(fold.name + "_reach", reach);
-  fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));
+  fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));  // a multiple of 4
   fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
   use_template("fold.glsl");
   const std::string call = fold.name + "(p" + std::to_string(point) + ")";
@@ -231,6 +255,7 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     const std::string R = std::to_string(f.resolution);
     w.line("// " + std::to_string(f.elements) + " elements evaluated from the block, each cell of a " + R + "^3 grid");
     w.line("// listing those that can change the value in it (core/src/fold_pruning.h).");
+    if (!f.spheres) {
     w.line("float " + f.name + "_element(int e, vec3 p" + std::to_string(kFoldPoint) + ") {");
     w.line("    vec4 id = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
     w.line("    int row = int(id.y);");
@@ -253,6 +278,7 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("    }");
     w.line("    return INFINITY;");
     w.line("}");
+    }
     const bool probe = options_.kind == KernelKind::Probe;
     w.line("float " + f.name + "(vec3 p) {");
     w.line("    vec3 cell = (p - " + f.origin + ") * " + f.inverse_cell + ";");
@@ -277,30 +303,38 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     }
     w.line("    }");
     w.line("    float acc = INFINITY;");
-    // Several elements an iteration: lavapipe ends an invocation's loops after 65,535 iterations
-    // in all (docs/RENDERING.md, "lavapipe's loop limit"). Each copy compiles every group's case.
-    const std::size_t unroll = f.groups.size() <= 4 ? 8 : 2;
-    w.line("    for (uint i = 0u; i < count; i += " + std::to_string(unroll) + "u) {");
-    for (std::size_t j = 0; j < unroll; ++j) {
+    // Eight elements an iteration, their indices two texels: lavapipe ends an invocation's loops
+    // after 65,535 iterations in all (docs/RENDERING.md, "lavapipe's loop limit"). Each copy
+    // compiles every group's case. A union step whose element's sphere is k above the value so
+    // far is a no-op, skipped before the element is evaluated.
+    const std::string op = f.uniform_op >= 0 ? std::to_string(f.uniform_op) + ".0" : "step.z";
+    const std::string k = f.uniform_op >= 0 ? f.k : "step.w";
+    const std::string lists = std::to_string(fold_lists_texel_);
+    w.line("    for (uint i = 0u; i < count; i += 8u) {");
+    w.line("        uvec4 w0 = listed ? " + texel_words(lists + " + int((first + i) >> 2u)") + " : uvec4(0u);");
+    w.line("        uvec4 w1 = listed && i + 4u < count ? " + texel_words(lists + " + int((first + i) >> 2u) + 1") + " : uvec4(0u);");
+    for (std::size_t j = 0; j < 8; ++j) {
       const std::string at = "i + " + std::to_string(j) + "u";
       w.line("        if (" + at + " < count) {");
-      w.line("            uint at = first + " + at + ";");
-      w.line("            int e = listed ? int(" + texel_words(std::to_string(fold_lists_texel_) + " + int(at >> 2u)") +
-             "[at & 3u]) : int(at);");
-      if (j == 0) {
-        w.line("            if (i == 0u) {");
-        w.line("                acc = " + f.name + "_element(e, p);");
-        w.line("            } else {");
+      w.line(std::string("            int e = listed ? int(") + (j < 4 ? "w0" : "w1") + "[" + std::to_string(j % 4) + "]) : int(" + at + ");");
+      w.line("            vec4 sphere = " + texel_fetch(f.element_texel, "2 * e") + ";");
+      if (f.uniform_op < 0) w.line("            vec4 step = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
+      if (f.spheres) {
+        w.line("            float d = length(p - sphere.xyz) - sphere.w;");
+        w.line(j == 0 ? "            acc = i == 0u ? d : fold_step(acc, d, " + op + ", " + k + ");"
+                      : "            acc = fold_step(acc, d, " + op + ", " + k + ");");
       } else {
-        w.line("            {");
+        const std::string eval = f.name + "_element(e, p)";
+        if (j == 0) {
+          w.line("            if (i == 0u) {");
+          w.line("                acc = " + eval + ";");
+          w.line("            } else if (" + op + " != 0.0 || length(p - sphere.xyz) - sphere.w < acc + " + k + ") {");
+        } else {
+          w.line("            if (" + op + " != 0.0 || length(p - sphere.xyz) - sphere.w < acc + " + k + ") {");
+        }
+        w.line("                acc = fold_step(acc, " + eval + ", " + op + ", " + k + ");");
+        w.line("            }");
       }
-      // A union step whose element's sphere is k above the value so far is a no-op: skipped.
-      w.line("                vec4 step = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
-      w.line("                vec4 sphere = " + texel_fetch(f.element_texel, "2 * e") + ";");
-      w.line("                if (step.z != 0.0 || length(p - sphere.xyz) - sphere.w < acc + step.w) {");
-      w.line("                    acc = fold_step(acc, " + f.name + "_element(e, p), step.z, step.w);");
-      w.line("                }");
-      w.line("            }");
       w.line("        }");
     }
     w.line("    }");
