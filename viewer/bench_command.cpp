@@ -29,6 +29,7 @@
 #include "procsdf/scene_io.h"
 #include "procsdf/vk/context.h"
 #include "procsdf/vk/renderer.h"
+#include "bench_scaling.h"
 #include "svg_plot.h"
 
 namespace procsdf::cli {
@@ -621,10 +622,11 @@ int bench_command(int argc, char** argv) {
   const auto plot_path = args.take("--plot");
   const auto device = args.take("--device");
   const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache, no Mesa cache: cold compiles
+  const bool scaling_only = args.flag("--scaling-only");  // the scaling table alone (bench_scaling.h)
   LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
-    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick [--each-switch]] [--csv OUT.csv] [--plot OUT.svg] [--device D]\n"
-                         "                     [--no-custom-code] [--allow-custom-outside]\n");
+    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick [--each-switch]] [--scaling-only] [--csv OUT.csv] [--plot OUT.svg]\n"
+                         "                     [--device D] [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
   // The outputs, checked before any work (and no folder is made for them).
@@ -639,7 +641,8 @@ int bench_command(int argc, char** argv) {
     for (const auto& entry : fs::recursive_directory_iterator(suite.value_or(std::string(PROCSDF_BENCH_SUITE_DIR)), list_error))
       if (entry.is_regular_file(list_error)) scenes.push_back({entry.path().string(), "a file of the bench suite"});
     if (s) s = check_outputs_apart({{csv_file, "the CSV"}, {plot, "the plot"},
-                                    {(fs::path(csv_file).parent_path() / "edits.csv").string(), "the edits' CSV"}},
+                                    {(fs::path(csv_file).parent_path() / "edits.csv").string(), "the edits' CSV"},
+                                    {(fs::path(csv_file).parent_path() / "scaling.csv").string(), "the scaling CSV"}},
                                    scenes);
     if (!s) {
       for (const Diagnostic& d : s.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
@@ -674,6 +677,39 @@ int bench_command(int argc, char** argv) {
     for (const Diagnostic& d : context.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
     return 1;
   }
+  // How the cost grows with the primitives (samples/bench/molecule/ and the grid pair), with a
+  // CSV of its own beside the main one.
+  auto run_scaling = [&]() -> bool {
+    std::vector<std::pair<std::string, fs::path>> files;
+    std::vector<std::pair<std::size_t, fs::path>> molecules;
+    for (const auto& entry : fs::directory_iterator(dir / "molecule", ec)) {
+      const std::string stem = entry.path().stem().string();
+      if (entry.path().extension() == ".json" && stem.rfind("molecule_", 0) == 0)
+        molecules.emplace_back(std::strtoul(stem.c_str() + 9, nullptr, 10), entry.path());
+    }
+    std::sort(molecules.begin(), molecules.end());
+    for (const auto& [n, path] : molecules) files.emplace_back("molecule", path);
+    for (const char* grid : {"grid_ten.json", "grid_thousand.json"})
+      if (fs::exists(dir / grid)) files.emplace_back("grid", dir / grid);
+    if (files.empty()) return true;
+    const std::uint32_t samples = quick ? 2 : 4;
+    const int rounds = 3;
+    Result<std::vector<ScalingRow>> rows =
+        measure_scaling(**context, files, b.width, b.height, samples, rounds, load_options, b.disk_cache);
+    if (!rows) {
+      for (const Diagnostic& d : rows.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      return false;
+    }
+    print_scaling(*rows, b.width, b.height, samples, rounds);
+    const std::string text = scaling_csv(*rows, (*context)->device().name);
+    Status written = write_file_atomically((fs::path(csv_file).parent_path() / "scaling.csv").string(), text, "the scaling CSV");
+    if (!written) {
+      for (const Diagnostic& d : written.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      return false;
+    }
+    return true;
+  };
+  if (scaling_only) return run_scaling() ? 0 : 1;
   // The CSV is gathered in memory and written whole at the end, through a temporary file.
   char* csv_bytes = nullptr;
   std::size_t csv_size = 0;
@@ -752,6 +788,7 @@ int bench_command(int argc, char** argv) {
       }
     }
   }
+  if (!run_scaling()) ++failures;
   if (!footprint_biases.empty()) {
     // What the footprint threshold changes in the converged image, in the measure of the threshold.
     std::printf("footprint threshold's bias (relMSE of its converged image against the fixed threshold's):");

@@ -37,26 +37,28 @@ struct Interval {
   double low, high;
 };
 
-// Writes into `kept` the elements of `candidates` (in fold order, element 0 first) that are not
-// a no-op everywhere in `box`.
-void keep(const std::vector<FoldElement>& elements, const std::vector<std::uint32_t>& candidates,
-          const BoundingBox& box, std::vector<std::uint32_t>& kept) {
-  kept.clear();
+// The elements one cell keeps, in fold order, as candidates come (element 0 first): each is
+// left out where it is a no-op everywhere in the cell's box, or starts the list afresh where it
+// makes what came before one.
+struct CellFold {
+  BoundingBox box;
   Interval acc{kInf, kInf};
-  for (std::uint32_t i : candidates) {
-    const FoldElement& e = elements[i];
+  std::uint32_t* kept = nullptr;  // room for every candidate
+  std::size_t count = 0;
+
+  void take(const FoldElement& e, std::uint32_t i) {
     // Most candidates of a union are left out for being far: that test first, on squares.
     const dvec3 gap = glm::max(glm::max(box.min - e.sphere.center, e.sphere.center - box.max), dvec3(0.0));
-    if (e.op == FoldOp::Union && !kept.empty()) {
+    if (e.op == FoldOp::Union && count > 0) {
       const double reach = acc.high + e.k + e.sphere.radius;  // low >= acc.high + k, below
-      if (reach < 0 || glm::dot(gap, gap) >= reach * reach) continue;
+      if (reach < 0 || glm::dot(gap, gap) >= reach * reach) return;
     }
     const double low = glm::length(gap) - e.sphere.radius;
     const double high = farthest(box, e.sphere.center) + e.center_value;
-    if (kept.empty()) {  // the fold's first value (element 0, always a candidate)
-      kept.push_back(i);
+    if (count == 0) {  // the fold's first value
+      kept[count++] = i;
       acc = {low, high};
-      continue;
+      return;
     }
     switch (e.op) {
       case FoldOp::Union:
@@ -64,34 +66,41 @@ void keep(const std::vector<FoldElement>& elements, const std::vector<std::uint3
         // start here. (Far elements early in the order would otherwise stay in every cell: the
         // value so far is far above everything until a near one comes.)
         if (acc.low >= high + e.k) {
-          kept.clear();
-          kept.push_back(i);
+          count = 0;
+          kept[count++] = i;
           acc = {low, high};
-          continue;
+          return;
         }
         // smin(acc, d) is acc where d >= acc + k.
-        if (low >= acc.high + e.k) continue;
+        if (low >= acc.high + e.k) return;
         acc = {std::min(acc.low, low) - 0.25 * e.k, std::min(acc.high, high)};
         break;
       case FoldOp::Intersection:
         // smax(acc, d) is acc where d <= acc - k.
-        if (high <= acc.low - e.k) continue;
+        if (high <= acc.low - e.k) return;
         acc = {std::max(acc.low, low), std::max(acc.high, high) + 0.25 * e.k};
         break;
       case FoldOp::Subtraction:
         // smax(acc, -d) is acc where -d <= acc - k.
-        if (low >= e.k - acc.low) continue;
+        if (low >= e.k - acc.low) return;
         acc = {std::max(acc.low, -high), std::max(acc.high, -low) + 0.25 * e.k};
         break;
     }
-    kept.push_back(i);
+    kept[count++] = i;
   }
-}
+};
+
+// One level of the grid: per cell its place at the level, and its list (a span of `words`).
+struct Level {
+  std::vector<glm::ivec3> at;
+  std::vector<std::size_t> first, count;
+  std::vector<std::uint32_t> words;
+};
 
 }  // namespace
 
 int fold_grid_resolution(std::size_t elements) {
-  const double want = std::cbrt(16.0 * double(elements));
+  const double want = std::cbrt(256.0 * double(elements));
   int r = 4;
   while (r < 64 && r < want) r *= 2;
   return r;
@@ -105,60 +114,89 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
   grid.first.assign(cells, 0);
   grid.count.assign(cells, 0);
   if (elements.empty()) return grid;
-  // Level by level, each cell's list from its parent's: level l has 2^l cells per axis.
-  struct Cell {
-    glm::ivec3 at;  // at its level
-    std::vector<std::uint32_t> list;
-  };
-  std::vector<std::uint32_t> all(elements.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = std::uint32_t(i);
-  std::vector<Cell> level;
-  level.push_back({glm::ivec3(0), {}});
-  keep(elements, all, box, level[0].list);
+  // Level by level, each cell's list from its parent's: level l has 2^l cells per axis. The eight
+  // children of a cell take its candidates together, each candidate read once for all eight.
+  Level level;
+  level.at.push_back(glm::ivec3(0));
+  level.words.resize(elements.size());
+  {
+    CellFold root{box, {kInf, kInf}, level.words.data(), 0};
+    for (std::size_t i = 0; i < elements.size(); ++i) root.take(elements[i], std::uint32_t(i));
+    level.first.push_back(0);
+    level.count.push_back(root.count);
+    level.words.resize(root.count);
+  }
   const dvec3 size = box.max - box.min;
   for (int per_axis = 2; per_axis <= resolution; per_axis *= 2) {
     const dvec3 cell = size / double(per_axis);
-    std::vector<Cell> next;
-    next.reserve(level.size() * 8);
-    next.resize(level.size() * 8);
-    // The cells of a level are independent: split over the machine's threads.
-    auto build = [&](std::size_t begin, std::size_t end) {
+    // The parents are split over the machine's threads, each writing a level part of its own.
+    const std::size_t parents = level.at.size();
+    const std::size_t threads =
+        std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), (parents + 63) / 64);
+    std::vector<Level> parts(threads);
+    auto build = [&](std::size_t part) {
+      Level& out = parts[part];
+      const std::size_t begin = parents * part / threads, end = parents * (part + 1) / threads;
+      out.at.reserve(8 * (end - begin));
+      std::vector<std::uint32_t> room;
       for (std::size_t p = begin; p < end; ++p) {
-        const Cell& parent = level[p];
-        for (int child = 0; child < 8; ++child) {
-          Cell& c = next[8 * p + std::size_t(child)];
-          c.at = 2 * parent.at + glm::ivec3(child & 1, (child >> 1) & 1, (child >> 2) & 1);
-          // A list of a few is not worth testing again: the cell keeps its parent's.
-          if (parent.list.size() <= 4) {
-            c.list = parent.list;
-            continue;
+        const std::size_t n = level.count[p];
+        const std::uint32_t* candidates = level.words.data() + level.first[p];
+        CellFold children[8];
+        room.resize(8 * n);
+        for (int c = 0; c < 8; ++c) {
+          const glm::ivec3 at = 2 * level.at[p] + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+          children[c] = {BoundingBox{box.min + dvec3(at) * cell, box.min + dvec3(at + 1) * cell}, {kInf, kInf},
+                         room.data() + std::size_t(c) * n, 0};
+          out.at.push_back(at);
+        }
+        if (n <= 4) {  // a list of a few is not worth testing again: the children keep it
+          for (CellFold& c : children) {
+            std::copy(candidates, candidates + n, c.kept);
+            c.count = n;
           }
-          const BoundingBox b{box.min + dvec3(c.at) * cell, box.min + dvec3(c.at + 1) * cell};
-          keep(elements, parent.list, b, c.list);
+        } else {
+          for (std::size_t k = 0; k < n; ++k) {
+            const FoldElement& e = elements[candidates[k]];
+            for (CellFold& c : children) c.take(e, candidates[k]);
+          }
+        }
+        for (const CellFold& c : children) {
+          out.first.push_back(out.words.size());
+          out.count.push_back(c.count);
+          out.words.insert(out.words.end(), c.kept, c.kept + c.count);
         }
       }
     };
-    const std::size_t threads = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), (level.size() + 63) / 64);
     std::vector<std::thread> workers;
-    for (std::size_t t = 1; t < threads; ++t)
-      workers.emplace_back(build, level.size() * t / threads, level.size() * (t + 1) / threads);
-    build(0, level.size() / threads);
+    for (std::size_t t = 1; t < threads; ++t) workers.emplace_back(build, t);
+    build(0);
     for (std::thread& w : workers) w.join();
+    Level next;
+    for (Level& part : parts) {
+      const std::size_t base = next.words.size();
+      next.at.insert(next.at.end(), part.at.begin(), part.at.end());
+      for (std::size_t f : part.first) next.first.push_back(base + f);
+      next.count.insert(next.count.end(), part.count.begin(), part.count.end());
+      next.words.insert(next.words.end(), part.words.begin(), part.words.end());
+    }
     level = std::move(next);
   }
   // Cells of the same list share it (those away from the surface often keep the same few).
   std::unordered_map<std::string_view, std::uint32_t> stored;
-  for (const Cell& c : level) {
-    const std::size_t index = (std::size_t(c.at.z) * std::size_t(resolution) + std::size_t(c.at.y)) * std::size_t(resolution) +
-                              std::size_t(c.at.x);
-    const std::string_view key(reinterpret_cast<const char*>(c.list.data()), c.list.size() * sizeof(std::uint32_t));
+  for (std::size_t c = 0; c < level.at.size(); ++c) {
+    const glm::ivec3 at = level.at[c];
+    const std::size_t index =
+        (std::size_t(at.z) * std::size_t(resolution) + std::size_t(at.y)) * std::size_t(resolution) + std::size_t(at.x);
+    const std::uint32_t* list = level.words.data() + level.first[c];
+    const std::string_view key(reinterpret_cast<const char*>(list), level.count[c] * sizeof(std::uint32_t));
     const auto [it, fresh] = stored.try_emplace(key, std::uint32_t(grid.lists.size()));
     if (fresh) {
-      grid.lists.insert(grid.lists.end(), c.list.begin(), c.list.end());
+      grid.lists.insert(grid.lists.end(), list, list + level.count[c]);
       grid.lists.resize((grid.lists.size() + 3) / 4 * 4, 0);
     }
     grid.first[index] = it->second;
-    grid.count[index] = std::uint32_t(c.list.size());
+    grid.count[index] = std::uint32_t(level.count[c]);
   }
   grid.lists.resize(grid.lists.size() + 8, 0);
   return grid;

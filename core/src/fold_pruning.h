@@ -52,7 +52,8 @@ struct FoldGrid {
   std::vector<std::uint32_t> lists;
 };
 
-// Cells per axis for a fold of `elements`: about 16 cells an element, a power of two in [4, 64].
+// Cells per axis for a fold of `elements`: about 256 cells an element (measured: docs/PERFORMANCE.md),
+// a power of two in [4, 64].
 int fold_grid_resolution(std::size_t elements);
 
 // The grid of `resolution` cells per axis over `box` for `elements` in fold order.
