@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string_view>
+#include <unordered_map>
 
 #include "procsdf/generator.h"
 #include "procsdf/scene_io.h"
@@ -20,13 +22,38 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// The primitives a point evaluates: each counted once per path from an object (a sphere placed
+// by a thousand translations is a thousand), planes left out.
 std::size_t primitive_count(const Scene& scene) {
-  std::size_t n = 0;
-  for (const Node& node : scene.nodes) {
-    const NodeType* type = scene.registry().find_node_type(node.type);
-    if (type && type->category == NodeCategory::Primitive && type->name != "plane") ++n;
+  std::vector<std::size_t> count(scene.nodes.size(), 0);
+  std::vector<char> done(scene.nodes.size(), 0);
+  std::unordered_map<std::string_view, int> index;
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) index.emplace(scene.nodes[i].name, int(i));
+  std::size_t total = 0;
+  for (const std::string& object : scene.objects) {
+    // Depth first with a stack of our own: a chain of ten thousand unions takes no call stack.
+    std::vector<std::pair<int, std::size_t>> path{{index.at(object), 0}};
+    while (!path.empty()) {
+      auto& [node, next] = path.back();
+      const Node& n = scene.nodes[std::size_t(node)];
+      if (done[std::size_t(node)]) {
+        path.pop_back();
+        continue;
+      }
+      if (next < n.inputs.size()) {
+        path.emplace_back(index.at(n.inputs[next++]), 0);
+        continue;
+      }
+      const NodeType* type = scene.registry().find_node_type(n.type);
+      std::size_t c = type && type->category == NodeCategory::Primitive && type->name != "plane" ? 1 : 0;
+      for (const std::string& in : n.inputs) c += count[std::size_t(index.at(in))];
+      count[std::size_t(node)] = c;
+      done[std::size_t(node)] = 1;
+      path.pop_back();
+    }
+    total += count[std::size_t(index.at(object))];
   }
-  return n;
+  return total;
 }
 
 // The first translation of the scene: a primitive's place, moved by a hair for the re-prune.

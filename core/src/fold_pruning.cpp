@@ -47,14 +47,20 @@ struct CellFold {
   std::size_t count = 0;
 
   void take(const FoldElement& e, std::uint32_t i) {
-    // Most candidates of a union are left out for being far: that test first, on squares.
     const dvec3 gap = glm::max(glm::max(box.min - e.sphere.center, e.sphere.center - box.max), dvec3(0.0));
+    const dvec3 far = glm::max(glm::abs(box.min - e.sphere.center), glm::abs(box.max - e.sphere.center));
+    take(e, i, glm::dot(gap, gap), glm::dot(far, far));
+  }
+
+  // The same, given the squared nearest and farthest distances from the sphere's centre to the box.
+  void take(const FoldElement& e, std::uint32_t i, double gap2, double far2) {
+    // Most candidates of a union are left out for being far: that test first, on squares.
     if (e.op == FoldOp::Union && count > 0) {
       const double reach = acc.high + e.k + e.sphere.radius;  // low >= acc.high + k, below
-      if (reach < 0 || glm::dot(gap, gap) >= reach * reach) return;
+      if (reach < 0 || gap2 >= reach * reach) return;
     }
-    const double low = glm::length(gap) - e.sphere.radius;
-    const double high = farthest(box, e.sphere.center) + e.center_value;
+    const double low = std::sqrt(gap2) - e.sphere.radius;
+    const double high = std::sqrt(far2) + e.center_value;
     if (count == 0) {  // the fold's first value
       kept[count++] = i;
       acc = {low, high};
@@ -156,9 +162,22 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
             c.count = n;
           }
         } else {
+          // Per axis, the squared gap and farthest reach to the lower and the upper half: each
+          // child's squared distances are sums of one of each.
+          const dvec3 lo = children[0].box.min, mid = children[0].box.max, hi = children[7].box.max;
           for (std::size_t k = 0; k < n; ++k) {
             const FoldElement& e = elements[candidates[k]];
-            for (CellFold& c : children) c.take(e, candidates[k]);
+            const dvec3 c = e.sphere.center;
+            const dvec3 gap_low = glm::max(glm::max(lo - c, c - mid), dvec3(0.0));
+            const dvec3 gap_high = glm::max(glm::max(mid - c, c - hi), dvec3(0.0));
+            const dvec3 far_low = glm::max(glm::abs(lo - c), glm::abs(mid - c));
+            const dvec3 far_high = glm::max(glm::abs(mid - c), glm::abs(hi - c));
+            const dvec3 g[2] = {gap_low * gap_low, gap_high * gap_high};
+            const dvec3 f[2] = {far_low * far_low, far_high * far_high};
+            for (int ch = 0; ch < 8; ++ch) {
+              const int x = ch & 1, y = (ch >> 1) & 1, z = (ch >> 2) & 1;
+              children[ch].take(e, candidates[k], g[x].x + g[y].y + g[z].z, f[x].x + f[y].y + f[z].z);
+            }
           }
         }
         for (const CellFold& c : children) {

@@ -5,8 +5,6 @@
 // the cost of an evaluation with the elements that can change the value where it is evaluated.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "fold_pruning.h"
 #include "generator_flattening.h"
@@ -123,13 +121,8 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   const glm::dvec3 extent = raw.max - raw.min;
   const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
   const BoundingBox box{raw.min - margin, raw.max + margin};
-  const int resolution = std::getenv("PROCSDF_FOLD_R") ? std::atoi(std::getenv("PROCSDF_FOLD_R")) : fold_grid_resolution(nodes.size());
+  const int resolution = fold_grid_resolution(nodes.size());
   FoldGrid grid = prune_fold(elements, box, resolution);
-  if (std::getenv("PROCSDF_FOLD_STATS")) {
-    std::size_t mx = 0, nonempty = 0; for (auto c : grid.count) { mx = std::max<std::size_t>(mx, c); }
-    std::fprintf(stderr, "fold: %zu elements, R %d, mean list %.1f, max %zu\n", nodes.size(), resolution, double(grid.lists.size()) / grid.count.size(), mx);
-    (void)nonempty;
-  }
 
   DataFold fold;
   fold.name = "fold" + std::to_string(data_folds_.size());
