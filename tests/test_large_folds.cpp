@@ -230,9 +230,12 @@ TEST_CASE("pruned folds: each cell's list gives the full fold's value at random 
       return glm::length(glm::max(d, 0.0)) + std::min(std::max(d.x, std::max(d.y, d.z)), 0.0);
     };
     const BoundingBox box{glm::dvec3(-3.6), glm::dvec3(3.6)};
-    const int resolution = fold_grid_resolution(elements.size());
-    const FoldGrid grid = prune_fold(elements, box, resolution);
+    const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(elements.size()));
+    const int resolution = grid.resolution;
+    CAPTURE(resolution);
     REQUIRE(grid.first.size() == std::size_t(resolution * resolution * resolution));
+    // A union's grid refines: each level's lists are shorter.
+    if (seed % 3 != 0) CHECK(resolution >= 16);
     std::vector<std::uint32_t> all(elements.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = std::uint32_t(i);
     double worst = 0;

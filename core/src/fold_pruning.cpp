@@ -112,14 +112,16 @@ int fold_grid_resolution(std::size_t elements) {
   return r;
 }
 
-FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int resolution) {
+FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution) {
   FoldGrid grid;
-  grid.resolution = resolution;
   grid.box = box;
-  const std::size_t cells = std::size_t(resolution) * std::size_t(resolution) * std::size_t(resolution);
-  grid.first.assign(cells, 0);
-  grid.count.assign(cells, 0);
-  if (elements.empty()) return grid;
+  int resolution = 1;
+  if (elements.empty()) {
+    grid.resolution = 1;
+    grid.first = grid.count = {0};
+    grid.lists.assign(8, 0);
+    return grid;
+  }
   // Level by level, each cell's list from its parent's: level l has 2^l cells per axis. The eight
   // children of a cell take its candidates together, each candidate read once for all eight.
   Level level;
@@ -133,7 +135,7 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
     level.words.resize(root.count);
   }
   const dvec3 size = box.max - box.min;
-  for (int per_axis = 2; per_axis <= resolution; per_axis *= 2) {
+  for (int per_axis = 2; per_axis <= max_resolution; per_axis *= 2) {
     const dvec3 cell = size / double(per_axis);
     // The parents are split over the machine's threads, each writing a level part of its own.
     const std::size_t parents = level.at.size();
@@ -191,6 +193,12 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
     for (std::size_t t = 1; t < threads; ++t) workers.emplace_back(build, t);
     build(0);
     for (std::thread& w : workers) w.join();
+    std::size_t words = 0;
+    for (const Level& part : parts) words += part.words.size();
+    // Worth it: within the budget and, past 8 cells per axis (where cells are still far larger
+    // than what they hold), shorter lists by a quarter on average. Else the level above.
+    if (words > kMaxFoldGridWords || (per_axis > 8 && double(words) / 8.0 > 0.75 * double(level.words.size())))
+      break;
     Level next;
     for (Level& part : parts) {
       const std::size_t base = next.words.size();
@@ -200,7 +208,12 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
       next.words.insert(next.words.end(), part.words.begin(), part.words.end());
     }
     level = std::move(next);
+    resolution = per_axis;
   }
+  grid.resolution = resolution;
+  const std::size_t cells = std::size_t(resolution) * std::size_t(resolution) * std::size_t(resolution);
+  grid.first.assign(cells, 0);
+  grid.count.assign(cells, 0);
   // Cells of the same list share it (those away from the surface often keep the same few).
   std::unordered_map<std::string_view, std::uint32_t> stored;
   for (std::size_t c = 0; c < level.at.size(); ++c) {

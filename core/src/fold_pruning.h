@@ -52,12 +52,17 @@ struct FoldGrid {
   std::vector<std::uint32_t> lists;
 };
 
-// Cells per axis for a fold of `elements`: about 256 cells an element (measured: docs/PERFORMANCE.md),
-// a power of two in [4, 64].
+// The most cells per axis for a fold of `elements`: about 256 cells an element (measured:
+// docs/PERFORMANCE.md), a power of two in [4, 64].
 int fold_grid_resolution(std::size_t elements);
 
-// The grid of `resolution` cells per axis over `box` for `elements` in fold order.
-FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int resolution);
+// The grid over `box` for `elements` in fold order, refined level by level up to
+// `max_resolution` cells per axis while a level pays: all its lists within kMaxFoldGridWords and,
+// past 8 cells per axis, at most three quarters as long as the level above's on average. (A fold whose
+// intersections or subtractions keep most elements everywhere stays coarse.) The resolution is a
+// value of the block, not of the code: a parameter edit that changes it compiles nothing.
+inline constexpr std::size_t kMaxFoldGridWords = std::size_t(16) << 20;
+FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution);
 
 // The fold's value over `elements` in order at p, given each element's value: the reference the
 // pruned lists are checked against (tests), in double.

@@ -121,13 +121,11 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   const glm::dvec3 extent = raw.max - raw.min;
   const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
   const BoundingBox box{raw.min - margin, raw.max + margin};
-  const int resolution = fold_grid_resolution(nodes.size());
-  FoldGrid grid = prune_fold(elements, box, resolution);
+  const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(nodes.size()));
 
   DataFold fold;
   fold.name = "fold" + std::to_string(data_folds_.size());
   fold.elements = nodes.size();
-  fold.resolution = resolution;
   // Spheres under built-in transforms (an atom, a ball of a crowd) are their bounding sphere:
   // the kernel computes their distance from it, with no code of their own.
   fold.spheres = std::all_of(nodes.begin(), nodes.end(), [&](int n) {
@@ -212,23 +210,25 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
         values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
     g.rows.clear();
   }
+  // The grid, in the block's last array (add_fold_lists), its size following the values: the
+  // cells, two to a texel (first word, count), then the lists.
   const std::size_t cells = grid.first.size();
-  const std::uint32_t cell_offset = layout_.add_vec4_array(fold.name + "_cells", std::uint32_t((cells + 1) / 2));
-  fold.cell_texel = cell_offset / 16;
-  std::vector<std::uint32_t> words(2 * cells);
+  const std::size_t lists_at = fold_lists_.size() + (2 * cells + 3) / 4 * 4;
+  fold.cells = field(fold.name + "_cells", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));
+  fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(lists_at), 0, 0, 0));
   for (std::size_t c = 0; c < cells; ++c) {
-    words[2 * c] = grid.first[c];
-    words[2 * c + 1] = grid.count[c];
+    fold_lists_.push_back(grid.first[c]);
+    fold_lists_.push_back(grid.count[c]);
   }
-  words_.emplace_back(cell_offset, std::move(words));
-  const glm::dvec3 cell_size = (box.max - box.min) / double(resolution);
+  fold_lists_.resize(lists_at, 0);
+  fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
+  const glm::dvec3 cell_size = (box.max - box.min) / double(grid.resolution);
+  fold.resolution = field(fold.name + "_resolution", double(grid.resolution));
   fold.origin = field(fold.name + "_origin", box.min);
   fold.inverse_cell = field(fold.name + "_inverse_cell", 1.0 / cell_size);
   fold.box_center = field(fold.name + "_box_center", raw.center());
   fold.box_half = field(fold.name + "_box_half", raw.half_size());
   fold.reach = field(fold.name + "_reach", reach);
-  fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));  // a multiple of 4
-  fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
   use_template("fold.glsl");
   const std::string call = fold.name + "(p" + std::to_string(point) + ")";
   data_folds_.push_back(std::move(fold));
@@ -245,8 +245,7 @@ void GraphFlattener::add_fold_lists() {
 
 void GraphFlattener::write_data_folds(CodeWriter& w) const {
   for (const DataFold& f : data_folds_) {
-    const std::string R = std::to_string(f.resolution);
-    w.line("// " + std::to_string(f.elements) + " elements evaluated from the block, each cell of a " + R + "^3 grid");
+    w.line("// " + std::to_string(f.elements) + " elements evaluated from the block, each cell of a grid");
     w.line("// listing those that can change the value in it (core/src/fold_pruning.h).");
     if (!f.spheres) {
     w.line("float " + f.name + "_element(int e, vec3 p" + std::to_string(kFoldPoint) + ") {");
@@ -278,10 +277,11 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("    uint first = 0u;");
     w.line("    uint count = " + std::to_string(f.elements) + "u;");
     w.line("    bool listed = false;");
-    w.line("    if (all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(" + R + ".0)))) {");
-    w.line("        ivec3 c = min(ivec3(cell), ivec3(" + std::to_string(f.resolution - 1) + "));");
-    w.line("        int index = (c.z * " + R + " + c.y) * " + R + " + c.x;");
-    w.line("        uvec4 t = " + texel_words(std::to_string(f.cell_texel) + " + (index >> 1)") + ";");
+    w.line("    if (all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(" + f.resolution + ")))) {");
+    w.line("        int r = int(" + f.resolution + ");");
+    w.line("        ivec3 c = min(ivec3(cell), ivec3(r - 1));");
+    w.line("        int index = (c.z * r + c.y) * r + c.x;");
+    w.line("        uvec4 t = " + texel_words(std::to_string(fold_lists_texel_) + " + int(" + f.cells + " >> 2u) + (index >> 1)") + ";");
     w.line("        bool odd = (index & 1) != 0;");
     w.line("        first = " + f.lists + " + (odd ? t.z : t.x);");
     w.line("        count = odd ? t.w : t.y;");

@@ -24,7 +24,8 @@ inline constexpr std::size_t kMaxMaterials = 100'000;
 // Bytes of a node's or material's name.
 inline constexpr std::size_t kMaxNameBytes = 1024;
 // Nodes along the longest input chain from any node down to a primitive, the node itself
-// included. The generator and the CPU evaluator recurse along input chains.
+// included. The generator and the CPU evaluator recurse along input chains, except along a
+// fold's links (graph_folds.h), which they walk in a loop and which count as one node here.
 inline constexpr int kMaxGraphDepth = 1000;
 // The graph unfolded into a tree: every node counted once for each path from an object that
 // reaches it. This is what the CPU evaluator computes per point and bounds what the generator
