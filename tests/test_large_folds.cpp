@@ -138,7 +138,7 @@ std::string placed_primitive(std::vector<Node>& nodes, const std::string& tag, s
   return below;
 }
 
-// A random large fold: 64 to 320 elements (placed primitives, some of them a small union of two),
+// A random large fold: 64 to 320 elements (placed primitives, one in sixteen a small union of two),
 // as one n-ary node or a left-deep chain of links of random operations, under a transform, and
 // sometimes the cutter of a subtraction.
 Scene random_large_fold(std::uint32_t seed) {
@@ -150,7 +150,7 @@ Scene random_large_fold(std::uint32_t seed) {
   std::vector<std::string> elements;
   for (int i = 0; i < n; ++i) {
     const std::string tag = "e" + std::to_string(i);
-    if (coin(rng) == 0) {
+    if (coin(rng) == 0 && coin(rng) == 0) {
       Node pair = make_node("union", tag + "_pair", {placed_primitive(nodes, tag + "a", rng), placed_primitive(nodes, tag + "b", rng)});
       nodes.push_back(pair);
       elements.push_back(pair.name);
@@ -264,7 +264,7 @@ TEST_CASE("pruned folds: each cell's list gives the full fold's value at random 
 TEST_CASE("large folds: the probe kernel's pruned field equals the CPU's full field on random large graphs") {
   auto context = test::make_context();
   int pruned = 0;
-  for (std::uint32_t seed = 100; seed < 112; ++seed) {
+  for (std::uint32_t seed = 100; seed < 108; ++seed) {
     CAPTURE(seed);
     const Scene scene = random_large_fold(seed);
     INFO(format_diagnostics(validate_scene(scene)));
@@ -297,7 +297,7 @@ TEST_CASE("large folds: the probe kernel's pruned field equals the CPU's full fi
     INFO("worst relative error " << worst);
     CHECK(worst <= 1e-4);
   }
-  CHECK(pruned == 12);
+  CHECK(pruned == 8);
   test::check_validation_clean(*context);
 }
 

@@ -57,7 +57,7 @@ class GraphFlattener : public GeneratorBase {
     std::string k;
   };
   // Elements of a fold from which it is evaluated from the block (measured: docs/PERFORMANCE.md).
-  static constexpr std::size_t kDataFoldMinElements = 64;
+  static constexpr std::size_t kDataFoldMinElements = 32;
   // A fold's element functions take their point as p<kFoldPoint>.
   static constexpr int kFoldPoint = kWorldPoint + 1;
 

@@ -276,7 +276,9 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("    vec3 cell = (p - " + f.origin + ") * " + f.inverse_cell + ";");
     w.line("    uint first = 0u;");
     w.line("    uint count = " + std::to_string(f.elements) + "u;");
-    w.line("    bool listed = false;");
+    // Only the probe kernel evaluates every element (outside the grid); a render kernel's point
+    // there has returned already.
+    if (probe) w.line("    bool listed = false;");
     w.line("    if (all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(" + f.resolution + ")))) {");
     w.line("        int r = int(" + f.resolution + ");");
     w.line("        ivec3 c = min(ivec3(cell), ivec3(r - 1));");
@@ -285,7 +287,7 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("        bool odd = (index & 1) != 0;");
     w.line("        first = " + f.lists + " + (odd ? t.z : t.x);");
     w.line("        count = odd ? t.w : t.y;");
-    w.line("        listed = true;");
+    if (probe) w.line("        listed = true;");
     if (!probe) {
       // Outside the grid the fold is at least its elements' box's distance less its reach, and
       // that is more than the grid's margin: a step there is safe and meets nothing. (The probe
@@ -303,13 +305,19 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     const std::string op = f.uniform_op >= 0 ? std::to_string(f.uniform_op) + ".0" : "step.z";
     const std::string k = f.uniform_op >= 0 ? f.k : "step.w";
     const std::string lists = std::to_string(fold_lists_texel_);
-    w.line("    for (uint i = 0u; i < count; i += 8u) {");
-    w.line("        uvec4 w0 = listed ? " + texel_words(lists + " + int((first + i) >> 2u)") + " : uvec4(0u);");
-    w.line("        uvec4 w1 = listed && i + 4u < count ? " + texel_words(lists + " + int((first + i) >> 2u) + 1") + " : uvec4(0u);");
-    for (std::size_t j = 0; j < 8; ++j) {
+    // Four an iteration where the elements are of more than four structures: each copy holds
+    // every group's code, and lavapipe's compile grows with the copies.
+    const std::size_t unroll = f.spheres || f.groups.size() <= 4 ? 8 : 4;
+    w.line("    for (uint i = 0u; i < count; i += " + std::to_string(unroll) + "u) {");
+    const std::string listed = probe ? "listed" : "true";
+    w.line("        uvec4 w0 = " + listed + " ? " + texel_words(lists + " + int((first + i) >> 2u)") + " : uvec4(0u);");
+    if (unroll == 8)
+      w.line("        uvec4 w1 = " + listed + " && i + 4u < count ? " + texel_words(lists + " + int((first + i) >> 2u) + 1") + " : uvec4(0u);");
+    for (std::size_t j = 0; j < unroll; ++j) {
       const std::string at = "i + " + std::to_string(j) + "u";
       w.line("        if (" + at + " < count) {");
-      w.line(std::string("            int e = listed ? int(") + (j < 4 ? "w0" : "w1") + "[" + std::to_string(j % 4) + "]) : int(" + at + ");");
+      const std::string word = std::string(j < 4 ? "w0" : "w1") + "[" + std::to_string(j % 4) + "]";
+      w.line(probe ? "            int e = listed ? int(" + word + ") : int(" + at + ");" : "            int e = int(" + word + ");");
       w.line("            vec4 sphere = " + texel_fetch(f.element_texel, "2 * e") + ";");
       if (f.uniform_op < 0) w.line("            vec4 step = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
       if (f.spheres) {
