@@ -4,7 +4,7 @@ cmake_policy(SET CMP0057 NEW)
 # for every scene of the quick suite, the SVG plot (a solid and a dashed curve a scene, ticks, the
 # threshold, a legend), the summary with the grid pair's side-by-side cost, and the edits' CSV: a
 # row per edit, where only the own kernels build a pipeline (a parameter edit and the generic
-# program's structural edit build none).
+# program's structural edit build none), and the scaling CSV (below).
 # The folder is the caller's to make: bench makes none for its outputs.
 file(MAKE_DIRECTORY ${WORK})
 execute_process(COMMAND ${PROCSDF} bench --quick --csv ${WORK}/bench.csv --plot ${WORK}/bench.svg
@@ -92,3 +92,35 @@ foreach(line ${edit_lines})
     message(FATAL_ERROR "the edit '${CMAKE_MATCH_1}' built ${CMAKE_MATCH_2} pipelines, expected ${expected_built}")
   endif()
 endforeach()
+# The scaling table: a row per molecule (10 to 10,000 spheres in one shape) and per grid scene,
+# each with a primitive count and a cost per sample; the molecules' counts are their N.
+file(STRINGS ${WORK}/scaling.csv scaling_lines)
+list(GET scaling_lines 0 scaling_header)
+if(NOT scaling_header STREQUAL "group,scene,primitives,generator_ms,glslang_ms,pipeline_ms,first_dispatch_ms,first_sample_ms,ms_per_sample,reprune_ms,evaluations_per_sample,steps_per_ray,block_bytes,device")
+  message(FATAL_ERROR "unexpected scaling CSV header: ${scaling_header}")
+endif()
+list(REMOVE_AT scaling_lines 0)
+set(scaling_scenes "")
+foreach(line ${scaling_lines})
+  if(NOT line MATCHES "^(molecule|grid),([a-z0-9_]+),([0-9]+),${number},${number},${number},${number},${number},(${number}),${number},${number},${number},[0-9]+,\"[^\"]*\"$")
+    message(FATAL_ERROR "a scaling row not of the expected form: ${line}")
+  endif()
+  set(scene ${CMAKE_MATCH_2})
+  set(primitives ${CMAKE_MATCH_3})
+  if(NOT CMAKE_MATCH_4 GREATER 0)
+    message(FATAL_ERROR "no cost per sample measured: ${line}")
+  endif()
+  if(scene MATCHES "^molecule_([0-9]+)$" AND NOT primitives EQUAL CMAKE_MATCH_1)
+    message(FATAL_ERROR "${scene} counted ${primitives} primitives: ${line}")
+  endif()
+  list(APPEND scaling_scenes ${scene})
+endforeach()
+foreach(expected molecule_10 molecule_100 molecule_1000 molecule_10000 grid_ten grid_thousand)
+  if(NOT expected IN_LIST scaling_scenes)
+    message(FATAL_ERROR "the scaling CSV has no row for ${expected}")
+  endif()
+endforeach()
+string(FIND "${out}" "scaling with the primitive count, side by side" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "no scaling table in the summary:\n${out}")
+endif()
