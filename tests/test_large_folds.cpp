@@ -100,14 +100,6 @@ ImageRGBA32F render(const Scene& scene) {
   return image;
 }
 
-double mean_abs_diff(const ImageRGBA32F& a, const ImageRGBA32F& b) {
-  if (a.width != b.width || a.height != b.height) return std::nan("");
-  double sum = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    if (i % 4 != 3) sum += std::abs(double(a.pixels[i]) - double(b.pixels[i]));
-  return sum / double(a.pixels.size() / 4 * 3);
-}
-
 // A placed primitive: a random bounded built-in primitive under a random similarity (one to
 // three transforms), named with `tag`.
 std::string placed_primitive(std::vector<Node>& nodes, const std::string& tag, std::mt19937& rng) {

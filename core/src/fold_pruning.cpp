@@ -22,16 +22,6 @@ double smooth_min(double a, double b, double k) {
   return b + (a - b) * h - k * h * (1.0 - h);
 }
 
-// The nearest and farthest distances from `c` to a point of `box`.
-double nearest(const BoundingBox& box, const dvec3& c) {
-  const dvec3 q = glm::max(glm::max(box.min - c, c - box.max), dvec3(0.0));
-  return glm::length(q);
-}
-double farthest(const BoundingBox& box, const dvec3& c) {
-  const dvec3 q = glm::max(glm::abs(box.min - c), glm::abs(box.max - c));
-  return glm::length(q);
-}
-
 // The bounds of the value so far over a cell, from the steps kept before.
 struct Interval {
   double low, high;
