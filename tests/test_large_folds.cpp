@@ -222,7 +222,7 @@ TEST_CASE("pruned folds: each cell's list gives the full fold's value at random 
       return glm::length(glm::max(d, 0.0)) + std::min(std::max(d.x, std::max(d.y, d.z)), 0.0);
     };
     const BoundingBox box{glm::dvec3(-3.6), glm::dvec3(3.6)};
-    const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(elements.size()));
+    const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(elements.size()), kMaxFoldWords);
     const int resolution = grid.resolution;
     CAPTURE(resolution);
     REQUIRE(grid.first.size() == std::size_t(resolution * resolution * resolution));

@@ -102,7 +102,8 @@ int fold_grid_resolution(std::size_t elements) {
   return r;
 }
 
-FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution) {
+FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution,
+                    std::size_t max_words) {
   FoldGrid grid;
   grid.box = box;
   int resolution = 1;
@@ -185,9 +186,9 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
     for (std::thread& w : workers) w.join();
     std::size_t words = 0;
     for (const Level& part : parts) words += part.words.size();
-    // Worth it: within the budget and, past 8 cells per axis (where cells are still far larger
+    // Worth it: within the words (a cell takes two) and, past 8 cells per axis (where cells are still far larger
     // than what they hold), shorter lists by a quarter on average. Else the level above.
-    if (words > kMaxFoldGridWords || (per_axis > 8 && double(words) / 8.0 > 0.75 * double(level.words.size())))
+    if (words + 2 * 8 * parents > max_words || (per_axis > 8 && double(words) / 8.0 > 0.75 * double(level.words.size())))
       break;
     Level next;
     for (Level& part : parts) {

@@ -57,12 +57,17 @@ struct FoldGrid {
 int fold_grid_resolution(std::size_t elements);
 
 // The grid over `box` for `elements` in fold order, refined level by level up to
-// `max_resolution` cells per axis while a level pays: all its lists within kMaxFoldGridWords and,
-// past 8 cells per axis, at most three quarters as long as the level above's on average. (A fold whose
-// intersections or subtractions keep most elements everywhere stays coarse.) The resolution is a
-// value of the block, not of the code: a parameter edit that changes it compiles nothing.
-inline constexpr std::size_t kMaxFoldGridWords = std::size_t(16) << 20;
-FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution);
+// `max_resolution` cells per axis while a level pays: its cells and lists within `max_words`
+// and, past 8 cells per axis, its lists at most three quarters as long as the level above's on
+// average. (A fold whose intersections or subtractions keep most elements everywhere stays
+// coarse.) The resolution is a value of the block, not of the code: a parameter edit that
+// changes it compiles nothing.
+FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution,
+                    std::size_t max_words);
+
+// The words all of a scene's grids may take: the block is one storage buffer, its size rounded
+// up to a power of two, and lavapipe binds at most 128 MiB in one (maxStorageBufferRange).
+inline constexpr std::size_t kMaxFoldWords = std::size_t(12) << 20;
 
 // The fold's value over `elements` in order at p, given each element's value: the reference the
 // pruned lists are checked against (tests), in double.

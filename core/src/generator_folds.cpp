@@ -121,7 +121,8 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   const glm::dvec3 extent = raw.max - raw.min;
   const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
   const BoundingBox box{raw.min - margin, raw.max + margin};
-  const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(nodes.size()));
+  const std::size_t words_left = kMaxFoldWords - std::min(kMaxFoldWords, fold_lists_.size());
+  const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(nodes.size()), words_left);
 
   DataFold fold;
   fold.name = "fold" + std::to_string(data_folds_.size());

@@ -117,6 +117,12 @@ Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSi
   // nothing; docs/PERFORMANCE.md).
   VkDeviceSize size = 16;
   while (size < bytes) size *= 2;
+  // Bound whole as a storage buffer: past the device's range the descriptor would be invalid.
+  if (vk.limits.max_storage_buffer_range > 0 && size > vk.limits.max_storage_buffer_range)
+    return make_error("the scene's parameter block takes " + std::to_string(size) + " bytes (" + std::to_string(bytes) +
+                      " rounded up to a power of two); " + vk.info.name + " binds at most " +
+                      std::to_string(vk.limits.max_storage_buffer_range) +
+                      " in one storage buffer (maxStorageBufferRange)");
   Result<Buffer> buffer = vk.create_buffer(
       size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
