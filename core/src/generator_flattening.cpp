@@ -124,6 +124,60 @@ std::string GraphFlattener::eval_fold(int top, int point) {
   return acc;
 }
 
+std::pair<int, int> GraphFlattener::add_instance(std::vector<InstanceGroup>& groups, int node_index, int point) {
+  std::vector<Statement> saved_statements = std::move(statements_);
+  auto saved_memo = std::move(memo_);
+  auto saved_params = std::move(node_params_);
+  auto saved_chains = std::move(chain_fields_);
+  const int saved_value = next_value_, saved_point = next_point_;
+  statements_.clear();
+  memo_.clear();
+  node_params_.clear();
+  chain_fields_.clear();
+  std::vector<InstanceValue> values;
+  instance_ = &values;
+  next_value_ = 0;
+  next_point_ = point + 1;
+  const std::string d = eval(node_index, point);
+  instance_ = nullptr;
+  std::string signature = d;
+  for (const Statement& st : statements_) signature += "\n" + st.text;
+  for (const InstanceValue& v : values) signature += " " + std::to_string(int(v.type));
+  auto g = std::find_if(groups.begin(), groups.end(), [&](const InstanceGroup& ig) { return ig.signature == signature; });
+  if (g == groups.end()) {
+    InstanceGroup group;
+    group.signature = signature;
+    group.statements = std::move(statements_);
+    group.distance = d;
+    group.stride = values.size();
+    for (const InstanceValue& v : values) group.types.push_back(v.type);
+    groups.push_back(std::move(group));
+    g = groups.end() - 1;
+  }
+  const std::pair<int, int> at{int(g - groups.begin()), int(g->rows.size())};
+  g->rows.push_back(std::move(values));
+  statements_ = std::move(saved_statements);
+  memo_ = std::move(saved_memo);
+  node_params_ = std::move(saved_params);
+  chain_fields_ = std::move(saved_chains);
+  next_value_ = saved_value;
+  next_point_ = saved_point;
+  return at;
+}
+
+void GraphFlattener::lay_out_groups(std::vector<InstanceGroup>& groups, const std::string& prefix) {
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    InstanceGroup& g = groups[gi];
+    const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
+    const std::uint32_t offset = layout_.add_vec4_array(prefix + std::to_string(gi), count);
+    g.texel = offset / 16;
+    for (std::size_t r = 0; r < g.rows.size(); ++r)
+      for (std::size_t j = 0; j < g.stride; ++j)
+        values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
+    g.rows.clear();
+  }
+}
+
 // A custom transform is its own statement: the point its input is evaluated at. It is not a
 // similarity, so it never joins a chain; its Lipschitz bound scales the input's distance.
 std::string GraphFlattener::eval_custom_transform(int node_index, int point) {

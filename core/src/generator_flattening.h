@@ -34,20 +34,31 @@ class GraphFlattener : public GeneratorBase {
   // eval_transform_chain). An unused p1 costs nothing: the compiler drops it.
   static constexpr int kWorldPoint = 1;
 
-  // A large fold evaluated from the parameter block over a pruned grid (generator_folds.cpp):
-  // its elements' code grouped by structure, as instanced objects are, and its block arrays.
-  struct FoldGroup {
-    std::string signature;
+  // Nodes of equal structure (a thousand translated copies of one shape, say) share one piece of
+  // code that reads its values from row `row` of its group's array in the block: the hierarchy's
+  // objects, and a data fold's elements. Code size then grows with the structures, not with the
+  // nodes, and so does lavapipe's compile time.
+  struct InstanceGroup {
+    std::string signature;  // the code with placeholders, and the value types
     std::vector<Statement> statements;
     std::string distance;
-    std::size_t stride = 0;
+    std::size_t stride = 0;  // values per node
     std::vector<FieldType> types;
-    std::uint32_t texel = 0;
+    std::uint32_t texel = 0;  // the first texel of its array in the block
     std::vector<std::vector<InstanceValue>> rows;  // until laid out
   };
+  // Node `node_index` evaluated at p<point> as an instance, its names restarting (each case is
+  // its own scope, so equal structures read alike), put in its group of `groups`: returns the
+  // group and the row. What the flattening held before is as it was after.
+  std::pair<int, int> add_instance(std::vector<InstanceGroup>& groups, int node_index, int point);
+  // Each group's rows as a block array named <prefix><group>.
+  void lay_out_groups(std::vector<InstanceGroup>& groups, const std::string& prefix);
+
+  // A large fold evaluated from the parameter block over a pruned grid (generator_folds.cpp):
+  // its elements' code grouped by structure, and its block arrays.
   struct DataFold {
     std::string name;  // "fold0", ...
-    std::vector<FoldGroup> groups;
+    std::vector<InstanceGroup> groups;
     std::size_t elements = 0;
     std::uint32_t element_texel = 0;
     // Block fields: the grid's cells per axis, frame and words in the last array; the fold's box.

@@ -144,52 +144,10 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
     fold.uniform_op = int(elements[1].op);
     fold.k = type.params.empty() ? "0.0" : param_expression(fold.name, type.params[0], node.params[0]);
   }
-  // Each element's code, at p<kFoldPoint>, in its structure's group (as flatten_objects groups
-  // objects): names restart per element, so equal structures read alike.
+  // Each element's code, at p<kFoldPoint>, in its structure's group.
   std::vector<std::pair<int, int>> group_and_row(nodes.size(), {-1, 0});
-  if (!fold.spheres) {
-    std::vector<Statement> saved_statements = std::move(statements_);
-    auto saved_memo = std::move(memo_);
-    auto saved_params = std::move(node_params_);
-    auto saved_chains = std::move(chain_fields_);
-    const int saved_value = next_value_, saved_point = next_point_;
-    std::vector<InstanceValue> values;
-    for (const int& n : nodes) {
-      statements_.clear();
-      memo_.clear();
-      node_params_.clear();
-      chain_fields_.clear();
-      values.clear();
-      instance_ = &values;
-      next_value_ = 0;
-      next_point_ = kFoldPoint + 1;
-      const std::string d = eval(n, kFoldPoint);
-      instance_ = nullptr;
-      std::string signature = d;
-      for (const Statement& st : statements_) signature += "\n" + st.text;
-      for (const InstanceValue& v : values) signature += " " + std::to_string(int(v.type));
-      auto g = std::find_if(fold.groups.begin(), fold.groups.end(),
-                            [&](const FoldGroup& fg) { return fg.signature == signature; });
-      if (g == fold.groups.end()) {
-        FoldGroup group;
-        group.signature = signature;
-        group.statements = std::move(statements_);
-        group.distance = d;
-        group.stride = values.size();
-        for (const InstanceValue& v : values) group.types.push_back(v.type);
-        fold.groups.push_back(std::move(group));
-        g = fold.groups.end() - 1;
-      }
-      group_and_row[std::size_t(&n - nodes.data())] = {int(g - fold.groups.begin()), int(g->rows.size())};
-      g->rows.push_back(values);
-    }
-    statements_ = std::move(saved_statements);
-    memo_ = std::move(saved_memo);
-    node_params_ = std::move(saved_params);
-    chain_fields_ = std::move(saved_chains);
-    next_value_ = saved_value;
-    next_point_ = saved_point;
-  }
+  if (!fold.spheres)
+    for (std::size_t i = 0; i < nodes.size(); ++i) group_and_row[i] = add_instance(fold.groups, nodes[i], kFoldPoint);
 
   // The block: per element (its sphere) and (group, row, operation, k); each group's rows; the
   // cells, two to a texel (first word, count); the grid's frame and the fold's outer bound.
@@ -201,16 +159,7 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
     values_.push_back({element_offset + 32 * std::uint32_t(i) + 16, FieldType::Vec4,
                        glm::dvec4(group_and_row[i].first, group_and_row[i].second, double(e.op), e.k)});
   }
-  for (std::size_t gi = 0; gi < fold.groups.size(); ++gi) {
-    FoldGroup& g = fold.groups[gi];
-    const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
-    const std::uint32_t offset = layout_.add_vec4_array(fold.name + "_group" + std::to_string(gi), count);
-    g.texel = offset / 16;
-    for (std::size_t r = 0; r < g.rows.size(); ++r)
-      for (std::size_t j = 0; j < g.stride; ++j)
-        values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
-    g.rows.clear();
-  }
+  lay_out_groups(fold.groups, fold.name + "_group");
   // The grid, in the block's last array (add_fold_lists), its size following the values: the
   // cells, two to a texel (first word, count), then the lists.
   const std::size_t cells = grid.first.size();
@@ -254,7 +203,7 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("    int row = int(id.y);");
     w.line("    switch (int(id.x)) {");
     for (std::size_t gi = 0; gi < f.groups.size(); ++gi) {
-      const FoldGroup& g = f.groups[gi];
+      const InstanceGroup& g = f.groups[gi];
       w.line("    case " + std::to_string(gi) + ": {");
       for (const Statement& st : g.statements) {
         const std::string text = instance_code(st.text, g.texel, g.stride, g.types);

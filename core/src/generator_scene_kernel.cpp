@@ -108,56 +108,15 @@ class SceneKernelWriter : public GraphFlattener {
       field("scene_box_half", FieldType::Vec4, glm::dvec4(box.half_size(), 0));
     }
     if (instanced.empty()) return;
-    // Objects of equal structure (a thousand translated copies of one shape, say) share one case
-    // of scene_object_distance: each object's values are one row of its group's array, and the
-    // code reads them by the object's row. Code size then grows with the structures, not with
-    // the objects, and so does lavapipe's compile time.
-    std::vector<Statement> top = std::move(statements_);
-    std::vector<InstanceValue> values;
+    // Each object of the hierarchy or the loop is a case of scene_object_distance, in its
+    // structure's group (add_instance).
     std::vector<std::pair<int, int>> group_and_row(scene_.objects.size(), {-1, -1});
-    for (int i : instanced) {
-      statements_.clear();
-      memo_.clear();
-      node_params_.clear();
-      chain_fields_.clear();
-      values.clear();
-      instance_ = &values;
-      // Names restart per object (each case is its own scope), so equal structures read alike.
-      const int saved_value = next_value_, saved_point = next_point_;
-      next_value_ = 0;
-      next_point_ = kWorldPoint + 1;
-      const std::string d = eval(index_of(scene_.objects[std::size_t(i)]), kWorldPoint);
-      next_value_ = saved_value;
-      next_point_ = saved_point;
-      instance_ = nullptr;
-      std::string signature = d;
-      for (const Statement& st : statements_) signature += "\n" + st.text;
-      for (const InstanceValue& v : values) signature += " " + std::to_string(int(v.type));
-      auto g = std::find_if(object_groups_.begin(), object_groups_.end(),
-                            [&](const ObjectGroup& og) { return og.signature == signature; });
-      if (g == object_groups_.end()) {
-        std::vector<FieldType> types;
-        for (const InstanceValue& v : values) types.push_back(v.type);
-        object_groups_.push_back({signature, std::move(statements_), d, values.size(), {}, types});
-        g = object_groups_.end() - 1;
-      }
-      group_and_row[std::size_t(i)] = {int(g - object_groups_.begin()), int(g->rows.size())};
-      g->rows.push_back(values);
-    }
-    statements_ = std::move(top);
+    for (int i : instanced)
+      group_and_row[std::size_t(i)] = add_instance(object_groups_, index_of(scene_.objects[std::size_t(i)]), kWorldPoint);
     memo_.clear();
     node_params_.clear();
     chain_fields_.clear();
-    for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
-      ObjectGroup& g = object_groups_[gi];
-      const std::uint32_t count = std::uint32_t(std::max<std::size_t>(1, g.rows.size() * g.stride));
-      const std::uint32_t offset = layout_.add_vec4_array("group" + std::to_string(gi), count);
-      g.texel = offset / 16;
-      for (std::size_t r = 0; r < g.rows.size(); ++r)
-        for (std::size_t j = 0; j < g.stride; ++j)
-          values_.push_back({offset + 16 * std::uint32_t(r * g.stride + j), FieldType::Vec4, g.rows[r][j].value});
-      g.rows.clear();
-    }
+    lay_out_groups(object_groups_, "group");
     const std::uint32_t ids = layout_.add_vec4_array("object_group", std::uint32_t(scene_.objects.size()));
     object_group_texel_ = ids / 16;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i)
@@ -386,7 +345,7 @@ class SceneKernelWriter : public GraphFlattener {
     w.line("    int row = int(id.y);");
     w.line("    switch (int(id.x)) {");
     for (std::size_t gi = 0; gi < object_groups_.size(); ++gi) {
-      const ObjectGroup& g = object_groups_[gi];
+      const InstanceGroup& g = object_groups_[gi];
       std::vector<Statement> code = g.statements;
       for (Statement& st : code) st.text = instance_code(st.text, g.texel, g.stride, g.types);
       write_distance_case(w, gi, code, g.distance);
@@ -491,19 +450,10 @@ class SceneKernelWriter : public GraphFlattener {
     int object;
     std::string center, radius, radiance;
   };
-  struct ObjectGroup {
-    std::string signature;  // the code with placeholders, and the value types
-    std::vector<Statement> statements;
-    std::string distance;
-    std::size_t stride;     // values per object
-    std::vector<std::vector<InstanceValue>> rows;  // until laid out
-    std::vector<FieldType> types;
-    std::uint32_t texel = 0;  // the first texel of its array in the block
-  };
   std::vector<const MaterialType*> procsdf_materials_;
   std::vector<MaterialCalls> material_calls_;
   std::vector<Light> lights_;
-  std::vector<ObjectGroup> object_groups_;
+  std::vector<InstanceGroup> object_groups_;
   std::uint32_t object_group_texel_ = 0, bvh_node_texel_ = 0;
   std::size_t bvh_size_ = 0;
   bool scene_bounds_ = false;  // every object is bounded: rays march only inside the scene's sphere and box
