@@ -81,25 +81,13 @@ double CpuField::evaluate_node(int index, const glm::dvec3& p) const {
     case NodeCategory::Primitive:
       return e.distance_scale * e.type->cpu_primitive(p, *e.params);
     case NodeCategory::Operation: {
+      if (!e.continues_fold) return operation_value(e, nullptr, p);
       // A chain of fold links (graph_folds.h) in a loop, from its innermost link out: each link
       // takes the value so far as its first input.
       std::vector<int> chain{index};
       while (entries_[std::size_t(chain.back())].continues_fold) chain.push_back(entries_[std::size_t(chain.back())].inputs[0]);
-      double acc = 0;
-      for (std::size_t c = chain.size(); c-- > 0;) {
-        const Entry& link = entries_[std::size_t(chain[c])];
-        double inputs[64];
-        std::vector<double> many;
-        double* values = inputs;
-        if (link.inputs.size() > 64) {
-          many.resize(link.inputs.size());
-          values = many.data();
-        }
-        const bool inner = c + 1 == chain.size();
-        for (std::size_t i = 0; i < link.inputs.size(); ++i)
-          values[i] = i == 0 && !inner ? acc : evaluate_node(link.inputs[i], p);
-        acc = link.distance_scale * link.type->cpu_operation(std::span<const double>(values, link.inputs.size()), *link.params);
-      }
+      double acc = operation_value(entries_[std::size_t(chain.back())], nullptr, p);
+      for (std::size_t c = chain.size() - 1; c-- > 0;) acc = operation_value(entries_[std::size_t(chain[c])], &acc, p);
       return acc;
     }
     case NodeCategory::Transform:
@@ -110,6 +98,18 @@ double CpuField::evaluate_node(int index, const glm::dvec3& p) const {
       return evaluate_node(e.inputs[0], p);
   }
   return std::numeric_limits<double>::infinity();
+}
+
+double CpuField::operation_value(const Entry& e, const double* first, const glm::dvec3& p) const {
+  double inputs[64];
+  std::vector<double> many;
+  double* values = inputs;
+  if (e.inputs.size() > 64) {
+    many.resize(e.inputs.size());
+    values = many.data();
+  }
+  for (std::size_t i = 0; i < e.inputs.size(); ++i) values[i] = i == 0 && first ? *first : evaluate_node(e.inputs[i], p);
+  return e.distance_scale * e.type->cpu_operation(std::span<const double>(values, e.inputs.size()), *e.params);
 }
 
 FieldSample CpuField::evaluate(const glm::dvec3& p) const {

@@ -196,6 +196,16 @@ std::array<glm::dvec4, 3> GeneratorBase::TransformChain::rows() const {
   return out;
 }
 
+FoldChain GeneratorBase::fold_chain_below(int top, const std::function<bool(int)>& ends) const {
+  return fold_chain(
+      top,
+      [&](int i) {
+        const Node& n = scene_.nodes[std::size_t(i)];
+        return is_fold_link(types_.find_node_type(n.type), n) && !(ends && ends(i));
+      },
+      [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+}
+
 GeneratorBase::TransformChain GeneratorBase::transform_chain(int top, bool from_frame) {
   TransformChain out;
   Similarity motion;  // maps the bottom shape's space to the top's

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "code_writer.h"
+#include "graph_folds.h"
 #include "procsdf/bounds.h"
 #include "procsdf/generator.h"
 
@@ -114,6 +116,8 @@ class GeneratorBase {
 
   // ---- reading the graph ----
   TransformChain transform_chain(int top, bool from_frame);
+  // The chain of fold links below `top` (graph_folds.h), ending also where `ends(node)` says.
+  FoldChain fold_chain_below(int top, const std::function<bool(int)>& ends = nullptr) const;
   const Node* under_similarities(const Node& object, Similarity& motion) const;
   std::optional<glm::dvec4> analytic_plane(const Node& object) const;
   std::optional<SphereLightValues> sphere_light(const Node& object, const Material& material) const;

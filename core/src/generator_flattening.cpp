@@ -3,8 +3,6 @@
 
 #include <algorithm>
 
-#include "graph_folds.h"
-
 namespace procsdf {
 
 void GraphFlattener::use_template(const std::string& name) {
@@ -93,13 +91,7 @@ std::string GraphFlattener::eval(int node_index, int point) {
 // as evaluating each link's first input first. A link already evaluated at this point ends it.
 std::string GraphFlattener::eval_fold(int top, int point) {
   if (std::string d = eval_data_fold(top, point); !d.empty()) return d;
-  const FoldChain chain = fold_chain(
-      top,
-      [&](int i) {
-        const Node& n = scene_.nodes[std::size_t(i)];
-        return !memo_.count({i, point}) && is_fold_link(types_.find_node_type(n.type), n);
-      },
-      [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+  const FoldChain chain = fold_chain_below(top, [&](int i) { return memo_.count({i, point}) > 0; });
   for (std::size_t c = chain.links.size(); c-- > 0;) {
     const Node& node = scene_.nodes[std::size_t(chain.links[c])];
     use_code_of(*types_.find_node_type(node.type), node);

@@ -84,6 +84,7 @@ class GraphFlattener : public GeneratorBase {
                                    const std::vector<FieldType>& types);
 
   std::vector<DataFold> data_folds_;
+  std::map<int, int> data_fold_of_;  // a fold's top node: its index in data_folds_, or -1: code
   std::vector<std::uint32_t> fold_lists_;
   std::uint32_t fold_lists_texel_ = 0;
   std::vector<char> exact_far_;  // per node: a use of it needs its exact value far from its surface

@@ -54,13 +54,11 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   // Pruning inside a shape is culling: with it off (render kernels) every element is code, as
   // it was. The probe kernel, exact everywhere, always takes the data.
   if (options_.kind != KernelKind::Probe && !scene_.render.culling) return "";
-  const FoldChain chain = fold_chain(
-      top,
-      [&](int i) {
-        const Node& n = scene_.nodes[std::size_t(i)];
-        return is_fold_link(types_.find_node_type(n.type), n);
-      },
-      [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+  // Whether the fold is data, and its function, are the node's, at whatever point it is met.
+  if (const auto known = data_fold_of_.find(top); known != data_fold_of_.end())
+    return known->second < 0 ? "" : emit_distance(data_folds_[std::size_t(known->second)].name + "(p" + std::to_string(point) + ")", top);
+  data_fold_of_[top] = -1;
+  const FoldChain chain = fold_chain_below(top);
   std::vector<int> nodes{chain.first};
   std::vector<FoldElement> elements(1);
   for (int link : chain.links) {
@@ -181,6 +179,7 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   fold.reach = field(fold.name + "_reach", reach);
   use_template("fold.glsl");
   const std::string call = fold.name + "(p" + std::to_string(point) + ")";
+  data_fold_of_[top] = int(data_folds_.size());
   data_folds_.push_back(std::move(fold));
   return emit_distance(call, top);
 }

@@ -7,7 +7,6 @@
 #include <map>
 
 #include "generator_base.h"
-#include "graph_folds.h"
 
 namespace procsdf {
 namespace {
@@ -169,13 +168,7 @@ class GenericProgramWriter : public GeneratorBase {
           return;
         }
         // A chain of fold links (graph_folds.h) in a loop, from the innermost out.
-        const FoldChain chain = fold_chain(
-            node_index,
-            [&](int i) {
-              const Node& n = scene_.nodes[std::size_t(i)];
-              return is_fold_link(types_.find_node_type(n.type), n);
-            },
-            [&](int i) { return index_of(scene_.nodes[std::size_t(i)].inputs[0]); });
+        const FoldChain chain = fold_chain_below(node_index);
         generic_node(chain.first, world);
         for (int link : chain.links) {
           const Node& link_node = scene_.nodes[std::size_t(link)];

@@ -39,6 +39,9 @@ class CpuField {
     double distance_scale = 1;  // and its scale; custom nodes: 1 / their Lipschitz bound
     bool continues_fold = false;  // a fold link whose first input is one too (a chain of them)
   };
+  // An operation's value at p, its first input's value `first` where given (a fold's link).
+  double operation_value(const Entry& e, const double* first, const glm::dvec3& p) const;
+
   std::shared_ptr<const TypeRegistry> types_;  // keeps the rows `type` points at alive
   std::vector<Entry> entries_;
   std::vector<int> objects_;
