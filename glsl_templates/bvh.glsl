@@ -47,8 +47,10 @@ float bvh_lower_distance(vec3 p, vec4 box_center, vec4 box_half) {
 // the steps be longer. The list holds the BVH_RAY_SLOTS leaves the ray enters first, sorted by
 // where it enters them; when more meet the ray, the list is good up to where the first one left
 // out begins, and the tracer gathers again there (scene_ray_window). Slots are read and written
-// with constant indices only (loops the compiler unrolls), so they stay in registers.
-const int BVH_RAY_SLOTS = 8;
+// with constant indices only (loops the compiler unrolls), so they stay in registers. Four: every
+// slot costs every test and every point of the march, and on grid_thousand four were 1.14x faster
+// than eight, also seen along its rows, where more leaves meet a ray (docs/PERFORMANCE.md).
+const int BVH_RAY_SLOTS = 4;
 int bvh_ray_count = -1;  // -1: no list; a point walks the whole hierarchy
 int bvh_ray_leaf[BVH_RAY_SLOTS];
 float bvh_ray_enter[BVH_RAY_SLOTS];

@@ -188,59 +188,79 @@ Scene random_large_fold(std::uint32_t seed) {
   return scene_with(std::move(nodes), top);
 }
 
-}  // namespace
+// Spheres and boxes, whose fields are exact, at random places under random steps: unions,
+// smooth ones on odd seeds, and on every third seed intersections and subtractions among them.
+struct RandomFold {
+  std::vector<FoldElement> elements;
+  std::vector<bool> is_box;
+  std::vector<glm::dvec3> half;
+  std::vector<std::uint32_t> all;
+  BoundingBox box{glm::dvec3(-3.6), glm::dvec3(3.6)};
 
-TEST_CASE("pruned folds: each cell's list gives the full fold's value at random points") {
-  // Spheres and boxes, whose fields are exact, under random steps: the fold over a cell's list
-  // against the fold over every element, in double, where the only difference is the left-out
-  // steps, each a no-op.
-  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
-    CAPTURE(seed);
-    std::mt19937 rng(seed);
+  explicit RandomFold(std::uint32_t seed, std::mt19937& rng) {
     std::uniform_real_distribution<double> u(-1, 1), size(0.05, 0.4), k(0, 0.5), kind(0, 1);
-    const int n = 200 + int(seed) * 40;
-    const std::size_t count = static_cast<std::size_t>(n);
-    std::vector<FoldElement> elements(count);
-    std::vector<bool> is_box(count);
-    std::vector<glm::dvec3> half(count);
-    for (int i = 0; i < n; ++i) {
-      FoldElement& e = elements[std::size_t(i)];
-      is_box[std::size_t(i)] = kind(rng) < 0.5;
-      half[std::size_t(i)] = glm::dvec3(size(rng), size(rng), size(rng));
+    const std::size_t n = 200 + std::size_t(seed) * 40;
+    elements.resize(n);
+    is_box.resize(n);
+    half.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      FoldElement& e = elements[i];
+      is_box[i] = kind(rng) < 0.5;
+      half[i] = glm::dvec3(size(rng), size(rng), size(rng));
       e.sphere.center = 3.0 * glm::dvec3(u(rng), u(rng), u(rng));
-      e.sphere.radius = is_box[std::size_t(i)] ? glm::length(half[std::size_t(i)]) : half[std::size_t(i)].x;
-      e.center_value = is_box[std::size_t(i)] ? -std::min({half[std::size_t(i)].x, half[std::size_t(i)].y, half[std::size_t(i)].z})
-                                              : -half[std::size_t(i)].x;
+      e.sphere.radius = is_box[i] ? glm::length(half[i]) : half[i].x;
+      e.center_value = is_box[i] ? -std::min({half[i].x, half[i].y, half[i].z}) : -half[i].x;
       const double r = kind(rng);
       e.op = seed % 3 == 0 ? (r < 0.7 ? FoldOp::Union : r < 0.85 ? FoldOp::Intersection : FoldOp::Subtraction) : FoldOp::Union;
       e.k = seed % 2 == 0 ? 0.0 : k(rng);
+      all.push_back(std::uint32_t(i));
     }
-    auto field = [&](std::size_t i, const glm::dvec3& p) {
-      const glm::dvec3 q = p - elements[i].sphere.center;
-      if (!is_box[i]) return glm::length(q) - half[i].x;
-      const glm::dvec3 d = glm::abs(q) - half[i];
-      return glm::length(glm::max(d, 0.0)) + std::min(std::max(d.x, std::max(d.y, d.z)), 0.0);
-    };
-    const BoundingBox box{glm::dvec3(-3.6), glm::dvec3(3.6)};
-    const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(elements.size()), kMaxFoldWords);
+  }
+  double field(std::size_t i, const glm::dvec3& p) const {
+    const glm::dvec3 q = p - elements[i].sphere.center;
+    if (!is_box[i]) return glm::length(q) - half[i].x;
+    const glm::dvec3 d = glm::abs(q) - half[i];
+    return glm::length(glm::max(d, 0.0)) + std::min(std::max(d.x, std::max(d.y, d.z)), 0.0);
+  }
+  // The fold over `order` at p.
+  double value(const glm::dvec3& p, const std::vector<std::uint32_t>& order) const {
+    std::vector<double> values(elements.size());
+    for (std::uint32_t i : order) values[i] = field(i, p);
+    return fold_value(elements, values, order);
+  }
+  std::size_t cell_of(const FoldGrid& grid, const glm::dvec3& p) const {
+    const int r = grid.resolution;
+    const glm::ivec3 c = glm::min(glm::ivec3((p - box.min) / (box.max - box.min) * double(r)), r - 1);
+    return (std::size_t(c.z) * std::size_t(r) + std::size_t(c.y)) * std::size_t(r) + std::size_t(c.x);
+  }
+  std::vector<std::uint32_t> list(const FoldGrid& grid, std::size_t cell) const {
+    return {grid.lists.begin() + grid.first[cell], grid.lists.begin() + grid.first[cell] + grid.count[cell]};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("pruned folds: each cell's list gives the full fold's value at random points") {
+  // The fold over a cell's list against the fold over every element, in double, where the only
+  // difference is the left-out steps, each a no-op.
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    CAPTURE(seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const RandomFold fold(seed, rng);
+    const std::size_t n = fold.elements.size();
+    const FoldGrid grid = prune_fold(fold.elements, fold.box, fold_grid_resolution(n), kMaxFoldWords);
     const int resolution = grid.resolution;
     CAPTURE(resolution);
     REQUIRE(grid.first.size() == std::size_t(resolution * resolution * resolution));
     // A union's grid refines: each level's lists are shorter.
     if (seed % 3 != 0) CHECK(resolution >= 16);
-    std::vector<std::uint32_t> all(elements.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = std::uint32_t(i);
     double worst = 0;
-    std::vector<double> values(elements.size());
     for (int probe = 0; probe < 2000; ++probe) {
       const glm::dvec3 p = 3.6 * glm::dvec3(u(rng), u(rng), u(rng));
-      for (std::size_t i = 0; i < values.size(); ++i) values[i] = field(i, p);
-      const glm::ivec3 c = glm::min(glm::ivec3((p - box.min) / (box.max - box.min) * double(resolution)), resolution - 1);
-      const std::size_t cell = (std::size_t(c.z) * std::size_t(resolution) + std::size_t(c.y)) * std::size_t(resolution) + std::size_t(c.x);
-      const std::vector<std::uint32_t> list(grid.lists.begin() + grid.first[cell],
-                                            grid.lists.begin() + grid.first[cell] + grid.count[cell]);
+      const std::vector<std::uint32_t> list = fold.list(grid, fold.cell_of(grid, p));
       REQUIRE_FALSE(list.empty());
-      const double full = fold_value(elements, values, all), pruned = fold_value(elements, values, list);
+      const double full = fold.value(p, fold.all), pruned = fold.value(p, list);
       test::keep_worst(worst, std::abs(full - pruned) / std::max(1.0, std::abs(full)));
     }
     INFO("worst relative difference " << worst);
@@ -249,8 +269,74 @@ TEST_CASE("pruned folds: each cell's list gives the full fold's value at random 
     // subtractions in between widen the value so far, and what comes after them prunes less.
     const double mean = double(grid.lists.size()) / double(grid.first.size());
     INFO("elements per cell " << mean << " of " << n);
-    CHECK(mean < (seed % 3 == 0 ? 0.5 : 0.1) * n);
+    CHECK(mean < (seed % 3 == 0 ? 0.5 : 0.1) * double(n));
   }
+}
+
+TEST_CASE("pruned folds: a render grid's skipped cells are at least their bound from the surface") {
+  // A render kernel's grid (no lists where cells are skipped): at random points of a skipped
+  // cell, the bound the kernel returns there against the distance to points where the full fold
+  // is at most 0, sampled in the cells that are not skipped (the surface lies in those); at
+  // random points of the other cells, their lists give the full fold.
+  int skipped_seen = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    CAPTURE(seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+    const RandomFold fold(seed, rng);
+    const std::size_t n = fold.elements.size();
+    const FoldGrid grid = prune_fold(fold.elements, fold.box, fold_grid_resolution(n), kMaxFoldWords, false);
+    const FoldGrid every = prune_fold(fold.elements, fold.box, fold_grid_resolution(n), kMaxFoldWords, true);
+    const int r = grid.resolution;
+    CAPTURE(r);
+    const glm::dvec3 cell_size = (fold.box.max - fold.box.min) / double(r);
+    const double edge = std::min({cell_size.x, cell_size.y, cell_size.z});
+    std::vector<std::size_t> kept_cells;
+    for (std::size_t c = 0; c < grid.first.size(); ++c)
+      if (!grid.skipped(c, edge)) kept_cells.push_back(c);
+    // Points inside the shape, in the kept cells. (A fold of intersections can be empty, and
+    // every cell skipped.)
+    std::vector<glm::dvec3> inside;
+    for (int i = 0; i < 40000 && !kept_cells.empty(); ++i) {
+      const std::size_t c = kept_cells[std::size_t(unit(rng) * double(kept_cells.size())) % kept_cells.size()];
+      const glm::dvec3 at(double(c % std::size_t(r)), double(c / std::size_t(r) % std::size_t(r)), double(c / std::size_t(r * r)));
+      const glm::dvec3 q = fold.box.min + (at + glm::dvec3(unit(rng), unit(rng), unit(rng))) * cell_size;
+      if (fold.value(q, fold.list(every, fold.cell_of(every, q))) <= 0) inside.push_back(q);
+    }
+    INFO(inside.size() << " points inside");
+    double worst_list = 0, worst_excess = 0;
+    int skipped = 0;
+    for (int probe = 0; probe < 1500; ++probe) {
+      const glm::dvec3 p = 3.6 * glm::dvec3(u(rng), u(rng), u(rng));
+      const std::size_t c = fold.cell_of(grid, p);
+      if (!grid.skipped(c, edge)) {
+        const double full = fold.value(p, fold.all), pruned = fold.value(p, fold.list(grid, c));
+        test::keep_worst(worst_list, std::abs(full - pruned) / std::max(1.0, std::abs(full)));
+        continue;
+      }
+      ++skipped;
+      // The kernel's bound (generator_folds.cpp), in double.
+      const glm::dvec3 cell = (p - fold.box.min) / cell_size;
+      const glm::dvec3 in = cell - glm::floor(cell);
+      const glm::dvec3 out_of_cell = glm::min(in, 1.0 - in) * cell_size;
+      const glm::dvec3 out_of_clear = out_of_cell + double(grid.layers[c]) * cell_size;
+      const double bound = std::max(double(grid.low[c]) + std::min({out_of_cell.x, out_of_cell.y, out_of_cell.z}),
+                                    std::min({out_of_clear.x, out_of_clear.y, out_of_clear.z}));
+      CHECK(bound >= edge);
+      CHECK(fold.value(p, fold.all) > 0);
+      double nearest = INFINITY;
+      for (const glm::dvec3& q : inside) nearest = std::min(nearest, glm::length(p - q));
+      test::keep_worst(worst_excess, bound - nearest);
+    }
+    skipped_seen += skipped;
+    INFO(skipped << " points in skipped cells");
+    CHECK(worst_list <= 1e-12);
+    // The bound is at most the distance to every point inside.
+    CHECK(worst_excess <= 0);
+    // And the skipped cells keep no list: the render grid is smaller.
+    CHECK(grid.lists.size() < every.lists.size());
+  }
+  CHECK(skipped_seen > 1500);
 }
 
 TEST_CASE("large folds: the probe kernel's pruned field equals the CPU's full field on random large graphs") {

@@ -50,6 +50,18 @@ struct FoldGrid {
   // Element indices, each cell's in fold order from a multiple of four words on (a texel), and
   // eight words of padding at the end: the kernel reads the words four at a time.
   std::vector<std::uint32_t> lists;
+  // Per cell, a lower bound of the fold over it (rounded down to a float), and where that is
+  // above 0 (the cell holds no surface), how many layers of such cells surround it in every
+  // direction (0 where it is not; the cells past the grid's faces count as clear).
+  std::vector<float> low;
+  std::vector<std::uint32_t> layers;
+
+  // Whether a render kernel skips cell `c`, given the grid's smallest cell edge: a point p in it
+  // is at least max(low + a, b) from the surface, a its distance to the cell's faces and b to
+  // the faces of the box `layers` cells around it (the surface lies outside that box, and the
+  // fold, 1-Lipschitz, is at least `low` where a segment from p leaves the cell). Only where
+  // that is at least a cell's edge, so a skipped cell never holds a hit, nor a normal's sample.
+  bool skipped(std::size_t c, double edge) const { return low[c] > 0 && (layers[c] >= 1 || low[c] >= edge); }
 };
 
 // The most cells per axis for a fold of `elements`: about 256 cells an element (measured:
@@ -62,8 +74,10 @@ int fold_grid_resolution(std::size_t elements);
 // average. (A fold whose intersections or subtractions keep most elements everywhere stays
 // coarse.) The resolution is a value of the block, not of the code: a parameter edit that
 // changes it compiles nothing.
+//
+// With `lists_where_skipped` false (a render kernel's grid), a cell that `skipped` holds no list.
 FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution,
-                    std::size_t max_words);
+                    std::size_t max_words, bool lists_where_skipped = true);
 
 // The words all of a scene's grids may take: the block is one storage buffer, its size rounded
 // up to a power of two, and lavapipe binds at most 128 MiB in one (maxStorageBufferRange).

@@ -62,7 +62,7 @@ class GraphFlattener : public GeneratorBase {
     std::size_t elements = 0;
     std::uint32_t element_texel = 0;
     // Block fields: the grid's cells per axis, frame and words in the last array; the fold's box.
-    std::string resolution, origin, inverse_cell, cells, lists, box_center, box_half, reach;
+    std::string resolution, origin, inverse_cell, cell, cells, lists, box_center, box_half, reach;
     bool spheres = false;  // every element a sphere under built-in transforms: no code of its own
     int uniform_op = -1;   // one n-ary node: its FoldOp, and k its blend (else per element)
     std::string k;

@@ -5,6 +5,7 @@
 // the cost of an evaluation with the elements that can change the value where it is evaluated.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "fold_pruning.h"
 #include "generator_flattening.h"
@@ -13,6 +14,9 @@
 
 namespace procsdf {
 namespace {
+
+// A cell's count with this bit set: a cell a render kernel skips, its first word its bound.
+constexpr std::uint32_t kSkippedCell = 0x80000000u;
 
 // The fold operation of a built-in link's type, and its blend radius; false for a link no fold
 // step takes.
@@ -120,7 +124,8 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   const double margin = reach + 0.05 * std::max({extent.x, extent.y, extent.z, 1e-6});
   const BoundingBox box{raw.min - margin, raw.max + margin};
   const std::size_t words_left = kMaxFoldWords - std::min(kMaxFoldWords, fold_lists_.size());
-  const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(nodes.size()), words_left);
+  const bool probe = options_.kind == KernelKind::Probe;
+  const FoldGrid grid = prune_fold(elements, box, fold_grid_resolution(nodes.size()), words_left, probe);
 
   DataFold fold;
   fold.name = "fold" + std::to_string(data_folds_.size());
@@ -160,20 +165,31 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   lay_out_groups(fold.groups, fold.name + "_group");
   // The grid, in the block's last array (add_fold_lists), its size following the values: the
   // cells, two to a texel (first word, count), then the lists.
+  // A cell a render kernel skips (FoldGrid::skipped) holds its bound instead: its low's bits and
+  // its layers, flagged by the count's top bit.
   const std::size_t cells = grid.first.size();
   const std::size_t lists_at = fold_lists_.size() + (2 * cells + 3) / 4 * 4;
   fold.cells = field(fold.name + "_cells", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));
   fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(lists_at), 0, 0, 0));
+  const glm::dvec3 cell_size = (box.max - box.min) / double(grid.resolution);
+  const double edge = std::min({cell_size.x, cell_size.y, cell_size.z});
   for (std::size_t c = 0; c < cells; ++c) {
-    fold_lists_.push_back(grid.first[c]);
-    fold_lists_.push_back(grid.count[c]);
+    if (!probe && grid.skipped(c, edge)) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &grid.low[c], sizeof bits);
+      fold_lists_.push_back(bits);
+      fold_lists_.push_back(kSkippedCell | std::min<std::uint32_t>(grid.layers[c], 0xffff));
+    } else {
+      fold_lists_.push_back(grid.first[c]);
+      fold_lists_.push_back(grid.count[c]);
+    }
   }
   fold_lists_.resize(lists_at, 0);
   fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
-  const glm::dvec3 cell_size = (box.max - box.min) / double(grid.resolution);
   fold.resolution = field(fold.name + "_resolution", double(grid.resolution));
   fold.origin = field(fold.name + "_origin", box.min);
   fold.inverse_cell = field(fold.name + "_inverse_cell", 1.0 / cell_size);
+  if (!probe) fold.cell = field(fold.name + "_cell", cell_size);
   fold.box_center = field(fold.name + "_box_center", raw.center());
   fold.box_half = field(fold.name + "_box_half", raw.half_size());
   fold.reach = field(fold.name + "_reach", reach);
@@ -234,8 +250,20 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     w.line("        int index = (c.z * r + c.y) * r + c.x;");
     w.line("        uvec4 t = " + texel_words(std::to_string(fold_lists_texel_) + " + int(" + f.cells + " >> 2u) + (index >> 1)") + ";");
     w.line("        bool odd = (index & 1) != 0;");
-    w.line("        first = " + f.lists + " + (odd ? t.z : t.x);");
+    w.line("        first = odd ? t.z : t.x;");
     w.line("        count = odd ? t.w : t.y;");
+    if (!probe) {
+      // A cell with no surface (FoldGrid::skipped): p is at least its bound from the surface,
+      // the cell's low plus the way out of the cell, or the way out of the clear cells around.
+      w.line("        if (count >= " + std::to_string(kSkippedCell) + "u) {");
+      w.line("            vec3 inside = cell - vec3(c);");
+      w.line("            vec3 out_of_cell = min(inside, 1.0 - inside) * " + f.cell + ";");
+      w.line("            vec3 out_of_clear = out_of_cell + float(count & 65535u) * " + f.cell + ";");
+      w.line("            return max(uintBitsToFloat(first) + min(out_of_cell.x, min(out_of_cell.y, out_of_cell.z)),");
+      w.line("                       min(out_of_clear.x, min(out_of_clear.y, out_of_clear.z)));");
+      w.line("        }");
+    }
+    w.line("        first += " + f.lists + ";");
     if (probe) w.line("        listed = true;");
     if (!probe) {
       // Outside the grid the fold is at least its elements' box's distance less its reach, and
@@ -247,25 +275,23 @@ void GraphFlattener::write_data_folds(CodeWriter& w) const {
     }
     w.line("    }");
     w.line("    float acc = INFINITY;");
-    // Eight elements an iteration, their indices two texels: lavapipe ends an invocation's loops
-    // after 65,535 iterations in all (docs/RENDERING.md, "lavapipe's loop limit"). Each copy
-    // compiles every group's case. A union step whose element's sphere is k above the value so
-    // far is a no-op, skipped before the element is evaluated.
+    // Four elements an iteration, their indices one texel. lavapipe runs every element of an
+    // iteration, masked, whichever lanes need it: with eight an iteration a list of three cost
+    // eight, and the molecules' samples 13% more (docs/PERFORMANCE.md). It ends an invocation's
+    // loops after 65,535 iterations in all (docs/RENDERING.md, "lavapipe's loop limit"), which
+    // four an iteration reaches with lists of thousands. A union step whose element's sphere is
+    // k above the value so far is a no-op, skipped before the element is evaluated.
     const std::string op = f.uniform_op >= 0 ? std::to_string(f.uniform_op) + ".0" : "step.z";
     const std::string k = f.uniform_op >= 0 ? f.k : "step.w";
     const std::string lists = std::to_string(fold_lists_texel_);
-    // Four an iteration where the elements are of more than four structures: each copy holds
-    // every group's code, and lavapipe's compile grows with the copies.
-    const std::size_t unroll = f.spheres || f.groups.size() <= 4 ? 8 : 4;
+    constexpr std::size_t unroll = 4;
     w.line("    for (uint i = 0u; i < count; i += " + std::to_string(unroll) + "u) {");
     const std::string listed = probe ? "listed" : "true";
     w.line("        uvec4 w0 = " + listed + " ? " + texel_words(lists + " + int((first + i) >> 2u)") + " : uvec4(0u);");
-    if (unroll == 8)
-      w.line("        uvec4 w1 = " + listed + " && i + 4u < count ? " + texel_words(lists + " + int((first + i) >> 2u) + 1") + " : uvec4(0u);");
     for (std::size_t j = 0; j < unroll; ++j) {
       const std::string at = "i + " + std::to_string(j) + "u";
       w.line("        if (" + at + " < count) {");
-      const std::string word = std::string(j < 4 ? "w0" : "w1") + "[" + std::to_string(j % 4) + "]";
+      const std::string word = "w0[" + std::to_string(j) + "]";
       w.line(probe ? "            int e = listed ? int(" + word + ") : int(" + at + ");" : "            int e = int(" + word + ");");
       w.line("            vec4 sphere = " + texel_fetch(f.element_texel, "2 * e") + ";");
       if (f.uniform_op < 0) w.line("            vec4 step = " + texel_fetch(f.element_texel, "2 * e + 1") + ";");
