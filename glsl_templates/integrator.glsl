@@ -183,6 +183,19 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
     return radiance;
 }
 
+// How the footprint threshold shrinks as a pixel's samples accumulate: it halves with every
+// sample, sample k's being 2^-k of the first's, down to the fixed threshold (s.min_hit_distance)
+// within about twenty samples. The threshold's bias (silhouettes widened by up to a tenth of a
+// pixel, a fractal's finer detail left out) is then the mean of the samples' biases, which falls
+// as 1/n where the noise falls as 1/sqrt(n): below the noise at every count, where a threshold of
+// a fixed part of the footprint leaves a floor under it. The first samples, a preview's, keep the
+// footprint's speed. A slower decay, 1/sqrt(1 + k), took the floor away on smooth scenes but not
+// on the Mandelbulb, whose detail keeps appearing as the threshold shrinks (docs/RENDERING.md,
+// "Sphere tracing").
+float footprint_decay(uint sample_index) {
+    return exp2(-float(min(sample_index, 64u)));
+}
+
 // One sample of pixel `pixel`: a camera ray through a uniform position in the pixel (box filter),
 // with a thin lens when the camera has an aperture.
 vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, Camera cam,
@@ -202,6 +215,7 @@ vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, 
         direction = normalize(focus - origin);
     }
     float footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
+    s.footprint_scale *= footprint_decay(sample_index);
     return trace_path(origin, direction, ps, footprint, world, s, view, stats);
 }
 

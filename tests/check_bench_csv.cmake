@@ -1,7 +1,7 @@
 cmake_policy(SET CMP0057 NEW)
 # ctest helper (cmake -P): runs `procsdf bench --quick` and checks the CSV's shape (not its
-# times): the header, seven columns a row, numeric samples/seconds/errors, samples doubling from 1
-# for every scene of the quick suite, the SVG plot (a solid and a dashed curve a scene, ticks, the
+# times): the header, nine columns a row, numeric samples/seconds/errors and the bias estimate,
+# samples doubling from 1 for every scene of the quick suite under switches on and off, the SVG plot (a solid and a dashed curve a scene, ticks, the
 # threshold, a legend), the summary with the grid pair's side-by-side cost, and the edits' CSV: a
 # row per edit, where only the own kernels build a pipeline (a parameter edit and the generic
 # program's structural edit build none), and the scaling CSV (below).
@@ -14,19 +14,22 @@ if(NOT rc EQUAL 0)
 endif()
 file(STRINGS ${WORK}/bench.csv lines)
 list(GET lines 0 header)
-if(NOT header STREQUAL "scene,samples,seconds,rmse,relmse,device,settings")
+if(NOT header STREQUAL "scene,switches,samples,seconds,rmse,relmse,bias_relmse,device,settings")
   message(FATAL_ERROR "unexpected CSV header: ${header}")
 endif()
 list(REMOVE_AT lines 0)
 set(scenes "")
+set(runs "")
 foreach(line ${lines})
-  # scene, samples, seconds, rmse, relmse, then the quoted device and settings (which may hold commas).
-  set(number "[0-9.eE+-]+")
-  if(NOT line MATCHES "^([a-z0-9_]+),([0-9]+),(${number}),(${number}),(${number}),\"[^\"]*\",\"[^\"]*\"$")
-    message(FATAL_ERROR "a row not of the form scene,samples,seconds,rmse,relmse,\"device\",\"settings\": ${line}")
+  # scene, switches, samples, seconds, rmse, relmse, bias_relmse (an estimate: it may be below 0),
+  # then the quoted device and settings (which may hold commas).
+  set(number "-?[0-9.eE+-]+")
+  if(NOT line MATCHES "^([a-z0-9_]+),([a-z_]+),([0-9]+),(${number}),(${number}),(${number}),(${number}),\"[^\"]*\",\"[^\"]*\"$")
+    message(FATAL_ERROR "a row not of the form scene,switches,samples,seconds,rmse,relmse,bias_relmse,\"device\",\"settings\": ${line}")
   endif()
   set(scene ${CMAKE_MATCH_1})
-  set(samples ${CMAKE_MATCH_2})
+  list(APPEND runs "${CMAKE_MATCH_1}:${CMAKE_MATCH_2}")
+  set(samples ${CMAKE_MATCH_3})
   if(NOT samples MATCHES "^(1|2|4|8|16|32|64|128|256|512)$")
     message(FATAL_ERROR "samples must double from 1: ${line}")
   endif()
@@ -37,6 +40,11 @@ foreach(expected glass_metal grid_ten grid_thousand lights mandelbulb primitives
   if(NOT expected IN_LIST scenes)
     message(FATAL_ERROR "the CSV has no rows for ${expected}")
   endif()
+  foreach(switches on off)
+    if(NOT "${expected}:${switches}" IN_LIST runs)
+      message(FATAL_ERROR "the CSV has no rows for ${expected} with switches ${switches}")
+    endif()
+  endforeach()
 endforeach()
 if(NOT EXISTS ${WORK}/bench.svg)
   message(FATAL_ERROR "no plot written")
@@ -65,6 +73,10 @@ endforeach()
 string(FIND "${out}" "t_thresh_s" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "no summary table:\n${out}")
+endif()
+# Each configuration's bias beside its time, both against the one truth.
+if(NOT out MATCHES "t_thresh_s +bias" OR NOT out MATCHES "against the truth")
+  message(FATAL_ERROR "the summary gives no bias against the truth:\n${out}")
 endif()
 string(FIND "${out}" "grid_thousand / grid_ten, side by side" at)
 if(at EQUAL -1)

@@ -1,9 +1,10 @@
-// procsdf bench: run time against error. For each scene of a suite, a converged reference for
-// each hit threshold the measured renders use (cached by scene, size, sample count and the
-// generated shader's hash, which changes with the renderer), then renders whose error against it
-// is measured as samples double. One CSV row per point, a summary per scene (time to an error
-// threshold, Msamples/s, steps per ray, field evaluations per sample, compile times), and an SVG
-// plot of error against time.
+// procsdf bench: run time against error. For each scene of a suite, the truth (the converged
+// image of the renderer's most accurate settings, cached by scene, size, sample count and the
+// generated shader's hash, which changes with the renderer), then renders under each set of speed
+// switches whose error against it is measured as samples double, and each set's bias (its own
+// converged image against the truth). One CSV row per point, a summary per scene (time to an
+// error threshold, bias, Msamples/s, steps per ray, field evaluations per sample, compile times),
+// and an SVG plot of error against time.
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -57,7 +59,7 @@ struct BenchSettings {
 struct Point {
   std::uint32_t samples;
   double seconds;  // device time of all passes so far
-  double rmse, relmse;
+  double rmse, relmse;  // against the truth: noise and bias
 };
 
 // The switches of issue 6 that the bench turns on and off, each a render setting: culling
@@ -90,6 +92,7 @@ struct SceneResult {
   std::vector<Point> points;
   double time_to_threshold = -1;  // seconds; -1 when not reached
   double seconds_spent = 0;       // device time of the last point
+  double bias_relmse = 0;         // its converged image's against the truth (bench_scene)
   double msamples_per_second = 0;
   double steps_per_ray = 0, steps_p99 = 0;
   double evaluations_per_sample = 0;
@@ -137,6 +140,20 @@ void errors(const ImageRGBA32F& image, const Reference& reference, double& rmse,
   // Summed over the image the estimate is far from 0 until the error nears the reference's own.
   rmse = std::sqrt(std::max(0.0, se / double(n)));
   relmse = std::max(0.0, rel / double(n));
+}
+
+// A converged image's bias against the truth, in relMSE: E[(c - t)^2] = bias^2 + var(c) +
+// var(t), each image's variance from its halves.
+double bias_relmse(const Reference& converged, const Reference& truth) {
+  double rel = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < truth.image.pixels.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(converged.image.pixels[i]) - double(truth.image.pixels[i]);
+    rel += (d * d - double(converged.variance[i]) - double(truth.variance[i])) / (squared(truth.image.pixels[i]) + 0.01);
+    ++n;
+  }
+  return n > 0 ? rel / double(n) : 0;
 }
 
 // A render whose loops the device cut short (lavapipe's loop limit, docs/RENDERING.md) measured
@@ -201,33 +218,28 @@ Result<std::unique_ptr<vk::Renderer>> own_kernel_renderer(vk::VulkanContext& con
   return vk::Renderer::create(context, *kernel, b.width, b.height, options);
 }
 
-// The converged image of one hit threshold: two halves with their own seeds, so their noise is
-// independent of each other's and of the measured render's. Rendered with culling as the scene
-// sets it (on by default), plain steps and no adaptive sampling: culling changes no pixel beyond
-// noise (tests/test_bounds.cpp checks it on every suite scene), and the plain loop over a
-// thousand objects would take hours to converge. Cached by the scene file, the size, the sample
-// count and the kernel's source hash.
-Result<Reference> render_reference(vk::VulkanContext& context, const Scene& scene, bool footprint,
+// A converged image of `scene` as its render settings stand: two halves with seeds of their own,
+// drawn from `tag` (the settings), so their noise is independent of each other's, of the measured
+// renders' and of the other converged images' (two images of one seed take the same paths, and
+// their difference would hide their noise). Cached by the scene file, the size, the sample count,
+// the tag and the kernel's source hash.
+Result<Reference> render_converged(vk::VulkanContext& context, const Scene& scene, const std::string& tag,
                                    const std::string& file_text, const std::string& name, const BenchSettings& b,
                                    const fs::path& cache_dir, const vk::RendererOptions& renderer_options) {
-  Scene reference_scene = scene;
-  reference_scene.render.relaxation = 1;
-  reference_scene.render.adaptive_threshold = 0;
-  reference_scene.render.footprint_threshold = footprint;
-  Result<CompiledScene> kernel = compile_scene(reference_scene);
+  Result<CompiledScene> kernel = compile_scene(scene);
   if (!kernel) return kernel.errors();
   const std::string key = std::to_string(fnv1a_64(file_text + "|" + std::to_string(b.width) + "x" +
                                                   std::to_string(b.height) + "|" +
-                                                  std::to_string(b.reference_samples) + "|halves|" +
-                                                  (footprint ? "" : "fixed-threshold|") +
+                                                  std::to_string(b.reference_samples) + "|halves of seeds drawn from the tag|" + tag + "|" +
                                                   std::to_string(kernel->source_hash)));
   ImageRGBA32F halves[2];
   std::unique_ptr<vk::Renderer> renderer;  // one kernel for both halves: only the seed differs
   for (int h = 0; h < 2; ++h) {
     const fs::path cached = cache_dir / (name + "-" + key + (h == 0 ? "-a" : "-b") + ".ref");
     if (read_cached(cached, halves[h]) && halves[h].width == b.width && halves[h].height == b.height) continue;
-    Scene half = reference_scene;
-    half.render.seed = scene.render.seed + (h == 0 ? 7919u : 104729u);
+    Scene half = scene;
+    const std::uint64_t drawn = fnv1a_64(tag + (h == 0 ? "|a" : "|b"));
+    half.render.seed = scene.render.seed + 7919u + std::uint32_t(drawn % 1000003u);
     Result<ParamBlock> params = pack_parameters(half, *kernel);
     if (!params) return params.errors();
     if (!renderer) {
@@ -238,7 +250,7 @@ Result<Reference> render_reference(vk::VulkanContext& context, const Scene& scen
     if (Status s = renderer->update_params(*params); !s) return s.errors();
     renderer->reset_accumulation();
     if (Status s = renderer->render(std::max(1u, b.reference_samples / 2)); !s) return s.errors();
-    warn_if_loop_limited(*renderer, name + " reference");
+    warn_if_loop_limited(*renderer, name + " converged " + tag);
     auto image = renderer->read_image();
     if (!image) return image.errors();
     halves[h] = std::move(image).value();
@@ -247,17 +259,28 @@ Result<Reference> render_reference(vk::VulkanContext& context, const Scene& scen
   return combine_halves(halves[0], halves[1]);
 }
 
-// One scene under each set of switches. Each render is measured against the converged image of
-// its own hit threshold: the footprint threshold converges to a slightly different image than
-// the fixed one (silhouettes up to a tenth of a pixel narrower, a fractal's finer detail), and
-// against the other's image a render would measure that difference rather than its speed. The
-// difference itself is reported as the relMSE between the two references. The other switches
-// change no pixel beyond noise, so their renders share a reference, and the error also shows that
-// a switch changes nothing but the time.
+// The truth: the converged image of the renderer's most accurate settings, a fixed hit threshold,
+// plain steps and every pixel every sample. Culling stays as the scene sets it (on by default):
+// it changes no pixel beyond noise (tests/test_bounds.cpp checks it on every suite scene), and
+// the plain loop over a thousand objects would take hours to converge. It is checked against the
+// independent CPU path tracer on every suite scene of built-in types
+// (tests/test_reference_tracer.cpp), so the truth is established twice.
+Scene truth_settings(Scene scene) {
+  scene.render.relaxation = 1;
+  scene.render.adaptive_threshold = 0;
+  scene.render.footprint_threshold = false;
+  return scene;
+}
+
+// One scene under each set of switches, each render measured against the same image: the truth,
+// the converged image of the renderer's most accurate settings (a fixed hit threshold, plain
+// steps, every pixel every sample; render_reference), so a switch that makes the picture
+// converge to another image shows it as error, its bias reported beside its time (estimate_bias),
+// and a render whose bias stays above the threshold never reaches it.
 Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
                                              const std::vector<Switches>& configs, const fs::path& cache_dir,
                                              std::FILE* csv, const std::string& settings_text,
-                                             const LoadOptions& load_options, double& footprint_bias) {
+                                             const LoadOptions& load_options) {
   Result<Scene> loaded = load_at_bench_size(file, b, load_options);
   if (!loaded) return loaded.errors();
   const Scene scene = std::move(loaded).value();
@@ -268,19 +291,27 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
   std::ostringstream file_text;
   file_text << text.rdbuf();
 
-  // references[0]: the fixed threshold's, references[1]: the footprint's; each rendered when a
-  // config first needs it. A scene that turns the footprint off itself has one image for both.
-  std::optional<Reference> references[2];
-  auto reference_for = [&](bool footprint) -> Result<const Reference*> {
-    footprint = footprint && scene.render.footprint_threshold;
-    std::optional<Reference>& r = references[footprint ? 1 : 0];
-    if (!r) {
-      Result<Reference> rendered =
-          render_reference(context, scene, footprint, file_text.str(), name, b, cache_dir, renderer_options);
-      if (!rendered) return rendered.errors();
-      r = std::move(rendered).value();
-    }
-    return &*r;
+  Result<Reference> truth =
+      render_converged(context, truth_settings(scene), "truth", file_text.str(), name, b, cache_dir, renderer_options);
+  if (!truth) return truth.errors();
+  const Reference& reference = *truth;
+  // A configuration's bias is its converged image's error against the truth. Culling and
+  // over-relaxation change no pixel beyond noise (each falls back to the exact step), so it is
+  // the bias of its hit threshold and adaptive sampling: one converged image for each pair of
+  // those that a configuration uses (with culling and relaxation on, which converge fastest), at
+  // the truth's samples, two halves of half as many (so adaptive sampling's bias is that of a
+  // render of half the truth's samples).
+  std::map<std::pair<bool, bool>, double> biases;
+  auto bias_of = [&](const Switches& config) -> Result<double> {
+    Scene converged = scene;
+    apply_switches(Switches{"", true, true, config.footprint, config.adaptive}, b, converged);
+    const std::pair<bool, bool> key{converged.render.footprint_threshold, converged.render.adaptive_threshold > 0};
+    if (!key.first && !key.second) return 0.0;  // the truth's own settings, culling and relaxation aside
+    if (auto known = biases.find(key); known != biases.end()) return known->second;
+    const std::string tag = std::string(key.first ? "footprint" : "fixed") + (key.second ? "-adaptive" : "");
+    Result<Reference> image = render_converged(context, converged, tag, file_text.str(), name, b, cache_dir, renderer_options);
+    if (!image) return image.errors();
+    return biases[key] = bias_relmse(*image, reference);
   };
 
   std::vector<SceneResult> results;
@@ -291,9 +322,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     result.name = name;
     result.switches = config.name;
     const std::string row_settings = settings_text + " switches=" + config.name;
-    Result<const Reference*> own_reference = reference_for(config.footprint);
-    if (!own_reference) return own_reference.errors();
-    const Reference& reference = **own_reference;
+    Result<double> bias = bias_of(config);
+    if (!bias) return bias.errors();
+    result.bias_relmse = *bias;
     auto created = own_kernel_renderer(context, variant, b, renderer_options);
     if (!created) return created.errors();
     vk::Renderer& renderer = **created;
@@ -318,8 +349,9 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
       Point p{done, s.gpu_ms / 1000.0, 0, 0};
       errors(*image, reference, p.rmse, p.relmse);
       result.points.push_back(p);
-      std::fprintf(csv, "%s,%u,%.6f,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), p.samples, p.seconds,
-                   p.rmse, p.relmse, context.device().name.c_str(), row_settings.c_str());
+      std::fprintf(csv, "%s,%s,%u,%.6f,%.6g,%.6g,%.6g,\"%s\",\"%s\"\n", result.name.c_str(), config.name.c_str(),
+                   p.samples, p.seconds, p.rmse, p.relmse, result.bias_relmse, context.device().name.c_str(),
+                   row_settings.c_str());
       more = p.relmse > b.threshold_relmse && 2 * p.seconds <= b.budget_seconds;
       if (!more || target * 2 > b.max_samples) {
         const double rays = s.counters[si::kCounterRays];
@@ -348,14 +380,6 @@ Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const f
     std::sort(per_pixel.begin(), per_pixel.end());
     result.steps_p99 = per_pixel[std::min(per_pixel.size() - 1, std::size_t(0.99 * double(per_pixel.size())))];
     results.push_back(std::move(result));
-  }
-  footprint_bias = -1;
-  if (references[0] && references[1]) {
-    // Both references are noisy: E[(a - b)^2] = bias^2 + var(a) + var(b).
-    Reference both = *references[1];
-    for (std::size_t i = 0; i < both.variance.size(); ++i) both.variance[i] += references[0]->variance[i];
-    double rmse = 0;
-    errors(references[0]->image, both, rmse, footprint_bias);
   }
   return results;
 }
@@ -718,7 +742,7 @@ int bench_command(int argc, char** argv) {
     std::fprintf(stderr, "procsdf bench: cannot buffer the CSV: %s\n", std::strerror(errno));
     return 1;
   }
-  std::fprintf(csv, "scene,samples,seconds,rmse,relmse,device,settings\n");
+  std::fprintf(csv, "scene,switches,samples,seconds,rmse,relmse,bias_relmse,device,settings\n");
   const fs::path cache_dir = fs::path(csv_file).parent_path() / "bench-cache";
   // Every switch on and every switch off in each run; a full run (or --each-switch) also turns
   // each off alone, for each switch's own gain.
@@ -730,15 +754,13 @@ int bench_command(int argc, char** argv) {
     configs.push_back({"no_adaptive", true, true, true, false});
   }
   std::vector<SceneResult> results;
-  std::vector<std::pair<std::string, double>> footprint_biases;
   int failures = 0;
   for (const fs::path& f : files) {
     if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
     const auto start = std::chrono::steady_clock::now();
-    double footprint_bias = -1;
     Result<std::vector<SceneResult>> r = bench_scene(**context, f, b, configs,
                                                      cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
-                                                     settings_text, load_options, footprint_bias);
+                                                     settings_text, load_options);
     if (!r) {
       for (const Diagnostic& d : r.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       ++failures;
@@ -747,7 +769,6 @@ int bench_command(int argc, char** argv) {
     std::fprintf(stderr, "bench: %s done in %.1f s\n", f.stem().string().c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     for (SceneResult& one : *r) results.push_back(std::move(one));
-    if (footprint_bias >= 0) footprint_biases.emplace_back(f.stem().string(), footprint_bias);
   }
   std::fclose(csv);
   {
@@ -761,18 +782,20 @@ int bench_command(int argc, char** argv) {
 
   std::printf("device: %s; %s; threshold relMSE %g\n", (*context)->device().name.c_str(), settings_text.c_str(),
               b.threshold_relmse);
-  std::printf("%-22s %-14s %12s %10s %10s %9s %12s %10s %10s %10s\n", "scene", "switches", "t_thresh_s",
-              "Msamples/s", "steps/ray", "p99_steps", "evals/sample", "glslang_ms", "pipe_ms", "first_ms");
+  std::printf("%-22s %-14s %12s %10s %10s %10s %9s %12s %10s %10s %10s\n", "scene", "switches", "t_thresh_s",
+              "bias", "Msamples/s", "steps/ray", "p99_steps", "evals/sample", "glslang_ms", "pipe_ms", "first_ms");
   for (const SceneResult& r : results) {
     char t[32];
     if (r.time_to_threshold >= 0) std::snprintf(t, sizeof t, "%.3f", r.time_to_threshold);
     else std::snprintf(t, sizeof t, ">%.3f", r.seconds_spent);  // not reached in this time
-    std::printf("%-22s %-14s %12s %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(),
-                r.switches.c_str(), t, r.msamples_per_second, r.steps_per_ray, r.steps_p99, r.evaluations_per_sample,
-                r.glslang_ms, r.pipeline_ms, r.first_dispatch_ms);
+    std::printf("%-22s %-14s %12s %10.2g %10.3f %10.1f %9.0f %12.1f %10.1f %10.1f %10.1f\n", r.name.c_str(),
+                r.switches.c_str(), t, r.bias_relmse, r.msamples_per_second, r.steps_per_ray, r.steps_p99,
+                r.evaluations_per_sample, r.glslang_ms, r.pipeline_ms, r.first_dispatch_ms);
   }
-  std::printf("(t_thresh_s \">T\": not reached in the T seconds it ran; it stops at %u samples or before passing %g s)\n",
-              b.max_samples, b.budget_seconds);
+  std::printf("(t_thresh_s: to relMSE %g against the truth, the converged image of a fixed threshold, plain steps and "
+              "every pixel every sample; \">T\": not reached in the T seconds it ran; it stops at %u samples or before "
+              "passing %g s. bias: the relMSE of its converged image against the truth, noise taken out)\n",
+              b.threshold_relmse, b.max_samples, b.budget_seconds);
   print_gains(results, configs);
   {
     const fs::path many = dir / "grid_thousand.json", few = dir / "grid_ten.json";
@@ -789,12 +812,6 @@ int bench_command(int argc, char** argv) {
     }
   }
   if (!run_scaling()) ++failures;
-  if (!footprint_biases.empty()) {
-    // What the footprint threshold changes in the converged image, in the measure of the threshold.
-    std::printf("footprint threshold's bias (relMSE of its converged image against the fixed threshold's):");
-    for (const auto& [scene, bias] : footprint_biases) std::printf(" %s %.2g", scene.c_str(), bias);
-    std::printf("\n");
-  }
   {
     // The edits of the 20-node graph (edit/ of the suite), with a CSV of their own beside the main one.
     const fs::path edit_file = dir / "edit" / "twenty_nodes.json";
