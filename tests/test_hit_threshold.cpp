@@ -23,21 +23,6 @@ Scene truth_settings(Scene scene) {
   return scene;
 }
 
-// Least-squares slope of log(y) against log(x).
-double log_slope(const std::vector<double>& x, const std::vector<double>& y) {
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    mx += std::log(x[i]) / double(x.size());
-    my += std::log(y[i]) / double(y.size());
-  }
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxy += (std::log(x[i]) - mx) * (std::log(y[i]) - my);
-    sxx += (std::log(x[i]) - mx) * (std::log(x[i]) - mx);
-  }
-  return sxy / sxx;
-}
-
 }  // namespace
 
 TEST_CASE("hit threshold: the default render's error against the truth falls with the noise and has no floor") {
@@ -67,7 +52,7 @@ TEST_CASE("hit threshold: the default render's error against the truth falls wit
     // 256 samples and 7.7x at 1,024, its bias a floor (RMSE 0.0073).
     CHECK(default_error.back() <= 1.2 * fixed_error.back());
   }
-  const double slope = log_slope(counts, default_error);
+  const double slope = test::log_slope(counts, default_error);
   INFO("fitted slope of the default's error " << slope);
   // -0.5 for noise alone; the truth's own noise (a quarter of the variance at 1,024) flattens
   // it to about -0.47.

@@ -154,25 +154,15 @@ TEST_CASE("light transport: error against a converged reference falls like 1/sqr
   auto context = test::make_context();
   const ImageRGBA32F reference = render(*context, small_lights(48, 30, 4096, 77));
   Scene scene = small_lights(48, 30, 4096, 77);
-  // Least-squares slope of log(RMSE) against log(samples), over 8 to 128 samples.
-  std::vector<double> xs, ys;
+  // The slope of log(RMSE) against log(samples), over 8 to 128 samples.
+  std::vector<double> samples, errors;
   scene.render.seed = 1;
   for (int n : {8, 16, 32, 64, 128}) {
     scene.render.samples = n;
-    xs.push_back(std::log(double(n)));
-    ys.push_back(std::log(test::rmse(render(*context, scene), reference)));
+    samples.push_back(double(n));
+    errors.push_back(test::rmse(render(*context, scene), reference));
   }
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < xs.size(); ++i) {
-    mx += xs[i] / xs.size();
-    my += ys[i] / ys.size();
-  }
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < xs.size(); ++i) {
-    sxy += (xs[i] - mx) * (ys[i] - my);
-    sxx += (xs[i] - mx) * (xs[i] - mx);
-  }
-  const double slope = sxy / sxx;
+  const double slope = test::log_slope(samples, errors);
   INFO("fitted slope " << slope);
   CHECK(slope >= -0.6);
   CHECK(slope <= -0.4);

@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "procsdf/generator.h"
 #include "procsdf/node_table.h"
@@ -97,6 +98,21 @@ inline ImageRGBA32F render_scene(vk::VulkanContext& context, const Scene& scene,
   CHECK(renderer->stats().counters[shader_interface::kCounterNanDropped] == 0);
   CHECK(renderer->stats().counters[shader_interface::kCounterLoopLimited] == 0);
   return std::move(image).value();
+}
+
+// The least-squares slope of log(y) against log(x): how an error falls with the samples.
+inline double log_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    mx += std::log(x[i]) / double(x.size());
+    my += std::log(y[i]) / double(y.size());
+  }
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (std::log(x[i]) - mx) * (std::log(y[i]) - my);
+    sxx += (std::log(x[i]) - mx) * (std::log(x[i]) - mx);
+  }
+  return sxy / sxx;
 }
 
 // Root-mean-square difference over the colour channels (alpha left out).
