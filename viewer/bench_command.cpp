@@ -479,6 +479,48 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
   }
 }
 
+// The fixed cost of a sample: each scene at 512x512 with its camera turned to the sky above it
+// (up from where it stands, the ray's sky colour and nothing else to find), every pixel every
+// sample, the fastest of three rounds of four samples. What a sample costs before any step: the
+// kernel's set-up per invocation (the sampler, the scene's values, the accumulation) and the
+// dispatches of a sample.
+struct SkyCost {
+  std::string scene;
+  double ms_per_sample = 0;
+  double steps_per_ray = 0;
+};
+
+Result<std::vector<SkyCost>> measure_empty_sky(vk::VulkanContext& context, const std::vector<fs::path>& files,
+                                               const LoadOptions& load_options, bool disk_cache) {
+  std::vector<SkyCost> costs;
+  const BenchSettings sky{512, 512, 0, 0, 0, 0};
+  for (const fs::path& file : files) {
+    Result<Scene> loaded = load_at_bench_size(file, sky, load_options);
+    if (!loaded) return loaded.errors();
+    Scene scene = std::move(loaded).value();
+    scene.camera.target = scene.camera.position + glm::dvec3(0, 1, 0);
+    scene.camera.up = glm::dvec3(0, 0, 1);
+    scene.camera.aperture = 0;
+    scene.render.adaptive_threshold = 0;
+    vk::RendererOptions options;
+    options.disk_cache = disk_cache;
+    auto created = own_kernel_renderer(context, scene, sky, options);
+    if (!created) return created.errors();
+    vk::Renderer& renderer = **created;
+    const std::uint32_t samples = 4;
+    double best = INFINITY;
+    for (int round = 0; round < 3; ++round) {
+      renderer.reset_accumulation();
+      if (Status st = renderer.render(samples); !st) return st.errors();
+      best = std::min(best, renderer.stats().gpu_ms / samples);
+    }
+    const vk::RenderStats stats = renderer.stats();
+    const double rays = stats.counters[si::kCounterRays];
+    costs.push_back({file.stem().string(), best, rays > 0 ? stats.counters[si::kCounterSteps] / rays : 0});
+  }
+  return costs;
+}
+
 // The 1,000-object scene's cost per sample against the 10-object one's, measured side by side:
 // the two render in turn, a few samples each, for several rounds, and each keeps its fastest
 // round. Their places in the main run are minutes apart, and the machine's speed drifts by as
@@ -812,6 +854,20 @@ int bench_command(int argc, char** argv) {
     }
   }
   if (!run_scaling()) ++failures;
+  {
+    std::vector<fs::path> suite_scenes;
+    for (const fs::path& f : files)
+      if (!(quick && f.stem().string().rfind("full_", 0) == 0)) suite_scenes.push_back(f);
+    Result<std::vector<SkyCost>> sky = measure_empty_sky(**context, suite_scenes, load_options, b.disk_cache);
+    if (!sky) {
+      for (const Diagnostic& d : sky.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+      ++failures;
+    } else {
+      std::printf("a sample of empty sky, 512x512 (the camera turned up; fastest of 3 rounds of 4 samples), ms:");
+      for (const SkyCost& c : *sky) std::printf(" %s %.1f (%.2f steps/ray)", c.scene.c_str(), c.ms_per_sample, c.steps_per_ray);
+      std::printf("\n");
+    }
+  }
   {
     // The edits of the 20-node graph (edit/ of the suite), with a CSV of their own beside the main one.
     const fs::path edit_file = dir / "edit" / "twenty_nodes.json";
