@@ -69,7 +69,7 @@ const std::vector<BlockField<RenderSettings>>& render_fields() {
       {"culling", &R::culling, "culling", 0, 0, {},
        "Bounds for every object, a bounding-volume hierarchy over them, and large folds pruned per cell; false: every object and element everywhere."},
       {"footprint_threshold", &R::footprint_threshold, "footprint_threshold", 0, 0, {},
-       "The hit threshold grows with a pixel's footprint; false: the near threshold everywhere."},
+       "The hit threshold grows with a pixel's footprint at its first samples, halving with each; false: the near threshold everywhere."},
       {"adaptive_threshold", &R::adaptive_threshold,
        "adaptive_threshold (0 is off; the standard error a pixel stops at, relative to its mean)", 0, 1, {},
        "Adaptive sampling: a pixel stops once the standard error of its mean is under this fraction of it; 0 is off."},

@@ -49,8 +49,10 @@ struct RenderSettings {
   // elements, say) evaluated over the elements that can change it where it is evaluated
   // (docs/RENDERING.md). Off: every object everywhere, every element compiled as code.
   bool culling = true;
-  // The hit threshold grows with distance as a tenth of the pixel's footprint (docs/RENDERING.md).
-  // Off: it is the near threshold (1e-5 of the camera's distance to its target) everywhere.
+  // The hit threshold grows with distance as a tenth of the pixel's footprint at a pixel's first
+  // sample, and that part halves with each further sample, so the image converges to the near
+  // threshold's (docs/RENDERING.md). Off: it is the near threshold (1e-5 of the camera's distance
+  // to its target) everywhere.
   bool footprint_threshold = true;
   // Adaptive sampling: a pixel stops taking samples once the standard error of its mean
   // luminance is under this fraction of the mean (with a floor of 0.1 under the mean), tested at
