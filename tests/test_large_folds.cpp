@@ -289,11 +289,11 @@ TEST_CASE("pruned folds: a render grid's skipped cells are at least their bound 
     const FoldGrid every = prune_fold(fold.elements, fold.box, fold_grid_resolution(n), kMaxFoldWords, true);
     const int r = grid.resolution;
     CAPTURE(r);
-    const glm::dvec3 cell_size = (fold.box.max - fold.box.min) / double(r);
-    const double edge = std::min({cell_size.x, cell_size.y, cell_size.z});
+    const glm::dvec3 cell_size = grid.cell_size();
+    const double edge = grid.edge();
     std::vector<std::size_t> kept_cells;
     for (std::size_t c = 0; c < grid.first.size(); ++c)
-      if (!grid.skipped(c, edge)) kept_cells.push_back(c);
+      if (!grid.skipped(c)) kept_cells.push_back(c);
     // Points inside the shape, in the kept cells. (A fold of intersections can be empty, and
     // every cell skipped.)
     std::vector<glm::dvec3> inside;
@@ -309,7 +309,7 @@ TEST_CASE("pruned folds: a render grid's skipped cells are at least their bound 
     for (int probe = 0; probe < 1500; ++probe) {
       const glm::dvec3 p = 3.6 * glm::dvec3(u(rng), u(rng), u(rng));
       const std::size_t c = fold.cell_of(grid, p);
-      if (!grid.skipped(c, edge)) {
+      if (!grid.skipped(c)) {
         const double full = fold.value(p, fold.all), pruned = fold.value(p, fold.list(grid, c));
         test::keep_worst(worst_list, std::abs(full - pruned) / std::max(1.0, std::abs(full)));
         continue;

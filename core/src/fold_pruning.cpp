@@ -20,6 +20,14 @@ double smooth_min(double a, double b, double k) {
   return b + (a - b) * h - k * h * (1.0 - h);
 }
 
+// A cell's index in a grid `r` cells a side: x fastest, then y, then z.
+std::size_t cell_index(glm::ivec3 at, int r) {
+  return (std::size_t(at.z) * std::size_t(r) + std::size_t(at.y)) * std::size_t(r) + std::size_t(at.x);
+}
+
+// Child c (0 to 7: x by bit 0, y by bit 1, z by bit 2) of the cell at `parent`, one level down.
+glm::ivec3 child_at(glm::ivec3 parent, int c) { return 2 * parent + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); }
+
 // The bounds of the value so far over a cell, from the steps kept before.
 struct Interval {
   double low, high;
@@ -167,7 +175,7 @@ std::vector<std::uint32_t> clear_layers(const std::vector<float>& low, int resol
     for (int z = from; z != to; z += step)
       for (int y = from; y != to; y += step)
         for (int x = from; x != to; x += step) {
-          int& here = d[(std::size_t(z) * std::size_t(r) + std::size_t(y)) * std::size_t(r) + std::size_t(x)];
+          int& here = d[cell_index({x, y, z}, r)];
           if (here == 0) continue;
           // The neighbours the sweep has passed: those before in (z, y, x) order.
           for (int dz = -1; dz <= 0; ++dz)
@@ -176,7 +184,7 @@ std::vector<std::uint32_t> clear_layers(const std::vector<float>& low, int resol
                 if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
                 const int nx = x + step * dx, ny = y + step * dy, nz = z + step * dz;
                 if (nx < 0 || ny < 0 || nz < 0 || nx >= r || ny >= r || nz >= r) continue;
-                here = std::min(here, 1 + d[(std::size_t(nz) * std::size_t(r) + std::size_t(ny)) * std::size_t(r) + std::size_t(nx)]);
+                here = std::min(here, 1 + d[cell_index({nx, ny, nz}, r)]);
               }
         }
   };
@@ -243,19 +251,17 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
         // A render kernel's grid settles a cell where the fold is at least the cell's edge: it
         // and all its parts are skipped (FoldGrid::skipped) at any level, and need no list.
         if (!lists_where_skipped && in.low[local] >= parent_edge) {
-          for (int c = 0; c < 8; ++c)
-            out.add(2 * parent + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1), candidates, 0, in.low[local]);
+          for (int c = 0; c < 8; ++c) out.add(child_at(parent, c), candidates, 0, in.low[local]);
           continue;
         }
         if (n <= 4) {  // a list of a few is not worth testing again: the children keep it
-          for (int c = 0; c < 8; ++c)
-            out.add(2 * parent + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1), candidates, n, in.low[local]);
+          for (int c = 0; c < 8; ++c) out.add(child_at(parent, c), candidates, n, in.low[local]);
           continue;
         }
         CellFold children[8];
         room.resize(8 * n);
         for (int c = 0; c < 8; ++c) {
-          const glm::ivec3 at = 2 * parent + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+          const glm::ivec3 at = child_at(parent, c);
           children[c] = {BoundingBox{box.min + dvec3(at) * cell, box.min + dvec3(at + 1) * cell}, {kInf, kInf},
                          room.data() + std::size_t(c) * n, 0};
         }
@@ -277,8 +283,7 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
           }
         }
         for (int c = 0; c < 8; ++c)
-          out.add(2 * parent + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1), children[c].kept, children[c].count,
-                  std::max(children[c].acc.low, in.low[local]));
+          out.add(child_at(parent, c), children[c].kept, children[c].count, std::max(children[c].acc.low, in.low[local]));
       }
     };
     std::vector<std::thread> workers;
@@ -300,32 +305,27 @@ FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox&
   grid.first.assign(cells, 0);
   grid.count.assign(cells, 0);
   grid.low.assign(cells, 0);
+  std::vector<std::size_t> index_of(cells);  // a level's cell: its index in the grid
   for (std::size_t c = 0; c < cells; ++c) {
     const LevelPart& part = level.parts[level.cells[c].first];
-    const glm::ivec3 at = part.at[level.cells[c].second];
+    index_of[c] = cell_index(part.at[level.cells[c].second], resolution);
     // Rounded down in float, the kernel's.
     const double low = part.low[level.cells[c].second];
     float low_f = float(low);
     if (double(low_f) > low) low_f = std::nextafter(low_f, -INFINITY);
-    grid.low[(std::size_t(at.z) * std::size_t(resolution) + std::size_t(at.y)) * std::size_t(resolution) + std::size_t(at.x)] = low_f;
+    grid.low[index_of[c]] = low_f;
   }
   grid.layers = clear_layers(grid.low, resolution);
-  const dvec3 cell_size = size / double(resolution);
-  const double edge = std::min({cell_size.x, cell_size.y, cell_size.z});
   // Cells of the same list share it (those away from the surface often keep the same few): an
   // open-addressed table of the lists stored so far, by hash, each entry a cell holding one.
   std::size_t slots = 16;
   while (slots < 2 * cells) slots *= 2;
   std::vector<std::uint32_t> table(slots, std::uint32_t(-1));
-  std::vector<std::size_t> index_of(cells);
   for (std::size_t c = 0; c < cells; ++c) {
     const LevelPart& part = level.parts[level.cells[c].first];
     const std::uint32_t local = level.cells[c].second;
-    const glm::ivec3 at = part.at[local];
-    const std::size_t index =
-        (std::size_t(at.z) * std::size_t(resolution) + std::size_t(at.y)) * std::size_t(resolution) + std::size_t(at.x);
-    index_of[c] = index;
-    if (!lists_where_skipped && grid.skipped(index, edge)) continue;  // no list: the kernel never reads it
+    const std::size_t index = index_of[c];
+    if (!lists_where_skipped && grid.skipped(index)) continue;  // no list: the kernel never reads it
     const std::uint32_t* list = part.words.data() + part.first[local];
     const std::uint32_t n = part.count[local];
     std::size_t slot = part.hash[local] & (slots - 1);

@@ -20,6 +20,7 @@
 // level tests what the level above kept.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -56,12 +57,18 @@ struct FoldGrid {
   std::vector<float> low;
   std::vector<std::uint32_t> layers;
 
-  // Whether a render kernel skips cell `c`, given the grid's smallest cell edge: a point p in it
-  // is at least max(low + a, b) from the surface, a its distance to the cell's faces and b to
-  // the faces of the box `layers` cells around it (the surface lies outside that box, and the
-  // fold, 1-Lipschitz, is at least `low` where a segment from p leaves the cell). Only where
-  // that is at least a cell's edge, so a skipped cell never holds a hit, nor a normal's sample.
-  bool skipped(std::size_t c, double edge) const { return low[c] > 0 && (layers[c] >= 1 || low[c] >= edge); }
+  // The size of a cell, and its smallest edge.
+  glm::dvec3 cell_size() const { return (box.max - box.min) / double(resolution); }
+  double edge() const {
+    const glm::dvec3 s = cell_size();
+    return std::min(s.x, std::min(s.y, s.z));
+  }
+  // Whether a render kernel skips cell `c`: a point p in it is at least max(low + a, b) from the
+  // surface, a its distance to the cell's faces and b to the faces of the box `layers` cells
+  // around it (the surface lies outside that box, and the fold, 1-Lipschitz, is at least `low`
+  // where a segment from p leaves the cell). Only where that is at least a cell's edge, so a
+  // skipped cell never holds a hit, nor a normal's sample.
+  bool skipped(std::size_t c) const { return low[c] > 0 && (layers[c] >= 1 || low[c] >= edge()); }
 };
 
 // The most cells per axis for a fold of `elements`: about 256 cells an element (measured:
@@ -70,12 +77,14 @@ int fold_grid_resolution(std::size_t elements);
 
 // The grid over `box` for `elements` in fold order, refined level by level up to
 // `max_resolution` cells per axis while a level pays: its cells and lists within `max_words`
-// and, past 8 cells per axis, its lists at most three quarters as long as the level above's on
-// average. (A fold whose intersections or subtractions keep most elements everywhere stays
-// coarse.) The resolution is a value of the block, not of the code: a parameter edit that
-// changes it compiles nothing.
+// and, past 8 cells per axis, the lists of the cells that may hold surface at most three
+// quarters as long as the level above's on average. (A fold whose intersections or subtractions
+// keep most elements everywhere stays coarse.) The resolution is a value of the block, not of
+// the code: a parameter edit that changes it compiles nothing.
 //
-// With `lists_where_skipped` false (a render kernel's grid), a cell that `skipped` holds no list.
+// With `lists_where_skipped` false (a render kernel's grid), a cell that `skipped` holds no list,
+// and a cell where the fold is at least its edge is settled: it is not refined (its parts would
+// all be skipped).
 FoldGrid prune_fold(const std::vector<FoldElement>& elements, const BoundingBox& box, int max_resolution,
                     std::size_t max_words, bool lists_where_skipped = true);
 

@@ -164,17 +164,15 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   }
   lay_out_groups(fold.groups, fold.name + "_group");
   // The grid, in the block's last array (add_fold_lists), its size following the values: the
-  // cells, two to a texel (first word, count), then the lists.
-  // A cell a render kernel skips (FoldGrid::skipped) holds its bound instead: its low's bits and
-  // its layers, flagged by the count's top bit.
+  // cells, two to a texel (first word, count), then the lists. A cell a render kernel skips
+  // (FoldGrid::skipped) holds its bound instead: its low's bits and its layers, flagged by the
+  // count's top bit.
   const std::size_t cells = grid.first.size();
   const std::size_t lists_at = fold_lists_.size() + (2 * cells + 3) / 4 * 4;
   fold.cells = field(fold.name + "_cells", FieldType::UInt, glm::dvec4(double(fold_lists_.size()), 0, 0, 0));
   fold.lists = field(fold.name + "_lists", FieldType::UInt, glm::dvec4(double(lists_at), 0, 0, 0));
-  const glm::dvec3 cell_size = (box.max - box.min) / double(grid.resolution);
-  const double edge = std::min({cell_size.x, cell_size.y, cell_size.z});
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!probe && grid.skipped(c, edge)) {
+    if (!probe && grid.skipped(c)) {
       std::uint32_t bits;
       std::memcpy(&bits, &grid.low[c], sizeof bits);
       fold_lists_.push_back(bits);
@@ -188,8 +186,8 @@ std::string GraphFlattener::eval_data_fold(int top, int point) {
   fold_lists_.insert(fold_lists_.end(), grid.lists.begin(), grid.lists.end());
   fold.resolution = field(fold.name + "_resolution", double(grid.resolution));
   fold.origin = field(fold.name + "_origin", box.min);
-  fold.inverse_cell = field(fold.name + "_inverse_cell", 1.0 / cell_size);
-  if (!probe) fold.cell = field(fold.name + "_cell", cell_size);
+  fold.inverse_cell = field(fold.name + "_inverse_cell", 1.0 / grid.cell_size());
+  if (!probe) fold.cell = field(fold.name + "_cell", grid.cell_size());
   fold.box_center = field(fold.name + "_box_center", raw.center());
   fold.box_half = field(fold.name + "_box_half", raw.half_size());
   fold.reach = field(fold.name + "_reach", reach);
