@@ -272,11 +272,10 @@ Scene truth_settings(Scene scene) {
   return scene;
 }
 
-// One scene under each set of switches, each render measured against the same image: the truth,
-// the converged image of the renderer's most accurate settings (a fixed hit threshold, plain
-// steps, every pixel every sample; render_reference), so a switch that makes the picture
-// converge to another image shows it as error, its bias reported beside its time (estimate_bias),
-// and a render whose bias stays above the threshold never reaches it.
+// One scene under each set of switches, each render measured against the same image: the truth
+// (truth_settings), so a switch that makes the picture converge to another image shows it as
+// error, its bias reported beside its time (bias_of, below), and a render whose bias stays above
+// the threshold never reaches it.
 Result<std::vector<SceneResult>> bench_scene(vk::VulkanContext& context, const fs::path& file, const BenchSettings& b,
                                              const std::vector<Switches>& configs, const fs::path& cache_dir,
                                              std::FILE* csv, const std::string& settings_text,
@@ -728,6 +727,10 @@ int bench_command(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   // --quick skips scenes whose name starts with "full_" (the heavy ones) and renders small.
+  if (quick)
+    files.erase(std::remove_if(files.begin(), files.end(),
+                               [](const fs::path& f) { return f.stem().string().rfind("full_", 0) == 0; }),
+                files.end());
   BenchSettings b = quick ? BenchSettings{96, 64, 128, 64, 0.002, 30} : BenchSettings{256, 160, 2048, 256, 0.0005, 300};
   b.disk_cache = !no_cache;
   const std::string settings_text = std::string(quick ? "quick" : "full") + " " + std::to_string(b.width) + "x" +
@@ -798,7 +801,6 @@ int bench_command(int argc, char** argv) {
   std::vector<SceneResult> results;
   int failures = 0;
   for (const fs::path& f : files) {
-    if (quick && f.stem().string().rfind("full_", 0) == 0) continue;
     const auto start = std::chrono::steady_clock::now();
     Result<std::vector<SceneResult>> r = bench_scene(**context, f, b, configs,
                                                      cache_dir.empty() ? fs::path("bench-cache") : cache_dir, csv,
@@ -855,10 +857,7 @@ int bench_command(int argc, char** argv) {
   }
   if (!run_scaling()) ++failures;
   {
-    std::vector<fs::path> suite_scenes;
-    for (const fs::path& f : files)
-      if (!(quick && f.stem().string().rfind("full_", 0) == 0)) suite_scenes.push_back(f);
-    Result<std::vector<SkyCost>> sky = measure_empty_sky(**context, suite_scenes, load_options, b.disk_cache);
+    Result<std::vector<SkyCost>> sky = measure_empty_sky(**context, files, load_options, b.disk_cache);
     if (!sky) {
       for (const Diagnostic& d : sky.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
       ++failures;
