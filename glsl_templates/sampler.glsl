@@ -19,35 +19,52 @@ uint hash_combine(uint seed, uint v) {
     return hash_u32(seed ^ (v + 0x9e3779b9u + (seed << 6) + (seed >> 2)));
 }
 
-// The first four Sobol dimensions at `index` (Joe and Kuo's direction numbers). The direction
-// numbers come from their recurrences in registers rather than a table: a constant array indexed
-// at run time is copied per invocation on lavapipe, which made rendering two orders of magnitude
-// slower (docs/PERFORMANCE.md).
-//   dim 0: van der Corput (bit reversal)
+// The first four Sobol dimensions at `index` (Joe and Kuo's direction numbers). Dimension 0 is
+// van der Corput's (bit reversal); dimensions 1 to 3 XOR together the direction numbers of the
+// index's set bits, one line per bit, each a column of three direction numbers written out:
 //   dim 1: x + 1,         v_i = v_{i-1} ^ (v_{i-1} >> 1)
 //   dim 2: x^2 + x + 1,   v_i = v_{i-1} ^ v_{i-2} ^ (v_{i-2} >> 2)
 //   dim 3: x^3 + x + 1,   v_i = v_{i-2} ^ v_{i-3} ^ (v_{i-3} >> 3)
+// (tests/test_sampler.cpp checks the constants against these recurrences). The shuffled index
+// has all 32 bits in use, so a loop over its bits ran 32 iterations with the recurrences in it;
+// these lines are that loop with the recurrences done, and took 9-17% off a sample on lavapipe.
+// A constant array indexed at run time would be copied per invocation there, which made
+// rendering two orders of magnitude slower (docs/PERFORMANCE.md).
 uvec4 sobol4(uint index) {
-    uvec4 x = uvec4(bitfieldReverse(index), 0u, 0u, 0u);
-    uint a = 0x80000000u;
-    uint b0 = 0x80000000u, b1 = 0xc0000000u;
-    uint c0 = 0x80000000u, c1 = 0xc0000000u, c2 = 0x20000000u;
-    for (; index != 0u; index >>= 1u) {
-        if ((index & 1u) != 0u) {
-            x.y ^= a;
-            x.z ^= b0;
-            x.w ^= c0;
-        }
-        a ^= a >> 1u;
-        uint b2 = b1 ^ b0 ^ (b0 >> 2u);
-        b0 = b1;
-        b1 = b2;
-        uint c3 = c1 ^ c0 ^ (c0 >> 3u);
-        c0 = c1;
-        c1 = c2;
-        c2 = c3;
-    }
-    return x;
+    uvec3 x = uvec3(0u);
+    x ^= uvec3(0x80000000u, 0x80000000u, 0x80000000u) & uvec3(0u - ((index >> 0u) & 1u));
+    x ^= uvec3(0xc0000000u, 0xc0000000u, 0xc0000000u) & uvec3(0u - ((index >> 1u) & 1u));
+    x ^= uvec3(0xa0000000u, 0x60000000u, 0x20000000u) & uvec3(0u - ((index >> 2u) & 1u));
+    x ^= uvec3(0xf0000000u, 0x90000000u, 0x50000000u) & uvec3(0u - ((index >> 3u) & 1u));
+    x ^= uvec3(0x88000000u, 0xe8000000u, 0xf8000000u) & uvec3(0u - ((index >> 4u) & 1u));
+    x ^= uvec3(0xcc000000u, 0x5c000000u, 0x74000000u) & uvec3(0u - ((index >> 5u) & 1u));
+    x ^= uvec3(0xaa000000u, 0x8e000000u, 0xa2000000u) & uvec3(0u - ((index >> 6u) & 1u));
+    x ^= uvec3(0xff000000u, 0xc5000000u, 0x93000000u) & uvec3(0u - ((index >> 7u) & 1u));
+    x ^= uvec3(0x80800000u, 0x68800000u, 0xd8800000u) & uvec3(0u - ((index >> 8u) & 1u));
+    x ^= uvec3(0xc0c00000u, 0x9cc00000u, 0x25400000u) & uvec3(0u - ((index >> 9u) & 1u));
+    x ^= uvec3(0xa0a00000u, 0xee600000u, 0x59e00000u) & uvec3(0u - ((index >> 10u) & 1u));
+    x ^= uvec3(0xf0f00000u, 0x55900000u, 0xe6d00000u) & uvec3(0u - ((index >> 11u) & 1u));
+    x ^= uvec3(0x88880000u, 0x80680000u, 0x78080000u) & uvec3(0u - ((index >> 12u) & 1u));
+    x ^= uvec3(0xcccc0000u, 0xc09c0000u, 0xb40c0000u) & uvec3(0u - ((index >> 13u) & 1u));
+    x ^= uvec3(0xaaaa0000u, 0x60ee0000u, 0x82020000u) & uvec3(0u - ((index >> 14u) & 1u));
+    x ^= uvec3(0xffff0000u, 0x90550000u, 0xc3050000u) & uvec3(0u - ((index >> 15u) & 1u));
+    x ^= uvec3(0x80008000u, 0xe8808000u, 0x208f8000u) & uvec3(0u - ((index >> 16u) & 1u));
+    x ^= uvec3(0xc000c000u, 0x5cc0c000u, 0x51474000u) & uvec3(0u - ((index >> 17u) & 1u));
+    x ^= uvec3(0xa000a000u, 0x8e606000u, 0xfbea2000u) & uvec3(0u - ((index >> 18u) & 1u));
+    x ^= uvec3(0xf000f000u, 0xc5909000u, 0x75d93000u) & uvec3(0u - ((index >> 19u) & 1u));
+    x ^= uvec3(0x88008800u, 0x6868e800u, 0xa0858800u) & uvec3(0u - ((index >> 20u) & 1u));
+    x ^= uvec3(0xcc00cc00u, 0x9c9c5c00u, 0x914e5400u) & uvec3(0u - ((index >> 21u) & 1u));
+    x ^= uvec3(0xaa00aa00u, 0xeeee8e00u, 0xdbe79e00u) & uvec3(0u - ((index >> 22u) & 1u));
+    x ^= uvec3(0xff00ff00u, 0x5555c500u, 0x25db6d00u) & uvec3(0u - ((index >> 23u) & 1u));
+    x ^= uvec3(0x80808080u, 0x8000e880u, 0x58800080u) & uvec3(0u - ((index >> 24u) & 1u));
+    x ^= uvec3(0xc0c0c0c0u, 0xc0005cc0u, 0xe54000c0u) & uvec3(0u - ((index >> 25u) & 1u));
+    x ^= uvec3(0xa0a0a0a0u, 0x60008e60u, 0x79e00020u) & uvec3(0u - ((index >> 26u) & 1u));
+    x ^= uvec3(0xf0f0f0f0u, 0x9000c590u, 0xb6d00050u) & uvec3(0u - ((index >> 27u) & 1u));
+    x ^= uvec3(0x88888888u, 0xe8006868u, 0x800800f8u) & uvec3(0u - ((index >> 28u) & 1u));
+    x ^= uvec3(0xccccccccu, 0x5c009c9cu, 0xc00c0074u) & uvec3(0u - ((index >> 29u) & 1u));
+    x ^= uvec3(0xaaaaaaaau, 0x8e00eeeeu, 0x200200a2u) & uvec3(0u - ((index >> 30u) & 1u));
+    x ^= uvec3(0xffffffffu, 0xc5005555u, 0x50050093u) & uvec3(0u - ((index >> 31u) & 1u));
+    return uvec4(bitfieldReverse(index), x);
 }
 
 uint laine_karras_permutation(uint x, uint seed) {
