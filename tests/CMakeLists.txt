@@ -85,7 +85,7 @@ add_test(NAME "procsdf render --dump-shader writes the generated GLSL"
          COMMAND procsdf render ${PROJECT_SOURCE_DIR}/samples/scenes/every_node.json
                  --dump-shader ${CMAKE_CURRENT_BINARY_DIR}/every_node.comp)
 add_test(NAME "the dumped shader compiles with glslangValidator"
-         COMMAND ${GLSLANG_VALIDATOR} --client vulkan100 -S comp ${CMAKE_CURRENT_BINARY_DIR}/every_node.comp
+         COMMAND ${GLSLANG_VALIDATOR} --target-env vulkan1.1 -S comp ${CMAKE_CURRENT_BINARY_DIR}/every_node.comp
                  -o ${CMAKE_CURRENT_BINARY_DIR}/every_node.spv)
 set_tests_properties("the dumped shader compiles with glslangValidator" PROPERTIES
   DEPENDS "procsdf render --dump-shader writes the generated GLSL")

@@ -363,6 +363,7 @@ void GeneratorBase::write_head(CodeWriter& w, std::set<std::string>& written, co
                                const std::vector<std::string>& extensions) {
   w.line("#version 460");
   w.line("#extension GL_GOOGLE_cpp_style_line_directive : require");
+  w.line("#extension GL_KHR_shader_subgroup_arithmetic : require");
   for (const std::string& e : extensions) w.line("#extension " + e + " : require");
   w.line(comment);
   write_template(w, "interface.glsl", written);

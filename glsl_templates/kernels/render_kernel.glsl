@@ -112,7 +112,14 @@ void main() {
     if (laps != push.sample_count + 1u) {
         atomicAdd(stats.counters[COUNTER_LOOP_LIMITED], 1u);
     }
-    atomicAdd(stats.counters[COUNTER_RAYS], path_stats.rays);
-    atomicAdd(stats.counters[COUNTER_STEPS], path_stats.steps);
-    atomicAdd(stats.counters[COUNTER_EVALUATIONS], path_stats.evaluations);
+    // Summed over the subgroup first: lavapipe runs an atomic lane by lane, each a locked add
+    // on the one cache line both threads write.
+    uint rays = subgroupAdd(path_stats.rays);
+    uint steps = subgroupAdd(path_stats.steps);
+    uint evaluations = subgroupAdd(path_stats.evaluations);
+    if (subgroupElect()) {
+        atomicAdd(stats.counters[COUNTER_RAYS], rays);
+        atomicAdd(stats.counters[COUNTER_STEPS], steps);
+        atomicAdd(stats.counters[COUNTER_EVALUATIONS], evaluations);
+    }
 }

@@ -224,6 +224,17 @@ std::string rejection_reason(VkPhysicalDevice device, bool presentation) {
   if (!(format.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT)) {
     return "cannot use rgba32f as a storage image";
   }
+  // The render kernel sums its counters over a subgroup before one atomic add (lavapipe runs an
+  // atomic lane by lane), and the generic program takes its branches by subgroup votes.
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props2.pNext = &subgroup;
+  vkGetPhysicalDeviceProperties2(device, &props2);
+  const VkSubgroupFeatureFlags needed =
+      VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_VOTE_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
+  if (!(subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) || (subgroup.supportedOperations & needed) != needed) {
+    return "has no subgroup votes and arithmetic in compute shaders";
+  }
   if (presentation && !device_extension_available(device, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) {
     return "has no VK_KHR_swapchain, so it cannot show a window";
   }

@@ -28,6 +28,7 @@ const std::vector<spv::Capability>& capabilities() {
       spv::CapabilitySampledBuffer,   // the parameter block's texel buffer (usamplerBuffer)
       spv::CapabilityImageQuery,      // imageSize / textureSize
       spv::CapabilityGroupNonUniform, spv::CapabilityGroupNonUniformVote,  // the generic program's subgroup votes
+      spv::CapabilityGroupNonUniformArithmetic,  // the render kernel's counters, summed per subgroup
   };
   return allowed;
 }
