@@ -84,6 +84,7 @@ struct Sizes {
   int width = 24, height = 16;
   int reference_samples = 256;
   int seeds = 8, samples_per_seed = 64;
+  KernelKind kind = KernelKind::Render;  // or the bench's minimal kernel
 };
 
 // The scene at a small size, rendered by both, compared. The thresholds: mean clipped z² under 2
@@ -106,8 +107,8 @@ void check_agreement(Scene scene, const std::string& name, const Sizes& sizes = 
   const ReferenceImage ref = reference(scene, options);
 
   auto context = test::make_context();
-  auto renderer = test::make_renderer(*context, scene);
-  auto compiled = compile_scene(scene);
+  auto renderer = test::make_renderer(*context, scene, sizes.kind);
+  auto compiled = compile_scene(scene, GeneratorOptions{sizes.kind});
   REQUIRE(compiled.ok());
   std::vector<ImageRGBA32F> renders;
   std::uint64_t out_of_steps = 0;
@@ -296,4 +297,28 @@ TEST_CASE("reference tracer: the sample scene ringed_planet agrees with the rend
 
 TEST_CASE("reference tracer: the sample scene two_metal_balls agrees with the renderer") {
   check_agreement(test::load_sample("two_metal_balls.json"), "two_metal_balls");
+}
+
+// The bench's floor (kernels/minimal_kernel.glsl) traces the scene's field with diffuse bounces
+// of albedo 0.5 whatever the materials, up to 4 bounces: a scene made so is the same image.
+TEST_CASE("reference tracer: the bench's minimal kernel agrees with it on a scene of albedo 0.5 and 4 bounces") {
+  Scene scene = test::load_text(R"({
+    "procsdf": 1,
+    "camera": { "position": [0, 1.2, 4.5], "target": [0, 0.6, 0], "up": [0, 1, 0], "fov_y": 40 },
+    "world": { "sky_top": [0.5, 0.7, 1.0], "sky_bottom": [1, 0.9, 0.8], "sky_strength": 1 },
+    "render": { "max_bounces": 4, "max_steps": 256, "max_distance": 100 },
+    "materials": { "half": { "type": "diffuse", "color": [0.5, 0.5, 0.5] } },
+    "nodes": {
+      "ball": { "type": "box", "size": [0.5, 0.4, 0.6] },
+      "round": { "type": "round", "input": "ball", "radius": 0.1 },
+      "lifted": { "type": "translate", "input": "round", "offset": [0, 0.5, 0] },
+      "floor": { "type": "plane", "normal": [0, 1, 0], "offset": 0 },
+      "ball_obj": { "type": "object", "input": "lifted", "material": "half" },
+      "floor_obj": { "type": "object", "input": "floor", "material": "half" }
+    },
+    "objects": ["ball_obj", "floor_obj"]
+  })");
+  Sizes sizes;
+  sizes.kind = KernelKind::Minimal;
+  check_agreement(scene, "the minimal kernel", sizes);
 }

@@ -74,9 +74,11 @@ inline void check_validation_clean(const vk::VulkanContext& context) {
   CHECK(context.validation_error_count() == 0);
 }
 
-// A renderer of `scene`'s kernel at the scene's own size.
-inline std::unique_ptr<vk::Renderer> make_renderer(vk::VulkanContext& context, const Scene& scene) {
-  auto compiled = compile_scene(scene);
+// A renderer of `scene`'s kernel (or the bench's minimal kernel, KernelKind::Minimal) at the
+// scene's own size.
+inline std::unique_ptr<vk::Renderer> make_renderer(vk::VulkanContext& context, const Scene& scene,
+                                                   KernelKind kind = KernelKind::Render) {
+  auto compiled = compile_scene(scene, GeneratorOptions{kind});
   INFO(compiled.error_text());
   REQUIRE(compiled.ok());
   auto renderer = vk::Renderer::create(context, *compiled, scene.render.width, scene.render.height);

@@ -6,6 +6,7 @@
 // error threshold, bias, Msamples/s, steps per ray, field evaluations per sample, compile times),
 // and an SVG plot of error against time.
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -481,18 +482,71 @@ void print_gains(const std::vector<SceneResult>& results, const std::vector<Swit
 // The fixed cost of a sample: each scene at 512x512 with its camera turned to the sky above it
 // (up from where it stands, the ray's sky colour and nothing else to find), every pixel every
 // sample, the fastest of three rounds of four samples. What a sample costs before any step: the
-// kernel's set-up per invocation (the sampler, the scene's values, the accumulation) and the
-// dispatches of a sample.
+// kernel's set-up per invocation (the sampler, the scene's values, the accumulation), the
+// dispatches of a sample, and on lavapipe every instruction of the kernel that no loop skips
+// (docs/PERFORMANCE.md, "The fixed cost of a sample"). Beside it, in alternate rounds, the same
+// view through the minimal kernel (see the floor below), whose code is small but whose rays march
+// to max_distance without bounds.
 struct SkyCost {
   std::string scene;
   double ms_per_sample = 0;
   double steps_per_ray = 0;
+  double minimal_ms_per_sample = 0;  // 0: not measured (a scene of kFloorMaxObjects objects or more)
+  double minimal_steps_per_ray = 0;
 };
+
+// A scene of kFloorMaxObjects objects or more has no minimal kernel: without culling its field
+// is a loop over every object (the generator's, for 64 objects on), and a hand-written tracer of
+// that many would need a hierarchy of its own: a floor of it would measure nothing but the loop
+// (grid_thousand's took minutes a sample).
+constexpr std::size_t kFloorMaxObjects = 64;
+
+// The renderers of the scene's own kernel and, for a scene of fewer than kFloorMaxObjects
+// objects, of its minimal kernel (null otherwise).
+Result<std::array<std::unique_ptr<vk::Renderer>, 2>> own_and_minimal(vk::VulkanContext& context, const Scene& scene,
+                                                                      int side, bool disk_cache) {
+  vk::RendererOptions options;
+  options.disk_cache = disk_cache;
+  std::array<std::unique_ptr<vk::Renderer>, 2> renderers;
+  const int kernels = scene.objects.size() < kFloorMaxObjects ? 2 : 1;
+  for (int k = 0; k < kernels; ++k) {
+    Result<CompiledScene> kernel = compile_scene(scene, GeneratorOptions{k == 0 ? KernelKind::Render : KernelKind::Minimal});
+    if (!kernel) return kernel.errors();
+    auto created = vk::Renderer::create(context, *kernel, side, side, options);
+    if (!created) return created.errors();
+    renderers[std::size_t(k)] = std::move(created).value();
+  }
+  return renderers;
+}
+
+// Renders `samples` with each renderer there is, in turn, for `rounds` rounds: each one's fastest
+// device milliseconds and its steps per ray.
+struct RoundResult {
+  double best_ms[2] = {INFINITY, INFINITY};
+  double steps_per_ray[2] = {0, 0};
+};
+
+Result<RoundResult> alternate_rounds(std::array<std::unique_ptr<vk::Renderer>, 2>& renderers, std::uint32_t samples,
+                                     int rounds) {
+  RoundResult r;
+  for (int round = 0; round < rounds; ++round)
+    for (std::size_t k = 0; k < 2; ++k) {
+      if (!renderers[k]) continue;
+      renderers[k]->reset_accumulation();
+      if (Status st = renderers[k]->render(samples); !st) return st.errors();
+      const vk::RenderStats stats = renderers[k]->stats();
+      r.best_ms[k] = std::min(r.best_ms[k], stats.gpu_ms);
+      const double rays = stats.counters[si::kCounterRays];
+      r.steps_per_ray[k] = rays > 0 ? stats.counters[si::kCounterSteps] / rays : 0;
+    }
+  return r;
+}
 
 Result<std::vector<SkyCost>> measure_empty_sky(vk::VulkanContext& context, const std::vector<fs::path>& files,
                                                const LoadOptions& load_options, bool disk_cache) {
   std::vector<SkyCost> costs;
   const BenchSettings sky{512, 512, 0, 0, 0, 0};
+  const std::uint32_t samples = 4;
   for (const fs::path& file : files) {
     Result<Scene> loaded = load_at_bench_size(file, sky, load_options);
     if (!loaded) return loaded.errors();
@@ -501,21 +555,58 @@ Result<std::vector<SkyCost>> measure_empty_sky(vk::VulkanContext& context, const
     scene.camera.up = glm::dvec3(0, 0, 1);
     scene.camera.aperture = 0;
     scene.render.adaptive_threshold = 0;
-    vk::RendererOptions options;
-    options.disk_cache = disk_cache;
-    auto created = own_kernel_renderer(context, scene, sky, options);
-    if (!created) return created.errors();
-    vk::Renderer& renderer = **created;
-    const std::uint32_t samples = 4;
-    double best = INFINITY;
-    for (int round = 0; round < 3; ++round) {
-      renderer.reset_accumulation();
-      if (Status st = renderer.render(samples); !st) return st.errors();
-      best = std::min(best, renderer.stats().gpu_ms / samples);
-    }
-    const vk::RenderStats stats = renderer.stats();
-    const double rays = stats.counters[si::kCounterRays];
-    costs.push_back({file.stem().string(), best, rays > 0 ? stats.counters[si::kCounterSteps] / rays : 0});
+    auto renderers = own_and_minimal(context, scene, sky.width, disk_cache);
+    if (!renderers) return renderers.errors();
+    Result<RoundResult> r = alternate_rounds(*renderers, samples, 3);
+    if (!r) return r.errors();
+    const bool minimal = (*renderers)[1] != nullptr;
+    costs.push_back({file.stem().string(), r->best_ms[0] / samples, r->steps_per_ray[0],
+                     minimal ? r->best_ms[1] / samples : 0, r->steps_per_ray[1]});
+  }
+  return costs;
+}
+
+// The floor: each scene's own field traced by the minimal kernel (kernels/minimal_kernel.glsl:
+// a plain sphere tracer, a hash for random numbers, up to 4 diffuse bounces, no culling and
+// none of the renderer's sampling and accumulation rules) beside procsdf's own kernel with the
+// scene's materials and its switches as set, both with up to 4 bounces and every pixel every
+// sample: 512x512, the two alternating, two samples a round, three rounds, each keeping its
+// fastest (a quick run: 256x256, two rounds). Paths per second are camera samples per second.
+// A scene of kFloorMaxObjects objects or more has no floor.
+struct FloorCost {
+  std::string scene;
+  double procsdf_mpaths = 0, minimal_mpaths = 0;  // minimal_mpaths 0: not measured (too many objects)
+  double procsdf_steps_per_ray = 0, minimal_steps_per_ray = 0;
+  std::size_t objects = 0;
+};
+
+struct FloorSettings {
+  int side;  // pixels a side
+  std::uint32_t samples;
+  int rounds;
+};
+
+Result<std::vector<FloorCost>> measure_floor(vk::VulkanContext& context, const std::vector<fs::path>& files,
+                                             const FloorSettings& f, const LoadOptions& load_options,
+                                             bool disk_cache) {
+  std::vector<FloorCost> costs;
+  const BenchSettings size{f.side, f.side, 0, 0, 0, 0};
+  const std::uint32_t samples = f.samples;
+  for (const fs::path& file : files) {
+    Result<Scene> loaded = load_at_bench_size(file, size, load_options);
+    if (!loaded) return loaded.errors();
+    Scene scene = std::move(loaded).value();
+    scene.render.max_bounces = std::min(scene.render.max_bounces, 4);
+    scene.render.adaptive_threshold = 0;
+    auto renderers = own_and_minimal(context, scene, size.width, disk_cache);
+    if (!renderers) return renderers.errors();
+    Result<RoundResult> r = alternate_rounds(*renderers, samples, f.rounds);
+    if (!r) return r.errors();
+    const bool minimal = (*renderers)[1] != nullptr;
+    const double paths = double(size.width) * size.height * samples;
+    auto mpaths = [&](double ms) { return ms > 0 ? paths / (ms * 1e3) : 0; };
+    costs.push_back({file.stem().string(), mpaths(r->best_ms[0]), minimal ? mpaths(r->best_ms[1]) : 0,
+                     r->steps_per_ray[0], r->steps_per_ray[1], scene.objects.size()});
   }
   return costs;
 }
@@ -688,10 +779,11 @@ int bench_command(int argc, char** argv) {
   const auto device = args.take("--device");
   const bool no_cache = args.flag("--no-cache");  // no SPIR-V disk cache, no Mesa cache: cold compiles
   const bool scaling_only = args.flag("--scaling-only");  // the scaling table alone (bench_scaling.h)
+  const bool fixed_cost_only = args.flag("--fixed-cost-only");  // the empty-sky costs and the floor alone
   LoadOptions load_options = take_load_flags(args);
   if (!args.error().empty() || !args.rest().empty()) {
-    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick [--each-switch]] [--scaling-only] [--csv OUT.csv] [--plot OUT.svg]\n"
-                         "                     [--device D] [--no-custom-code] [--allow-custom-outside]\n");
+    std::fprintf(stderr, "usage: procsdf bench [--suite DIR] [--quick [--each-switch]] [--scaling-only | --fixed-cost-only]\n"
+                         "                     [--csv OUT.csv] [--plot OUT.svg] [--device D] [--no-custom-code] [--allow-custom-outside]\n");
     return 2;
   }
   // The outputs, checked before any work (and no folder is made for them).
@@ -778,7 +870,52 @@ int bench_command(int argc, char** argv) {
     }
     return true;
   };
+  // What a sample costs before any step, and against the minimal kernel of the same field.
+  auto run_fixed_costs = [&]() -> bool {
+    bool ok = true;
+    {
+      Result<std::vector<SkyCost>> sky = measure_empty_sky(**context, files, load_options, b.disk_cache);
+      if (!sky) {
+        for (const Diagnostic& d : sky.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+        ok = false;
+      } else {
+        std::printf("a sample of empty sky, 512x512 (the camera turned up; fastest of 3 rounds of 4 samples), ms:");
+        for (const SkyCost& c : *sky) {
+          std::printf(" %s %.1f (%.2f steps/ray", c.scene.c_str(), c.ms_per_sample, c.steps_per_ray);
+          if (c.minimal_ms_per_sample > 0)
+            std::printf("; minimal kernel %.1f, %.1f steps/ray", c.minimal_ms_per_sample, c.minimal_steps_per_ray);
+          std::printf(")");
+        }
+        std::printf("\n");
+      }
+    }
+    {
+      const FloorSettings settings = quick ? FloorSettings{256, 2, 2} : FloorSettings{512, 2, 3};
+      Result<std::vector<FloorCost>> floor = measure_floor(**context, files, settings, load_options, b.disk_cache);
+      if (!floor) {
+        for (const Diagnostic& d : floor.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
+        ok = false;
+      } else {
+        std::printf("the floor, %dx%d, up to 4 bounces (the minimal kernel: the scene's field, a plain sphere tracer "
+                    "and diffuse bounces; fastest of %d alternating rounds of %u samples):\n",
+                    settings.side, settings.side, settings.rounds, settings.samples);
+        std::printf("  %-22s %16s %16s %8s %18s %18s\n", "scene", "procsdf Mpaths/s", "minimal Mpaths/s", "ratio",
+                    "procsdf steps/ray", "minimal steps/ray");
+        for (const FloorCost& c : *floor) {
+          if (c.minimal_mpaths > 0)
+            std::printf("  %-22s %16.3f %16.3f %7.2fx %18.1f %18.1f\n", c.scene.c_str(), c.procsdf_mpaths,
+                        c.minimal_mpaths, c.procsdf_mpaths / c.minimal_mpaths, c.procsdf_steps_per_ray,
+                        c.minimal_steps_per_ray);
+          else
+            std::printf("  %-22s %16.3f %16s %8s %18.1f %18s  (%zu objects: no floor, see docs/PERFORMANCE.md)\n",
+                        c.scene.c_str(), c.procsdf_mpaths, "-", "-", c.procsdf_steps_per_ray, "-", c.objects);
+        }
+      }
+    }
+    return ok;
+  };
   if (scaling_only) return run_scaling() ? 0 : 1;
+  if (fixed_cost_only) return run_fixed_costs() ? 0 : 1;
   // The CSV is gathered in memory and written whole at the end, through a temporary file.
   char* csv_bytes = nullptr;
   std::size_t csv_size = 0;
@@ -856,17 +993,7 @@ int bench_command(int argc, char** argv) {
     }
   }
   if (!run_scaling()) ++failures;
-  {
-    Result<std::vector<SkyCost>> sky = measure_empty_sky(**context, files, load_options, b.disk_cache);
-    if (!sky) {
-      for (const Diagnostic& d : sky.errors()) std::fprintf(stderr, "%s\n", d.format().c_str());
-      ++failures;
-    } else {
-      std::printf("a sample of empty sky, 512x512 (the camera turned up; fastest of 3 rounds of 4 samples), ms:");
-      for (const SkyCost& c : *sky) std::printf(" %s %.1f (%.2f steps/ray)", c.scene.c_str(), c.ms_per_sample, c.steps_per_ray);
-      std::printf("\n");
-    }
-  }
+  if (!run_fixed_costs()) ++failures;
   {
     // The edits of the 20-node graph (edit/ of the suite), with a CSV of their own beside the main one.
     const fs::path edit_file = dir / "edit" / "twenty_nodes.json";

@@ -73,7 +73,8 @@ const CommandHelp kCommands[] = {
      "      exits 1 when a declared property does not hold\n",
      true},
     {"bench",
-     "  bench [--suite DIR] [--quick [--each-switch]] [--csv OUT.csv] [--plot OUT.svg] [--no-cache]\n"
+     "  bench [--suite DIR] [--quick [--each-switch]] [--scaling-only | --fixed-cost-only] [--csv OUT.csv]\n"
+     "        [--plot OUT.svg] [--no-cache]\n"
      "                            time against error over a suite of scenes (samples/bench)\n"
      "      --device D            Vulkan device, as for render\n",
      true},

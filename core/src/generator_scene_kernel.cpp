@@ -298,7 +298,9 @@ class SceneKernelWriter : public GraphFlattener {
     if (options_.kind != KernelKind::Probe) {
       write_material_dispatch(w);
       write_lights(w);
-      write_template(w, options_.kind == KernelKind::Render ? "kernels/render_kernel.glsl"
+      write_template(w,
+                     options_.kind == KernelKind::Render    ? "kernels/render_kernel.glsl"
+                     : options_.kind == KernelKind::Minimal ? "kernels/minimal_kernel.glsl"
                                                             : "kernels/material_test_kernel.glsl",
                      written);
     } else {

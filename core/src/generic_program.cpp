@@ -34,7 +34,7 @@ class GenericProgramWriter : public GeneratorBase {
 
   Result<CompiledScene> run() {
     add_frame_fields();
-    if (options_.kind == KernelKind::MaterialTest)
+    if (options_.kind == KernelKind::MaterialTest || options_.kind == KernelKind::Minimal)
       return make_error("the generic program has render and probe kernels only", scene_.source_file);
     build();
     if (!errors_.empty()) return errors_;

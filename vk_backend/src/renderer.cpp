@@ -358,8 +358,9 @@ Status Renderer::set_program(const CompiledScene& scene) {
 
 Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   Internals& in = *internals_;
-  if (scene.kind != KernelKind::Render) {
-    return make_error("the renderer needs a render kernel; this is a probe kernel",
+  if (scene.kind != KernelKind::Render && scene.kind != KernelKind::Minimal) {
+    return make_error("the renderer needs a render kernel (or the bench's minimal kernel); this is a probe or "
+                      "material-test kernel",
                       scene.source_name);
   }
   if (Status s = check_block_size(scene); !s) return s.errors();

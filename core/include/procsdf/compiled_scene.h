@@ -15,6 +15,9 @@ enum class KernelKind {
   Render,  // path-traces tiles into the accumulation image
   Probe,   // evaluates the scene's distance field at points of the probe buffer (tests, bounds)
   MaterialTest,  // samples or evaluates object 0's material in a fixed frame (sampling tests)
+  // The bench's floor: the scene's field traced by a plain path tracer of diffuse bounces
+  // (kernels/minimal_kernel.glsl), accumulated as a render kernel does; the renderer runs it.
+  Minimal,
 };
 
 // Where a line of generated source came from, so compile errors can name a node or a file.
