@@ -47,9 +47,11 @@ vec3 debug_view(uint view, TraceResult tr, vec3 normal, TraceSettings s) {
     return material_albedo(tr.object);
 }
 
-// One path from the camera. The loop traces one ray per iteration from a single call of the
-// tracer: either the path's next segment or, after a vertex that sampled a light, the shadow
-// ray towards it (whose contribution waits in `shadow_radiance` until its visibility is known).
+// One path from the camera: an iteration per segment. A vertex that samples a light traces the
+// shadow ray towards it in the same iteration, from a second call of the tracer (without a
+// normal). It used to be an iteration of its own, from the one call: on lavapipe every iteration
+// runs the loop's whole body, masked, so each shadow ray cost all of the shading code again
+// (docs/PERFORMANCE.md, "An `if` never jumps").
 vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, World world,
                 TraceSettings s, uint view, inout PathStats stats) {
     vec3 radiance = vec3(0.0);
@@ -59,30 +61,12 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
     float previous_pdf = 0.0;
     vec3 previous_position = origin;
     int light_count = scene_light_count();
-    // A pending shadow ray: its origin, direction, length, the light's object and what it adds.
-    bool shadow_pending = false;
-    vec3 shadow_origin = vec3(0.0), shadow_direction = vec3(0.0), shadow_radiance = vec3(0.0);
-    float shadow_distance = 0.0;
-    int shadow_object = -1;
-    bool path_done = false;
     int bounce = 0;
     for (;;) {
-        bool shadow = shadow_pending;
-        TraceResult tr = sphere_trace(shadow ? shadow_origin : origin, shadow ? shadow_direction : direction,
-                                      footprint, shadow ? shadow_distance : s.max_distance, s, !shadow);
+        TraceResult tr = sphere_trace(origin, direction, footprint, s.max_distance, s, true);
         stats.rays += 1u;
         stats.steps += uint(tr.steps);
         stats.evaluations += uint(tr.evaluations);
-        if (shadow) {
-            shadow_pending = false;
-            if (tr.hit && tr.object == shadow_object) {
-                radiance += shadow_radiance;
-            }
-            if (path_done) {
-                break;
-            }
-            continue;
-        }
         bool inside = tr.side < 0.0;
         // A ray out of steps counts whether or not the tracer took it as a hit (see sphere_trace).
         if (tr.steps_exhausted) {
@@ -143,13 +127,15 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
                 MaterialEval e = evaluate_material(tr.object, p, n, wo, wi, inside);
                 if (e.f_cos != vec3(0.0)) {
                     light_pdf /= float(light_count);
-                    shadow_pending = true;
-                    shadow_origin = leave;
-                    shadow_direction = wi;
-                    shadow_distance = dist + l.radius;
-                    shadow_object = l.object;
-                    shadow_radiance = throughput * e.f_cos * l.radiance *
-                                      (power_heuristic(light_pdf, e.pdf) / light_pdf);
+                    vec3 shadow_radiance = throughput * e.f_cos * l.radiance *
+                                           (power_heuristic(light_pdf, e.pdf) / light_pdf);
+                    TraceResult shadow = sphere_trace(leave, wi, footprint, dist + l.radius, s, false);
+                    stats.rays += 1u;
+                    stats.steps += uint(shadow.steps);
+                    stats.evaluations += uint(shadow.evaluations);
+                    if (shadow.hit && shadow.object == l.object) {
+                        radiance += shadow_radiance;
+                    }
                 }
             }
         }
@@ -173,11 +159,7 @@ vec3 trace_path(vec3 origin, vec3 direction, PixelSampler ps, float footprint, W
         previous_position = origin;
         ++bounce;
         if (throughput == vec3(0.0)) {
-            // The path ends here; a pending shadow ray still runs first.
-            path_done = true;
-            if (!shadow_pending) {
-                break;
-            }
+            break;  // the path ends here
         }
     }
     return radiance;
