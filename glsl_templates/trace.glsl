@@ -47,6 +47,20 @@ struct TraceResult {
 const float HIT_FRACTION_OF_PIXEL = 0.1;
 const float EXHAUSTED_HIT_PIXELS = 2.0;
 
+// The threshold is never below what a float position resolves: HIT_RESOLUTION of the point's
+// largest coordinate (bounded by the origin's largest plus t), 8 of the 2^-23 ulps a coordinate
+// has. Below it the steps stop moving the point (a step under half an ulp of t is lost), the ray
+// runs out of steps short of the surface and may count as a miss: light leaks through walls.
+// A fixed threshold set relative to the camera's distance to its target (s.min_hit_distance)
+// falls below it in a scene large for that distance: ProcSDF's TajMahal, 500 units across, has
+// its camera aimed a unit ahead, a threshold of 1e-5, and a ulp of 6e-5 at the building.
+const float HIT_RESOLUTION = 1.0 / 1048576.0;
+
+// The hit threshold at distance t along a ray whose origin's largest coordinate is origin_scale.
+float hit_threshold(float t, float origin_scale, float hit_footprint, TraceSettings s) {
+    return max(max(s.min_hit_distance, t * hit_footprint), (origin_scale + t) * HIT_RESOLUTION);
+}
+
 // The corners (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1) of a tetrahedron, k = 0..3.
 vec3 tetrahedron_corner(int k) {
     return vec3(((k + 1) & 2) != 0 ? -1.0 : 1.0, (k & 2) != 0 ? 1.0 : -1.0, (k & 1) != 0 ? 1.0 : -1.0);
@@ -56,7 +70,7 @@ vec3 tetrahedron_corner(int k) {
 // (`passed_end`: beyond max_distance; else a hit, or out of steps when r.hit is false).
 void finish_march(inout TraceResult r, inout float t, bool passed_end, float ray_end, float t_plane,
                   float plane_surface, int plane_object, bool approaching, float closest_ratio, float closest_t,
-                  float closest_d, int closest_object, float hit_footprint, TraceSettings s) {
+                  float closest_d, int closest_object, float hit_footprint, float origin_scale, TraceSettings s) {
     if (r.hit || passed_end) {
         r.steps_exhausted = false;
     }
@@ -66,14 +80,14 @@ void finish_march(inout TraceResult r, inout float t, bool passed_end, float ray
         r.object = plane_object;
         t = min(plane_surface, ray_end);
     }
-    r.epsilon = max(s.min_hit_distance, t * hit_footprint);
+    r.epsilon = hit_threshold(t, origin_scale, hit_footprint, s);
     if (r.steps_exhausted && approaching &&
         closest_ratio <= EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL) {
         r.hit = true;
         r.object = closest_object;
         t = closest_t;
         // Offsets from this point must clear the distance still left to the surface.
-        r.epsilon = max(max(s.min_hit_distance, t * hit_footprint), closest_d);
+        r.epsilon = max(hit_threshold(t, origin_scale, hit_footprint, s), closest_d);
     }
     r.t = t;
 }
@@ -95,6 +109,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     r.evaluations = 0;
     r.gradient = vec3(0.0);
     float hit_footprint = footprint * s.footprint_scale;
+    float origin_scale = max(abs(origin.x), max(abs(origin.y), abs(origin.z)));
     // March only where the scene's bounds say a hit is possible, and only up to the first plane
     // the ray crosses (scene_plane_crossing). A ray that starts inside a plane's half-space
     // marches the planes too, along its whole length; so does one that starts inside an object
@@ -128,8 +143,9 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     // of the list, and no step passes that end. Bounds are grown by what may still count as a
     // hit: the threshold and, for a ray out of steps, EXHAUSTED_HIT_PIXELS of the pixel's cone.
     float window_end = -INFINITY;
-    float margin_slope = max(hit_footprint, footprint * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL));
-    float margin_min = s.min_hit_distance * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL);
+    float margin_slope = max(max(hit_footprint, HIT_RESOLUTION), footprint * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL));
+    float margin_min = max(s.min_hit_distance * (EXHAUSTED_HIT_PIXELS / HIT_FRACTION_OF_PIXEL),
+                           origin_scale * HIT_RESOLUTION);
     float omega = max(1.0, s.relaxation);
     bool relaxed = false;     // the last step was over-relaxed and is not yet known to be safe
     float previous_d = INFINITY;  // the distance at the point the last step started from
@@ -155,7 +171,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
         if (stopped) {
             stopped = false;
             finish_march(r, t, passed_end, ray_end, t_plane, plane_surface, plane_object, approaching, closest_ratio,
-                         closest_t, closest_d, closest_object, hit_footprint, s);
+                         closest_t, closest_d, closest_object, hit_footprint, origin_scale, s);
             if (!r.hit || !want_normal) {
                 break;
             }
@@ -209,7 +225,7 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
                 continue;
             }
         }
-        float eps = max(s.min_hit_distance, t * hit_footprint);
+        float eps = hit_threshold(t, origin_scale, hit_footprint, s);
         if (d < eps) {
             if (d <= 0.0) {
                 r.hit = true;

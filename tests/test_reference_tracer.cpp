@@ -322,3 +322,15 @@ TEST_CASE("reference tracer: the bench's minimal kernel agrees with it on a scen
   sizes.kind = KernelKind::Minimal;
   check_agreement(scene, "the minimal kernel", sizes);
 }
+
+// A scene large for its camera's distance to its target: the fixed threshold (relative to that
+// distance, 1e-5 here) is below what a float position resolves at the building (500 units
+// away), and the threshold's floor (trace.glsl, HIT_RESOLUTION) keeps rays from running out of
+// steps in front of walls and counting as misses. Without it this image leaked sky through the
+// building: RMSE 0.09 against the CPU reference at 64x64.
+TEST_CASE("reference tracer: ProcSDF's TajMahal - large for its camera's aim - agrees with the renderer") {
+  Result<Scene> s = load_scene_file(std::string(PROCSDF_TEST_DATA_DIR) + "/procsdf-v1/TajMahal.procsdf", LoadOptions{});
+  INFO(s.error_text());
+  REQUIRE(s.ok());
+  check_agreement(std::move(s).value(), "TajMahal");
+}
