@@ -5,14 +5,14 @@ For each scene: the samples procsdf takes in ProcSDF's time for 10 samples at 40
 fastest of three renders at each count), and that render's noise (RMSE against procsdf's own
 converged image) and error (RMSE against the truth: the converged image of a fixed hit
 threshold, plain steps and every pixel every sample). RMSE is over the linear colour values of
-.pfm files. Usage: equal_time.py PROCSDF WORKDIR [CONVERGED_SAMPLES]
+.pfm files. Usage: scripts/equal-time.py PROCSDF WORKDIR [CONVERGED_SAMPLES]; WORKDIR must exist.
 """
 import json, math, os, re, struct, subprocess, sys
 
 PROCSDF, WORK = sys.argv[1], sys.argv[2]
 CONVERGED = int(sys.argv[3]) if len(sys.argv) > 3 else 2048
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SHARED = os.path.join(os.path.dirname(ROOT), "shared", "procsdf-v1")
+SHARED = os.path.join(ROOT, "tests", "data", "procsdf-v1")  # ProcSDF's own project files
 # scene, ProcSDF's seconds for 10 samples (fastest of 12), its noise RMSE against its own converged image
 SCENES = [
     (os.path.join(ROOT, "samples/bench/equal_time/default_sphere.json"), 0.173, 0.0067),
