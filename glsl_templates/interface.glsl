@@ -46,4 +46,13 @@ const uint COUNTER_EVALUATIONS = 5u;
 const uint COUNTER_ADAPTIVE_SKIPPED = 6u;
 const uint COUNTER_LOOP_LIMITED = 7u;
 
+// The pixel of the full image a render kernel's invocation takes samples of, or false when it
+// has none: the warm-up dispatch (sample_count 0, which touches nothing), or an invocation past
+// the tile or the image.
+bool invocation_pixel(out ivec2 pixel) {
+    ivec2 local = ivec2(gl_GlobalInvocationID.xy);
+    pixel = push.tile_origin + local;
+    return push.sample_count != 0u && all(lessThan(local, push.tile_size)) && all(lessThan(pixel, push.image_size));
+}
+
 #endif  // PROCSDF_INTERFACE_GLSL

@@ -22,6 +22,12 @@ function(read_csv path header out)
   list(REMOVE_AT rows 0)
   set(${out} "${rows}" PARENT_SCOPE)
 endfunction()
+# Fails with `what` and the whole summary unless the summary (stdout) matches `pattern`.
+function(expect_in_summary pattern what)
+  if(NOT out MATCHES "${pattern}")
+    message(FATAL_ERROR "${what}:\n${out}")
+  endif()
+endfunction()
 read_csv(${WORK}/bench.csv "scene,switches,samples,seconds,rmse,relmse,bias_relmse,device,settings" lines)
 set(scenes "")
 set(runs "")
@@ -85,20 +91,16 @@ if(NOT out MATCHES "t_thresh_s +bias" OR NOT out MATCHES "against the truth")
 endif()
 # The fixed cost of a sample: one of empty sky per scene, with its steps per ray (none), and the
 # minimal kernel's beside it.
-if(NOT out MATCHES "a sample of empty sky, 512x512[^\n]*glass_metal [0-9.]+ \\(0\\.00 steps/ray; minimal kernel [0-9.]+, [0-9.]+ steps/ray\\)")
-  message(FATAL_ERROR "the summary gives no cost of a sample of empty sky:\n${out}")
-endif()
+expect_in_summary("a sample of empty sky, 512x512[^\n]*glass_metal [0-9.]+ \\(0\\.00 steps/ray; minimal kernel [0-9.]+, [0-9.]+ steps/ray\\)"
+                  "the summary gives no cost of a sample of empty sky")
 # The floor: procsdf's paths per second against the minimal kernel's, per scene; the scene of a
 # thousand objects has none, and says so.
-if(NOT out MATCHES "\nthe floor, 256x256[^\n]*\n  scene +procsdf Mpaths/s +minimal Mpaths/s")
-  message(FATAL_ERROR "the summary has no floor:\n${out}")
-endif()
-if(NOT out MATCHES "\n  glass_metal +[0-9.]+ +[0-9.]+ +[0-9.]+x +[0-9.]+ +[0-9.]+\n")
-  message(FATAL_ERROR "the floor has no row for glass_metal:\n${out}")
-endif()
-if(NOT out MATCHES "\n  grid_thousand +[0-9.]+ +- +- +[0-9.]+ +- +\\(1000 objects: no floor")
-  message(FATAL_ERROR "the summary does not say grid_thousand has no floor:\n${out}")
-endif()
+expect_in_summary("\nthe floor, 256x256[^\n]*\n  scene +procsdf Mpaths/s +minimal Mpaths/s"
+                  "the summary has no floor")
+expect_in_summary("\n  glass_metal +[0-9.]+ +[0-9.]+ +[0-9.]+x +[0-9.]+ +[0-9.]+\n"
+                  "the floor has no row for glass_metal")
+expect_in_summary("\n  grid_thousand +[0-9.]+ +- +- +[0-9.]+ +- +\\(1000 objects: no floor"
+                  "the summary does not say grid_thousand has no floor")
 string(FIND "${out}" "grid_thousand / grid_ten, side by side" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "no side-by-side cost of the grid pair:\n${out}")

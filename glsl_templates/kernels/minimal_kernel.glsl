@@ -45,12 +45,8 @@ vec3 minimal_normal(vec3 p, float h) {
 
 void main() {
     scene_load_params();
-    ivec2 local = ivec2(gl_GlobalInvocationID.xy);
-    if (push.sample_count == 0u || any(greaterThanEqual(local, push.tile_size))) {
-        return;
-    }
-    ivec2 pixel = push.tile_origin + local;
-    if (any(greaterThanEqual(pixel, push.image_size))) {
+    ivec2 pixel;
+    if (!invocation_pixel(pixel)) {
         return;
     }
     Camera cam = scene_camera();

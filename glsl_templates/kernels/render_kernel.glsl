@@ -51,13 +51,9 @@ layout(constant_id = 0) const bool DEBUG_VIEWS = false;
 
 void main() {
     scene_load_params();
-    ivec2 local = ivec2(gl_GlobalInvocationID.xy);
     uint view = DEBUG_VIEWS ? push.view : 0u;
-    if (push.sample_count == 0u || any(greaterThanEqual(local, push.tile_size))) {
-        return;
-    }
-    ivec2 pixel = push.tile_origin + local;
-    if (any(greaterThanEqual(pixel, push.image_size))) {
+    ivec2 pixel;
+    if (!invocation_pixel(pixel)) {
         return;
     }
     Camera cam = scene_camera();
