@@ -624,8 +624,8 @@ Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::pat
                                        const BenchSettings& b, const LoadOptions& load_options) {
   PairCost cost;
   for (const bool on : {true, false}) {
-    std::unique_ptr<vk::Renderer> renderers[2];
-    for (int k = 0; k < 2; ++k) {
+    std::array<std::unique_ptr<vk::Renderer>, 2> renderers;
+    for (std::size_t k = 0; k < 2; ++k) {
       Result<Scene> loaded = load_at_bench_size(k == 0 ? many_file : few_file, b, load_options);
       if (!loaded) return loaded.errors();
       Scene scene = std::move(loaded).value();
@@ -639,14 +639,9 @@ Result<PairCost> interleaved_pair_cost(vk::VulkanContext& context, const fs::pat
     // The plain loop over a thousand objects takes about a second a sample at the quick size.
     const std::uint32_t samples = on ? 4 : 1;
     const int rounds = on ? 3 : 2;
-    double best[2] = {INFINITY, INFINITY};
-    for (int round = 0; round < rounds; ++round)
-      for (int k = 0; k < 2; ++k) {
-        renderers[k]->reset_accumulation();
-        if (Status s = renderers[k]->render(samples); !s) return s.errors();
-        best[k] = std::min(best[k], renderers[k]->stats().gpu_ms);
-      }
-    (on ? cost.on : cost.off) = best[1] > 0 ? best[0] / best[1] : 0;
+    Result<RoundResult> r = alternate_rounds(renderers, samples, rounds);
+    if (!r) return r.errors();
+    (on ? cost.on : cost.off) = r->best_ms[1] > 0 ? r->best_ms[0] / r->best_ms[1] : 0;
   }
   return cost;
 }
