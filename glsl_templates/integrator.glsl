@@ -178,27 +178,60 @@ float footprint_decay(uint sample_index) {
     return exp2(-float(min(sample_index, 64u)));
 }
 
-// One sample of pixel `pixel`: a camera ray through a uniform position in the pixel (box filter),
-// with a thin lens when the camera has an aperture.
-vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, Camera cam,
-                   World world, TraceSettings s, inout PathStats stats) {
-    PixelSampler ps = make_pixel_sampler(pixel, sample_index, s.seed);
-    vec4 u = sample_group(ps, 0u);
+// A camera ray through a uniform position in pixel `pixel` (box filter), from a thin lens when
+// the camera has an aperture, with the sampler of its sample and the footprint of a pixel at
+// unit distance.
+struct CameraRay {
+    vec3 origin;
+    vec3 direction;
+    float footprint;
+    PixelSampler ps;
+};
+
+CameraRay camera_ray(ivec2 pixel, ivec2 image_size, uint sample_index, Camera cam, uint seed) {
+    CameraRay r;
+    r.ps = make_pixel_sampler(pixel, sample_index, seed);
+    vec4 u = sample_group(r.ps, 0u);
     float x = 2.0 * (float(pixel.x) + u.x) / float(image_size.x) - 1.0;
     float y = 1.0 - 2.0 * (float(pixel.y) + u.y) / float(image_size.y);
     float aspect = float(image_size.x) / float(image_size.y);
-    vec3 direction = normalize(cam.forward + x * cam.tan_half_fov * aspect * cam.right +
-                               y * cam.tan_half_fov * cam.up);
-    vec3 origin = cam.position;
+    r.direction = normalize(cam.forward + x * cam.tan_half_fov * aspect * cam.right +
+                            y * cam.tan_half_fov * cam.up);
+    r.origin = cam.position;
     if (cam.aperture > 0.0) {
-        vec3 focus = origin + direction * (cam.focus_distance / dot(direction, cam.forward));
+        vec3 focus = r.origin + r.direction * (cam.focus_distance / dot(r.direction, cam.forward));
         vec2 lens = 0.5 * cam.aperture * sample_concentric_disc(u.zw);
-        origin += lens.x * cam.right + lens.y * cam.up;
-        direction = normalize(focus - origin);
+        r.origin += lens.x * cam.right + lens.y * cam.up;
+        r.direction = normalize(focus - r.origin);
     }
-    float footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
+    r.footprint = HIT_FRACTION_OF_PIXEL * 2.0 * cam.tan_half_fov / float(image_size.y);
+    return r;
+}
+
+// One sample of pixel `pixel`: a path from its camera ray.
+vec3 render_sample(ivec2 pixel, ivec2 image_size, uint sample_index, uint view, Camera cam,
+                   World world, TraceSettings s, inout PathStats stats) {
+    CameraRay r = camera_ray(pixel, image_size, sample_index, cam, s.seed);
     s.footprint_scale *= footprint_decay(sample_index);
-    return trace_path(origin, direction, ps, footprint, world, s, view, stats);
+    return trace_path(r.origin, r.direction, r.ps, r.footprint, world, s, view, stats);
+}
+
+// One sample of pixel `pixel` in the sky pass, where its camera ray meets nothing (else false):
+// the value render_sample gives it, the sky's (see trace_path), from none of the path tracer's
+// code. Only for the beauty view without the debug colours, which are not the sky's.
+bool sky_sample(ivec2 pixel, ivec2 image_size, uint sample_index, Camera cam, World world, TraceSettings s,
+                out vec3 value) {
+    value = vec3(0.0);
+    CameraRay r = camera_ray(pixel, image_size, sample_index, cam, s.seed);
+    s.footprint_scale *= footprint_decay(sample_index);
+    if (!ray_meets_nothing(r.origin, r.direction, r.footprint, s.max_distance, s)) {
+        return false;
+    }
+    vec3 radiance = vec3(0.0);
+    vec3 throughput = vec3(1.0);
+    radiance += throughput * sky_radiance(world, r.direction);
+    value = radiance;
+    return true;
 }
 
 #endif  // PROCSDF_INTEGRATOR_GLSL

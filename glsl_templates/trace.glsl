@@ -92,6 +92,44 @@ void finish_march(inout TraceResult r, inout float t, bool passed_end, float ray
     r.t = t;
 }
 
+// Where a ray may meet the scene, from its bounds and its planes alone: sphere_trace marches
+// only within [t_enter, min(t_exit, t_plane)], and a plane counts as hit where the ray comes
+// within the threshold of it (t_plane), which decides its silhouette, the hit being where the
+// ray crosses it (plane_surface). A ray that starts inside a plane's half-space marches the
+// planes too (march_planes), along its whole length; so does one that starts inside an object
+// (found at the first step), whose way out is the union's and may lie beyond a plane.
+struct RayWindow {
+    float t_enter;
+    float t_exit;
+    float t_plane;
+    float plane_surface;
+    int plane_object;
+    bool march_planes;
+};
+
+RayWindow ray_window(vec3 origin, vec3 direction, float hit_footprint, TraceSettings s) {
+    RayWindow w;
+    scene_ray_interval(origin, direction, w.t_enter, w.t_exit);
+    w.march_planes = !scene_plane_crossing(origin, direction, hit_footprint, s.min_hit_distance, w.t_plane,
+                                           w.plane_surface, w.plane_object);
+    if (w.march_planes) {
+        w.t_enter = 0.0;
+        w.t_exit = INFINITY;
+        w.t_plane = INFINITY;
+    }
+    return w;
+}
+
+// Whether sphere_trace(origin, direction, footprint, max_distance, s, ...) returns a miss
+// without evaluating the field: the ray meets neither the bounds nor a plane. Its result is
+// then no hit, not out of steps, on the outside (side 1), after no step. The sky pass's test;
+// the same expressions as sphere_trace's, so the two cannot disagree.
+bool ray_meets_nothing(vec3 origin, vec3 direction, float footprint, float max_distance, TraceSettings s) {
+    RayWindow w = ray_window(origin, direction, footprint * s.footprint_scale, s);
+    bool marching = w.t_enter <= min(max_distance, min(w.t_exit, w.t_plane));
+    return !marching && !(w.t_plane <= max_distance);
+}
+
 // With `want_normal`, a hit's normal is measured by the same loop once the march has stopped:
 // the gradient of scene_normal_object's field (the hit object's alone with culling, else the
 // whole scene's) from four evaluations on a tetrahedron of radius r.epsilon, in r.gradient.
@@ -111,24 +149,12 @@ TraceResult sphere_trace(vec3 origin, vec3 direction, float footprint, float max
     float hit_footprint = footprint * s.footprint_scale;
     float origin_scale = max(abs(origin.x), max(abs(origin.y), abs(origin.z)));
     // March only where the scene's bounds say a hit is possible, and only up to the first plane
-    // the ray crosses (scene_plane_crossing). A ray that starts inside a plane's half-space
-    // marches the planes too, along its whole length; so does one that starts inside an object
-    // (found at the first step), whose way out is the union's and may lie beyond a plane.
+    // the ray crosses (see RayWindow).
     float ray_end = max_distance;
-    float t_enter, t_exit;
-    scene_ray_interval(origin, direction, t_enter, t_exit);
-    // A plane counts as hit where the ray comes within the threshold of it (t_plane), which
-    // decides its silhouette, and the hit is where the ray crosses it (plane_surface), unless
-    // that is past the ray's end.
-    float t_plane, plane_surface;
-    int plane_object;
-    bool march_planes = !scene_plane_crossing(origin, direction, hit_footprint, s.min_hit_distance, t_plane,
-                                              plane_surface, plane_object);
-    if (march_planes) {
-        t_enter = 0.0;
-        t_exit = INFINITY;
-        t_plane = INFINITY;
-    }
+    RayWindow w = ray_window(origin, direction, hit_footprint, s);
+    float t_enter = w.t_enter, t_exit = w.t_exit, t_plane = w.t_plane, plane_surface = w.plane_surface;
+    int plane_object = w.plane_object;
+    bool march_planes = w.march_planes;
     max_distance = min(ray_end, min(t_exit, t_plane));
     float t = t_enter;
     // Nothing to march: the ray meets the plane first, or nothing.

@@ -35,6 +35,8 @@ const CommandHelp kCommands[] = {
      "      --timings             print compile, first-dispatch and device times\n"
      "      --accept-loop-limit   exit 0 even when the device's loop limit cut work short (else 1)\n"
      "      --no-cache            compile with glslang even if the SPIR-V disk cache has the shader\n"
+     "      --no-sky-pass         no sky pass: the path tracer takes every pixel (the same image; for\n"
+     "                            measuring what the pass gains)\n"
      "      --generic             render with the generic program: the one kernel for every scene of\n"
      "                            built-in types, which takes the graph as data (a preview's kernel)\n"
      "      --view V              beauty (default), normals, depth, steps or albedo\n"

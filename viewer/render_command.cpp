@@ -86,6 +86,7 @@ int render_command(int argc, char** argv) {
   const bool timings = args.flag("--timings");
   const bool no_cache = args.flag("--no-cache");           // no SPIR-V disk cache
   const bool generic = args.flag("--generic");             // the generic program (generator.h)
+  const bool no_sky_pass = args.flag("--no-sky-pass");     // the path tracer takes every pixel
   const bool progress_lines = args.flag("--progress");     // progress even when not on a terminal
   const bool accept_loop_limit = args.flag("--accept-loop-limit");  // exit 0 though loops were cut short
   const auto view_name = args.take("--view");
@@ -206,6 +207,7 @@ int render_command(int argc, char** argv) {
   if (split->tile_size) options.tile_size = *split->tile_size;
   options.crop = *part;
   options.disk_cache = !no_cache;
+  options.sky_pass = !no_sky_pass;
   options.generic = generic;
   options.view = view;
   Result<Renderer> api =

@@ -157,6 +157,7 @@ Result<Renderer> Renderer::create_validated(const Scene& scene, CompiledScene pr
   renderer_options.crop = options.crop;
   renderer_options.disk_cache = options.disk_cache;
   renderer_options.cache_dir = options.cache_dir;
+  renderer_options.sky_pass = options.sky_pass;
   renderer_options.view = options.view;
   auto renderer = vk::Renderer::create(*state->context, program, scene.render.width,
                                        scene.render.height, renderer_options);

@@ -46,7 +46,7 @@ vec3 minimal_normal(vec3 p, float h) {
 void main() {
     scene_load_params();
     ivec2 pixel;
-    if (!invocation_pixel(pixel)) {
+    if (!invocation_pixel(false, pixel)) {  // always dispatched over its rectangle
         return;
     }
     Camera cam = scene_camera();

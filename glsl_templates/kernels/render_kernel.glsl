@@ -49,11 +49,21 @@ bool pixel_converged(vec4 sum, inout vec2 moments, AdaptiveSettings a) {
 // renders. The beauty pipeline has none of it: push.view is ignored there.
 layout(constant_id = 0) const bool DEBUG_VIEWS = false;
 
+// The sky pass (docs/PERFORMANCE.md, "The sky pass"): the pipeline made with this constant on
+// runs over the dispatch's rectangle before the path tracer and takes the samples of every
+// pixel whose camera rays all meet nothing, by the scene's bounds and planes alone (the sky,
+// from sky_sample); it lists the other pixels, and the path tracer's indirect dispatch takes
+// only those (push.list_slot). On lavapipe, which runs both sides of every branch, a pixel of
+// sky in the path tracer costs all of its code. A pixel either takes all of a dispatch's
+// samples here, in the same order and with the same values as the path tracer would, or none:
+// its bits do not depend on which pass took them.
+layout(constant_id = 1) const bool SKY_PASS = false;
+
 void main() {
     scene_load_params();
     uint view = DEBUG_VIEWS ? push.view : 0u;
     ivec2 pixel;
-    if (!invocation_pixel(pixel)) {
+    if (!invocation_pixel(!SKY_PASS && push.list_slot != NO_LIST, pixel)) {
         return;
     }
     Camera cam = scene_camera();
@@ -67,13 +77,21 @@ void main() {
     vec4 accumulated = imageLoad(accumulation, stored);
     vec2 moments = probe_points[moment_index].xy;
     uint skipped = 0u;
-    for (uint i = 0u; i < push.sample_count; ++i) {
+    // The sky pass takes the beauty view without debug colours only.
+    bool finished = !SKY_PASS || (push.view == 0u && settings.debug_distance_color.w <= 0.0);
+    for (uint i = 0u; finished && i < push.sample_count; ++i) {
         if (view == 0u && pixel_converged(accumulated, moments, adaptive)) {
             skipped = push.sample_count - i;
             break;
         }
-        vec3 value = render_sample(pixel, push.image_size, push.sample_base + i, view, cam, world,
-                                   settings, path_stats);
+        vec3 value;
+        if (SKY_PASS) {
+            finished = sky_sample(pixel, push.image_size, push.sample_base + i, cam, world, settings, value);
+            path_stats.rays += 1u;
+        } else {
+            value = render_sample(pixel, push.image_size, push.sample_base + i, view, cam, world,
+                                  settings, path_stats);
+        }
         if (any(isnan(value)) || any(isinf(value))) {
             dropped += 1u;
             continue;
@@ -81,6 +99,16 @@ void main() {
         accumulated += vec4(value, 1.0);
         float l = luminance(value);
         moments.x += l * l;
+    }
+    if (SKY_PASS) {
+        list_append(!finished, pixel - push.tile_origin);
+        if (!finished) {
+            return;  // the path tracer takes all of this dispatch's samples of the pixel
+        }
+        uint sky_pixels = subgroupAdd(1u);
+        if (subgroupElect()) {
+            atomicAdd(stats.counters[COUNTER_SKY_PIXELS], sky_pixels);
+        }
     }
     imageStore(accumulation, stored, accumulated);
     probe_points[moment_index].xy = moments;

@@ -94,7 +94,8 @@ struct VulkanContext::Internals {
 };
 
 // A barrier making every earlier shader or transfer write visible to every later shader or
-// transfer access. procsdf submissions are tiny and few, so one coarse barrier kind is enough.
+// transfer access, indirect dispatches' workgroup counts among them. procsdf submissions are
+// tiny and few, so one coarse barrier kind is enough.
 void full_memory_barrier(VkCommandBuffer cmd);
 
 }  // namespace procsdf::vk

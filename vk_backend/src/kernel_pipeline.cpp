@@ -1,6 +1,7 @@
 // The shared descriptor/pipeline layout of procsdf kernels and compute pipeline creation.
 #include "kernel_pipeline.h"
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <vector>
@@ -64,26 +65,30 @@ Result<KernelLayout> create_compute_layout(VkDevice device, std::span<const Layo
 }
 
 Result<KernelLayout> create_kernel_layout(VkDevice device) {
-  const std::array<LayoutBinding, 5> kinds = {{
+  const std::array<LayoutBinding, 7> kinds = {{
       {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
       {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingParamTexels, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
+      {si::kBindingLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+      {si::kBindingParamWords, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
   }};
   return create_compute_layout(device, kinds, sizeof(si::PushConstants));
 }
 
 void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBindings& b) {
   VkDescriptorImageInfo image{VK_NULL_HANDLE, b.accumulation, VK_IMAGE_LAYOUT_GENERAL};
-  const std::array<VkDescriptorBufferInfo, 3> buffers = {{
+  const std::array<VkDescriptorBufferInfo, 4> buffers = {{
       {b.params, 0, b.params_size},
       {b.stats, 0, b.stats_size},
       {b.probe, 0, b.probe_size},
+      {b.lists, 0, b.lists_size},
   }};
-  const std::array<std::uint32_t, 3> buffer_bindings = {si::kBindingParams, si::kBindingStats,
-                                                        si::kBindingProbe};
-  std::array<VkWriteDescriptorSet, 5> writes{};
+  const std::array<std::uint32_t, 4> buffer_bindings = {si::kBindingParams, si::kBindingStats,
+                                                        si::kBindingProbe, si::kBindingLists};
+  const VkDescriptorBufferInfo words{b.params, 0, b.params_words_range};
+  std::array<VkWriteDescriptorSet, 7> writes{};
   writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   writes[0].dstSet = set;
   writes[0].dstBinding = si::kBindingAccumulation;
@@ -99,12 +104,20 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
     w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w.pBufferInfo = &buffers[i];
   }
-  writes[4] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  writes[4].dstSet = set;
-  writes[4].dstBinding = si::kBindingParamTexels;
-  writes[4].descriptorCount = 1;
-  writes[4].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-  writes[4].pTexelBufferView = &b.params_texels;
+  VkWriteDescriptorSet& texels = writes[buffers.size() + 1];
+  texels = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  texels.dstSet = set;
+  texels.dstBinding = si::kBindingParamTexels;
+  texels.descriptorCount = 1;
+  texels.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  texels.pTexelBufferView = &b.params_texels;
+  VkWriteDescriptorSet& uniform = writes[buffers.size() + 2];
+  uniform = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  uniform.dstSet = set;
+  uniform.dstBinding = si::kBindingParamWords;
+  uniform.descriptorCount = 1;
+  uniform.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  uniform.pBufferInfo = &words;
   vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
                          nullptr);
 }
@@ -124,7 +137,9 @@ Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSi
                       std::to_string(vk.limits.max_storage_buffer_range) +
                       " in one storage buffer (maxStorageBufferRange)");
   Result<Buffer> buffer = vk.create_buffer(
-      size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      size,
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
+          VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
   if (!buffer) return buffer.errors();
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
@@ -142,6 +157,7 @@ void bind_params(KernelBindings& bindings, const ParamBuffer& params) {
   bindings.params = params.buffer.buffer.get();
   bindings.params_size = params.buffer.size;
   bindings.params_texels = params.texels.get();
+  bindings.params_words_range = std::min<VkDeviceSize>(params.buffer.size, si::kMaxParamWordsBytes);
 }
 
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,

@@ -1,5 +1,5 @@
 // What the render and probe kernels share (private to vk_backend): the one descriptor set layout
-// and pipeline layout of shader_interface (bindings 0-3 of set 0, 48 bytes of push constants),
+// and pipeline layout of shader_interface (bindings 0-5 of set 0, its push constants),
 // a descriptor set for them, and compute pipeline creation from checked SPIR-V.
 #pragma once
 
@@ -42,21 +42,25 @@ struct KernelBindings {
   VkBuffer params = VK_NULL_HANDLE;
   VkDeviceSize params_size = 0;
   VkBufferView params_texels = VK_NULL_HANDLE;  // the texel view of `params` (ParamBuffer)
+  VkDeviceSize params_words_range = 0;  // `params` bound as the uniform block from 0 (kBindingParamWords)
   VkBuffer stats = VK_NULL_HANDLE;
   VkDeviceSize stats_size = 0;
   VkBuffer probe = VK_NULL_HANDLE;
   VkDeviceSize probe_size = 0;
+  VkBuffer lists = VK_NULL_HANDLE;  // the sky pass's pixel lists (a probe kernel never reads them)
+  VkDeviceSize lists_size = 0;
 };
 
 // A parameter buffer (device memory) and its rgba32ui texel view, which the kernels read it by
-// (shader_interface::kBindingParamTexels). The buffer is also usable as a storage buffer.
+// (shader_interface::kBindingParamTexels). The buffer is also usable as a storage buffer and as
+// the uniform block of its first texels (kBindingParamWords).
 struct ParamBuffer {
   Buffer buffer;
   UniqueBufferView texels;
 };
 // One of at least `bytes`: the next power of two from 16 (see kernel_pipeline.cpp).
 Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize bytes);
-// Binds `params` (the buffer and its texel view) in `bindings`.
+// Binds `params` (the buffer, its texel view and its uniform block) in `bindings`.
 void bind_params(KernelBindings& bindings, const ParamBuffer& params);
 
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.

@@ -70,6 +70,8 @@ Result<std::vector<std::array<float, 4>>> run_buffer_kernel(VulkanContext& conte
   bindings.stats_size = stats->size;
   bindings.probe = probe->buffer.get();
   bindings.probe_size = probe->size;
+  bindings.lists = probe->buffer.get();  // a stand-in: probe kernels have no pixel lists
+  bindings.lists_size = probe->size;
   write_kernel_bindings(vk.vk_device(), layout->set, bindings);
 
   constexpr std::uint32_t kInvocationsPerGroup = si::kWorkgroupSize * si::kWorkgroupSize;

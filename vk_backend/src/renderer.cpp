@@ -192,8 +192,8 @@ Result<double> Renderer::Internals::warm_up(VkPipeline pipeline, VkDeviceSize pa
   KernelBindings stand_ins;
   stand_ins.accumulation = warm_image->view.get();
   bind_params(stand_ins, *scratch);
-  stand_ins.stats = stand_ins.probe = scratch->buffer.buffer.get();
-  stand_ins.stats_size = stand_ins.probe_size = scratch_bytes;
+  stand_ins.stats = stand_ins.probe = stand_ins.lists = scratch->buffer.buffer.get();
+  stand_ins.stats_size = stand_ins.probe_size = stand_ins.lists_size = scratch_bytes;
   write_kernel_bindings(vk.vk_device(), warm_layout->set, stand_ins);
   Status warmed = vk.submit_and_wait([&](VkCommandBuffer cmd) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
@@ -202,6 +202,7 @@ Result<double> Renderer::Internals::warm_up(VkPipeline pipeline, VkDeviceSize pa
     si::PushConstants push{};
     push.tile_size[0] = push.tile_size[1] = 1;
     push.image_size[0] = push.image_size[1] = 1;
+    push.list_slot = si::kNoList;
     vkCmdPushConstants(cmd, layout.pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                        sizeof(push), &push);
     vkCmdDispatch(cmd, 1, 1, 1);
@@ -231,6 +232,47 @@ Status Renderer::Internals::add_debug_pipeline(Program& p) {
   return Ok{};
 }
 
+Status Renderer::Internals::add_sky_pipeline(Program& p, bool warm) {
+  // Specialization constant 1 is SKY_PASS (kernels/render_kernel.glsl), a bool: 32 bits. A
+  // kernel without it would run its whole main in the sky pass, and again in the path tracer's.
+  constexpr std::uint32_t kSkyPassConstant = 1;
+  if (!has_specialization_constant(p.spirv, kSkyPassConstant)) return Ok{};
+  const VkBool32 on = VK_TRUE;
+  const VkSpecializationMapEntry entry{kSkyPassConstant, 0, sizeof(VkBool32)};
+  VkSpecializationInfo info{};
+  info.mapEntryCount = 1;
+  info.pMapEntries = &entry;
+  info.dataSize = sizeof on;
+  info.pData = &on;
+  const auto pipeline_start = std::chrono::steady_clock::now();
+  Result<UniquePipeline> sky = create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), p.spirv, &info);
+  if (!sky) return sky.errors();
+  p.pipeline_ms += ms_since(pipeline_start);  // pipelines_created counts the beauty pipeline's alone
+  if (warm) {
+    Result<double> warmed = warm_up(sky->get(), p.layout.size_bytes());
+    if (!warmed) return warmed.errors();
+    p.first_dispatch_ms += *warmed;
+    p.sky_warm = true;
+  }
+  p.sky_pipeline = std::move(sky.value());
+  return Ok{};
+}
+
+Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
+  const VkDeviceSize pixels = VkDeviceSize(image.width) * image.height;
+  const VkDeviceSize bytes = (4 * VkDeviceSize(slots) + pixels) * sizeof(std::uint32_t);
+  if (lists.buffer && slots <= list_slots && lists.size == (4 * VkDeviceSize(list_slots) + pixels) * sizeof(std::uint32_t))
+    return Ok{};
+  Result<Buffer> made = vk.create_buffer(
+      bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      MemoryUse::Device);
+  if (!made) return made.errors();
+  lists = std::move(made.value());
+  list_slots = slots;
+  bind_resources();
+  return Ok{};
+}
+
 // The pipeline of the current view, warmed: a view that was not the one prepare_program found
 // (a key in the viewer) is made or warmed at its first pass.
 Result<VkPipeline> Renderer::Internals::view_pipeline() {
@@ -246,6 +288,17 @@ Result<VkPipeline> Renderer::Internals::view_pipeline() {
   if (!program.debug_pipeline)
     if (Status s = add_debug_pipeline(program); !s) return s.errors();
   return program.debug_pipeline.get();
+}
+
+Result<VkPipeline> Renderer::Internals::sky_pipeline_now() {
+  if (!options.sky_pass || view != 0 || !program.sky_pipeline) return VkPipeline{VK_NULL_HANDLE};
+  if (!program.sky_warm) {
+    Result<double> warmed = warm_up(program.sky_pipeline.get(), program.layout.size_bytes());
+    if (!warmed) return warmed.errors();
+    program.first_dispatch_ms += *warmed;
+    program.sky_warm = true;
+  }
+  return program.sky_pipeline.get();
 }
 
 void Renderer::Internals::reset_adaptive_sizes() {
@@ -273,6 +326,8 @@ void Renderer::Internals::bind_resources() {
   b.stats_size = stats.size;
   b.probe = moments.buffer.get();
   b.probe_size = moments.size;
+  b.lists = lists.buffer.get();
+  b.lists_size = lists.size;
   write_kernel_bindings(vk.vk_device(), layout.set, b);
 }
 
@@ -330,6 +385,16 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
   Result<Buffer> moments = create_moments(vk, options.crop.width(), options.crop.height());
   if (!moments) return moments.errors();
   in->moments = std::move(moments.value());
+  // Bound with the rest when set_program makes the parameter buffer.
+  constexpr std::uint32_t kInitialListSlots = 64;
+  Result<Buffer> lists = in->vk.create_buffer(
+      (4 * VkDeviceSize(kInitialListSlots) + VkDeviceSize(options.crop.width()) * options.crop.height()) *
+          sizeof(std::uint32_t),
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      MemoryUse::Device);
+  if (!lists) return lists.errors();
+  in->lists = std::move(lists.value());
+  in->list_slots = kInitialListSlots;
 
   std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
   if (Status s = renderer->set_program(render_kernel); !s) return s.errors();
@@ -445,6 +510,9 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   next.pipeline = std::move(pipeline.value());
   next.spirv = std::move(*spirv);  // for the debug views' pipeline, made later
   ++in.pipelines_created;
+  if (scene.kind == KernelKind::Render) {
+    if (Status s = in.add_sky_pipeline(next, in.view == 0 && in.options.sky_pass); !s) return s.errors();
+  }
 
   // Only the pipeline of the view now is warmed (or, for a debug view, made): a render of another
   // view would spend the compile for nothing.
@@ -541,6 +609,8 @@ void Renderer::reset_accumulation() {
   in.dispatches = 0;
   in.max_dispatch_samples = 0;
   in.max_dispatch_ms = 0;
+  in.sky_pays = true;
+  in.submissions_without_sky = 0;
   std::fill(std::begin(in.counters), std::end(in.counters), 0u);
 }
 
@@ -561,6 +631,7 @@ Status Renderer::resize(int width, int height) {
   in.full_width = width;
   in.full_height = height;
   in.options.crop = whole;
+  if (Status s = in.reserve_lists(in.list_slots); !s) return s;  // for the new image's pixels
   in.bind_resources();
   reset_accumulation();
   return Ok{};
@@ -596,8 +667,38 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
   for (const auto& wave : waves)
     for (const Dispatch& d : wave) order.push_back(&d);
 
-  // Timestamp 0 before the first dispatch, i + 1 after dispatch i.
-  const auto stamp_count = static_cast<std::uint32_t>(order.size() + 1);
+  Result<VkPipeline> pipeline = view_pipeline();
+  if (!pipeline) return pipeline.errors();
+  Result<VkPipeline> sky = sky_pipeline_now();
+  if (!sky) return sky.errors();
+  if (!sky_pays && submissions_without_sky + 1 < kSkyRetrySubmissions) *sky = VK_NULL_HANDLE;
+  if (*sky == VK_NULL_HANDLE) ++submissions_without_sky;
+  else submissions_without_sky = 0;
+  // The sky pass goes before each dispatch whose pixels an indirect dispatch of one dimension
+  // can cover: 65,535 workgroups, the least any device allows. A larger one is dispatched whole.
+  constexpr std::uint64_t kMaxListPixels = 65535ull * si::kWorkgroupSize * si::kWorkgroupSize;
+  auto listed = [&](const Dispatch& d) {
+    return *sky != VK_NULL_HANDLE && std::uint64_t(d.rect.width()) * d.rect.height() <= kMaxListPixels;
+  };
+  if (*sky != VK_NULL_HANDLE) {
+    if (Status s = reserve_lists(static_cast<std::uint32_t>(order.size())); !s) return s.errors();
+  }
+  // Each list's header before its sky pass: no workgroups yet (x), y = z = 1, no entries.
+  std::vector<std::uint32_t> headers;
+  if (*sky != VK_NULL_HANDLE) {
+    headers.reserve(4 * order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) headers.insert(headers.end(), {0u, 1u, 1u, 0u});
+  }
+
+  // Timestamp 0 before the first dispatch, then one after each dispatch of the path tracer and
+  // one after each wave's sky passes. stamp_ends[i] is the dispatch (in `order`) that stamp i + 1
+  // ends, or -1 for sky passes.
+  std::vector<std::ptrdiff_t> stamp_ends;
+  for (std::size_t w = 0, i = 0; w < waves.size(); ++w) {
+    if (*sky != VK_NULL_HANDLE) stamp_ends.push_back(-1);
+    for (std::size_t k = 0; k < waves[w].size(); ++k) stamp_ends.push_back(static_cast<std::ptrdiff_t>(i++));
+  }
+  const auto stamp_count = static_cast<std::uint32_t>(stamp_ends.size() + 1);
   if (vk.timestamp_valid_bits > 0 && stamp_count > timestamp_capacity) {
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -609,12 +710,17 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
     timestamp_capacity = info.queryCount;
   }
 
-  Result<VkPipeline> pipeline = view_pipeline();
-  if (!pipeline) return pipeline.errors();
   bool cleared = false;
   const auto start = std::chrono::steady_clock::now();
   Status submitted = vk.submit_and_wait([&](VkCommandBuffer cmd) {
     cleared = record_pending_clear(cmd);
+    // At most 65,536 bytes an update.
+    constexpr std::size_t kUpdateWords = 65536 / sizeof(std::uint32_t);
+    for (std::size_t at = 0; at < headers.size(); at += kUpdateWords) {
+      const std::size_t words = std::min(kUpdateWords, headers.size() - at);
+      vkCmdUpdateBuffer(cmd, lists.buffer.get(), at * sizeof(std::uint32_t), words * sizeof(std::uint32_t),
+                        headers.data() + at);
+    }
     // The previous pass (another submission) wrote the same pixels; a fence wait alone does not
     // make those writes visible to this pass's reads.
     full_memory_barrier(cmd);
@@ -622,39 +728,68 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
       vkCmdResetQueryPool(cmd, timestamps.get(), 0, stamp_count);
       vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps.get(), 0);
     }
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, *pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, 1, &layout.set,
                             0, nullptr);
-    // Dispatches of one wave touch disjoint pixels and the counters only by atomics, so they need
-    // no barriers between them and may overlap on a GPU; the next wave adds further samples to
-    // the same pixels, so a barrier comes first. A timestamp after each dispatch (it ends when the
-    // work before it has) measures it for the cap's adaptation.
+    auto push_for = [&](const Dispatch& d, std::uint32_t slot) {
+      si::PushConstants push{};
+      // Tiles cover the crop (the whole image when there is none); the camera sees the full
+      // image.
+      push.tile_origin[0] = options.crop.x0 + d.rect.x0;
+      push.tile_origin[1] = options.crop.y0 + d.rect.y0;
+      push.tile_size[0] = d.rect.width();
+      push.tile_size[1] = d.rect.height();
+      push.image_size[0] = full_width;
+      push.image_size[1] = full_height;
+      push.accumulation_origin[0] = options.crop.x0;
+      push.accumulation_origin[1] = options.crop.y0;
+      push.sample_base = samples_done + d.sample_offset;
+      push.sample_count = d.samples;
+      push.view = view;
+      push.probe_count = 0;
+      push.list_slot = slot;
+      push.list_entries = 4 * list_slots;
+      vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+    };
+    // Dispatches of one wave touch disjoint pixels (and lists) and the counters only by
+    // atomics, so they need no barriers between them and may overlap on a GPU; the next wave adds
+    // further samples to the same pixels, so a barrier comes first. Within a wave, the sky passes
+    // come first, then a barrier, then the path tracer's dispatches, each over its list. A
+    // timestamp after each dispatch of the path tracer (it ends when the work before it has)
+    // measures it for the cap's adaptation.
     std::uint32_t stamp = 1;
+    std::uint32_t first_slot = 0;
     for (std::size_t w = 0; w < waves.size(); ++w) {
       if (w > 0) full_memory_barrier(cmd);
-      for (const Dispatch& d : waves[w]) {
-        si::PushConstants push{};
-        // Tiles cover the crop (the whole image when there is none); the camera sees the full
-        // image.
-        push.tile_origin[0] = options.crop.x0 + d.rect.x0;
-        push.tile_origin[1] = options.crop.y0 + d.rect.y0;
-        push.tile_size[0] = d.rect.width();
-        push.tile_size[1] = d.rect.height();
-        push.image_size[0] = full_width;
-        push.image_size[1] = full_height;
-        push.accumulation_origin[0] = options.crop.x0;
-        push.accumulation_origin[1] = options.crop.y0;
-        push.sample_base = samples_done + d.sample_offset;
-        push.sample_count = d.samples;
-        push.view = view;
-        push.probe_count = 0;
-        vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-        // The kernel skips the invocations past tile_size in the last, partial workgroups.
-        vkCmdDispatch(cmd, groups_for(push.tile_size[0]), groups_for(push.tile_size[1]), 1);
+      if (*sky != VK_NULL_HANDLE) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, *sky);
+        for (std::size_t k = 0; k < waves[w].size(); ++k) {
+          const Dispatch& d = waves[w][k];
+          if (!listed(d)) continue;
+          push_for(d, first_slot + static_cast<std::uint32_t>(k));
+          vkCmdDispatch(cmd, groups_for(d.rect.width()), groups_for(d.rect.height()), 1);
+        }
+        full_memory_barrier(cmd);  // the lists, and the indirect dispatches' workgroup counts
         if (timestamps) {
           vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), stamp++);
         }
       }
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, *pipeline);
+      for (std::size_t k = 0; k < waves[w].size(); ++k) {
+        const Dispatch& d = waves[w][k];
+        const std::uint32_t slot = first_slot + static_cast<std::uint32_t>(k);
+        if (listed(d)) {
+          push_for(d, slot);
+          vkCmdDispatchIndirect(cmd, lists.buffer.get(), VkDeviceSize(slot) * 4 * sizeof(std::uint32_t));
+        } else {
+          push_for(d, si::kNoList);
+          // The kernel skips the invocations past tile_size in the last, partial workgroups.
+          vkCmdDispatch(cmd, groups_for(d.rect.width()), groups_for(d.rect.height()), 1);
+        }
+        if (timestamps) {
+          vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), stamp++);
+        }
+      }
+      first_slot += static_cast<std::uint32_t>(waves[w].size());
     }
     full_memory_barrier(cmd);
     const VkBufferCopy region{0, 0, kStatsBytes};
@@ -667,6 +802,7 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
 
   dispatches += order.size();
   for (const Dispatch* d : order) max_dispatch_samples = std::max(max_dispatch_samples, d->work());
+  double sky_ms = 0, path_ms = 0;  // the submission's sky passes and path tracer's dispatches
   if (timestamps) {
     std::vector<std::uint64_t> stamps(stamp_count);
     const VkResult result = vkGetQueryPoolResults(
@@ -680,15 +816,36 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
       };
       gpu_ms += ms_between(0, stamp_count - 1);
       std::vector<std::pair<std::uint64_t, double>> measured;
-      for (std::size_t i = 0; i < order.size(); ++i) {
-        measured.emplace_back(order[i]->work(), ms_between(i, i + 1));
+      for (std::size_t i = 0; i < stamp_ends.size(); ++i) {
+        if (stamp_ends[i] < 0) {
+          sky_ms += ms_between(i, i + 1);
+          continue;
+        }
+        measured.emplace_back(order[static_cast<std::size_t>(stamp_ends[i])]->work(), ms_between(i, i + 1));
         max_dispatch_ms = std::max(max_dispatch_ms, measured.back().second);
+        path_ms += measured.back().second;
       }
       dispatch_cap = adapt_dispatch_cap(dispatch_cap, std::max(options.max_dispatch_samples, kMinDispatchSamples),
                                         options.target_dispatch_ms, measured);
     }
   }
+  const std::uint32_t sky_before = counters[si::kCounterSkyPixels];
   std::memcpy(counters, stats_readback.mapped, kStatsBytes);
+  if (*sky != VK_NULL_HANDLE) {
+    // The sky pass pays where the path tracer's time it saves, that of the pixels it took (at
+    // the cost per pixel of those it left), is more than its own. Without timestamps, where a
+    // quarter of the pixels are sky.
+    std::uint64_t listed_pixels = 0;
+    for (const Dispatch* d : order)
+      if (listed(*d)) listed_pixels += std::uint64_t(d->rect.width()) * d->rect.height();
+    const double sky_pixels = counters[si::kCounterSkyPixels] - sky_before;
+    const double left = double(listed_pixels) - sky_pixels;
+    if (timestamps && path_ms + sky_ms > 0) {
+      sky_pays = left <= 0 || sky_pixels * (path_ms / left) > sky_ms;
+    } else {
+      sky_pays = listed_pixels > 0 && sky_pixels >= 0.25 * double(listed_pixels);
+    }
+  }
   wall_ms += pass_ms;
   return pass_ms;
 }

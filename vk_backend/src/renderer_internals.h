@@ -38,6 +38,17 @@ struct Renderer::Internals {
   Buffer stats;                   // kCounterCount uints, written by shaders with atomics
   Buffer stats_readback;          // host copy of `stats`, refreshed at the end of every pass
   Buffer moments;                 // binding 3: a vec4 per image pixel, x = sum of squared luminance
+  // Binding 5: the sky pass's pixel lists, list_slots headers of four words and then a word per
+  // accumulation pixel (shader_interface::kBindingLists). Grown (recreated) when a submission
+  // has more dispatches than it has slots.
+  Buffer lists;
+  std::uint32_t list_slots = 0;
+  // Whether the sky pass pays for itself (submit_tiles judges it from each submission that ran
+  // it): true after every reset of the accumulation (a new view); while false, the pass is tried
+  // again every kSkyRetrySubmissions submissions.
+  static constexpr std::uint32_t kSkyRetrySubmissions = 8;
+  bool sky_pays = true;
+  std::uint32_t submissions_without_sky = 0;
   // One timestamp before a submission's dispatches and one after each; empty where the queue has
   // no timestamps. Grown (recreated) when a submission has more dispatches than it holds.
   UniqueQueryPool timestamps;
@@ -49,6 +60,11 @@ struct Renderer::Internals {
     // The debug views' (DEBUG_VIEWS true), made from `spirv` and warmed when a debug view is the
     // view at prepare_program, or else when one first renders.
     UniquePipeline debug_pipeline;
+    // The sky pass's (SKY_PASS true): made and warmed with the beauty pipeline when the kernel
+    // has that constant (the generator's render kernels); null otherwise, and then the path
+    // tracer's dispatches take every pixel.
+    UniquePipeline sky_pipeline;
+    bool sky_warm = false;
     std::vector<std::uint32_t> spirv;
     std::uint64_t key = 0;  // source hash
     std::string source;     // compared too, so a hash collision (or an unset hash) is harmless
@@ -112,8 +128,17 @@ struct Renderer::Internals {
 
   // The pipeline for the current view: the debug one, created on first use, for any view but 0.
   Result<VkPipeline> view_pipeline();
+  // The sky pass's pipeline, warmed, when this render has one (the beauty view, a kernel with
+  // the pass, RendererOptions::sky_pass); else VK_NULL_HANDLE.
+  Result<VkPipeline> sky_pipeline_now();
   // Makes and warms `p`'s debug-views pipeline, booking its times to p.
   Status add_debug_pipeline(Program& p);
+  // Makes `p`'s sky-pass pipeline where its kernel has one (see Program::sky_pipeline), booking
+  // its time to p; warmed when `warm`.
+  Status add_sky_pipeline(Program& p, bool warm);
+  // The lists buffer for `slots` dispatches of the current accumulation image, made anew (and
+  // bound) when it has fewer. Only when no submitted work uses it.
+  Status reserve_lists(std::uint32_t slots);
   // One dispatch of `pipeline` that touches nothing, on stand-in resources: where lavapipe
   // compiles it (see renderer.cpp). Its milliseconds.
   Result<double> warm_up(VkPipeline pipeline, VkDeviceSize param_bytes);

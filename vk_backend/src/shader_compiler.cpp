@@ -219,7 +219,7 @@ void check_push_constants(const spirv_cross::Compiler& comp, const spirv_cross::
     std::uint32_t offset;
     ExpectedType type;
   };
-  static const std::array<Expected, 8> expected = {{
+  static const std::array<Expected, 10> expected = {{
       {"tile_origin", offsetof(si::PushConstants, tile_origin), {B::Int, 2}},
       {"tile_size", offsetof(si::PushConstants, tile_size), {B::Int, 2}},
       {"image_size", offsetof(si::PushConstants, image_size), {B::Int, 2}},
@@ -228,6 +228,8 @@ void check_push_constants(const spirv_cross::Compiler& comp, const spirv_cross::
       {"view", offsetof(si::PushConstants, view), {B::UInt, 1}},
       {"probe_count", offsetof(si::PushConstants, probe_count), {B::UInt, 1}},
       {"accumulation_origin", offsetof(si::PushConstants, accumulation_origin), {B::Int, 2}},
+      {"list_slot", offsetof(si::PushConstants, list_slot), {B::UInt, 1}},
+      {"list_entries", offsetof(si::PushConstants, list_entries), {B::UInt, 1}},
   }};
   const spirv_cross::SPIRType& type = comp.get_type(block.base_type_id);
   const std::size_t size = comp.get_declared_struct_size(type);
@@ -375,6 +377,17 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
           errors.push_back(make_error("probe block at binding " + std::to_string(binding) +
                                       " must hold one vec4 array"));
         }
+      } else if (binding == si::kBindingLists) {
+        const bool uint_array =
+            type.member_types.size() == 1 &&
+            [&] {
+              const spirv_cross::SPIRType& m = comp.get_type(type.member_types[0]);
+              return m.basetype == spirv_cross::SPIRType::UInt && m.vecsize == 1 && !m.array.empty();
+            }();
+        if (!uint_array) {
+          errors.push_back(make_error("lists block at binding " + std::to_string(binding) +
+                                      " must hold one uint array"));
+        }
       } else {
         errors.push_back(make_error("storage buffer '" + r.name + "' at " +
                                     binding_text(set, binding) +
@@ -423,7 +436,22 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
                                     " is not part of the procsdf interface"));
       }
     };
-    reject(res.uniform_buffers, "uniform buffer");
+    for (const spirv_cross::Resource& r : res.uniform_buffers) {
+      const std::uint32_t set = set_of(r);
+      const std::uint32_t binding = binding_of(r);
+      const spirv_cross::SPIRType& type = comp.get_type(r.base_type_id);
+      if (set != 0 || binding != si::kBindingParamWords) {
+        errors.push_back(make_error("uniform buffer '" + r.name + "' at " + binding_text(set, binding) +
+                                    " is not part of the procsdf interface; the parameter block's uniform block is at "
+                                    "set 0 binding " + std::to_string(si::kBindingParamWords)));
+      } else if (const std::size_t size = comp.get_declared_struct_size(type),
+                 // The block's whole texels: its buffer is a power of two of at least 16 bytes.
+                 bound = std::min<std::size_t>(si::kMaxParamWordsBytes, (scene.layout.size_bytes() + 15) / 16 * 16);
+                 size > bound) {
+        errors.push_back(make_error("the parameter block's uniform block is " + std::to_string(size) +
+                                    " bytes; the host binds the block's first " + std::to_string(bound) + " bytes"));
+      }
+    }
     reject(res.separate_images, "texture");
     reject(res.separate_samplers, "sampler");
     reject(res.atomic_counters, "atomic counter");
@@ -433,6 +461,17 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
   }
   if (!errors.empty()) return errors;
   return Ok{};
+}
+
+bool has_specialization_constant(const std::vector<std::uint32_t>& spirv, std::uint32_t constant_id) {
+  try {
+    const spirv_cross::Compiler comp(spirv);
+    for (const spirv_cross::SpecializationConstant& c : comp.get_specialization_constants()) {
+      if (c.constant_id == constant_id) return true;
+    }
+  } catch (const std::exception&) {
+  }
+  return false;
 }
 
 }  // namespace procsdf::vk

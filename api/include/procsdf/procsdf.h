@@ -98,6 +98,9 @@ struct RendererOptions {
   // (backend().take_warnings() says so once).
   bool disk_cache = true;
   std::string cache_dir;
+  // The sky pass (vk::RendererOptions::sky_pass): the same image either way; false is for
+  // measuring what it gains.
+  bool sky_pass = true;
   // The generic program (GeneratorOptions::generic): one kernel for every scene of built-in types,
   // so set_scene with another structure compiles nothing. Slower per sample than the scene's own
   // kernel; a scene it cannot take (custom types) fails with the reason. A LiveSession refuses

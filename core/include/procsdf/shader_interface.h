@@ -19,6 +19,21 @@ constexpr std::uint32_t kBindingProbe = 3;
 // The parameter block again, as a uniform texel buffer of rgba32ui (four words a texel): the
 // kernels read the block through it (see interface.glsl).
 constexpr std::uint32_t kBindingParamTexels = 4;
+// The parameter block's first texels again, as a uniform block (std140, uvec4 param_words[]),
+// which the generated code reads the block's single values from (scene_load_params): llvmpipe
+// loads a uniform block at an offset every lane shares once, as a scalar, where a texel fetch or
+// a storage-buffer load is one per lane. Bound over at most kMaxParamWordsBytes of the block,
+// the least maxUniformBufferRange any Vulkan device has; values beyond are read as texels.
+constexpr std::uint32_t kBindingParamWords = 6;
+constexpr std::uint32_t kMaxParamWordsBytes = 16384;
+// Render kernels: the pixel lists of the sky pass (kernels/render_kernel.glsl). Words
+// [4s, 4s + 4) are list s's header: the workgroups of its indirect dispatch (x, y, z) and its
+// length; from PushConstants::list_entries on, one word per accumulation pixel holds the
+// entries, list s's in the positions of its dispatch's own pixels (so the lists of one wave's
+// dispatches, whose pixels are disjoint, never overlap).
+constexpr std::uint32_t kBindingLists = 5;
+// PushConstants::list_slot of a dispatch over its whole rectangle rather than a list.
+constexpr std::uint32_t kNoList = 0xffffffffu;
 
 enum Counter : std::uint32_t {
   kCounterNanDropped = 0,       // samples whose value was NaN or infinite, not accumulated
@@ -31,7 +46,10 @@ enum Counter : std::uint32_t {
   // Invocations whose loops the device may have cut short: lavapipe ends every loop of an
   // invocation once its loops have run 65,535 iterations in all (kernels/render_kernel.glsl).
   kCounterLoopLimited = 7,
-  kCounterCount = 8
+  // Pixels whose samples of a dispatch the sky pass took (every camera ray met nothing), so the
+  // path tracer's dispatch left them out.
+  kCounterSkyPixels = 8,
+  kCounterCount = 9
 };
 
 // Per dispatch; matches `layout(push_constant) uniform Push` in interface.glsl.
@@ -46,7 +64,11 @@ struct PushConstants {
   // Pixel of the full image that the accumulation image's (0, 0) holds: non-zero when a renderer
   // holds only a crop of the image (render --crop / --tile).
   std::int32_t accumulation_origin[2];
+  // Render kernels: the dispatch's pixel list (kBindingLists), or kNoList. The sky pass fills
+  // it; the path tracer's indirect dispatch then takes its pixels from it.
+  std::uint32_t list_slot;
+  std::uint32_t list_entries;  // the word of kBindingLists where the entries begin
 };
-static_assert(sizeof(PushConstants) == 48);
+static_assert(sizeof(PushConstants) == 56);
 
 }  // namespace procsdf::shader_interface

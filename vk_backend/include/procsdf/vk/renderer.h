@@ -61,6 +61,11 @@ struct RendererOptions {
   // The debug view the renderer starts in (set_view): its pipeline is the one prepared and
   // warmed, so a render of that view compiles nothing in its first pass.
   std::uint32_t view = 0;
+  // The sky pass (docs/PERFORMANCE.md, "The sky pass"): before the path tracer, a small kernel
+  // takes the samples of pixels whose camera rays all meet nothing by the scene's bounds, and
+  // the path tracer takes the other pixels only. The image is the same to the bit either way;
+  // false is for measuring what it gains.
+  bool sky_pass = true;
 };
 
 struct RenderCallbacks {
@@ -205,6 +210,8 @@ class Renderer {
   RenderStats stats() const;
   // Warnings the caller may show once (the disk cache could not be written); taken, not kept.
   std::vector<std::string> take_warnings();
+  // Pipelines made for programs' views (beauty, debug): what a new structure or view costs. A
+  // beauty pipeline's sky pass is made with it and not counted apart.
   std::size_t pipelines_created() const;
   int width() const;   // of the accumulation image: the crop's when there is one
   int height() const;

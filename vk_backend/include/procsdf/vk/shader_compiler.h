@@ -38,4 +38,8 @@ std::string compiler_identity();
 // Bindings a kernel does not use may be absent, except the parameter block.
 Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledScene& scene);
 
+// Whether the module declares a specialization constant of this constant_id (false for words
+// that do not reflect).
+bool has_specialization_constant(const std::vector<std::uint32_t>& spirv, std::uint32_t constant_id);
+
 }  // namespace procsdf::vk
