@@ -9,7 +9,7 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 layout(set = 0, binding = 0, rgba32f) uniform image2D accumulation;  // rgb = sum, a = count
 
 layout(std430, set = 0, binding = 2) buffer Stats {
-    uint counters[9];  // indices: see shader_interface.h Counter
+    uint counters[8];  // indices: see shader_interface.h Counter
 } stats;
 
 layout(std430, set = 0, binding = 3) buffer Probe {
@@ -56,7 +56,6 @@ const uint COUNTER_STEPS = 4u;
 const uint COUNTER_EVALUATIONS = 5u;
 const uint COUNTER_ADAPTIVE_SKIPPED = 6u;
 const uint COUNTER_LOOP_LIMITED = 7u;
-const uint COUNTER_SKY_PIXELS = 8u;
 
 // The word of `lists` that holds position k of the dispatch's list: the k-th pixel of its
 // rectangle, row by row, as the accumulation image numbers it.
@@ -84,6 +83,16 @@ bool invocation_pixel(bool from_list, out ivec2 pixel) {
     }
     pixel = push.tile_origin + local;
     return push.sample_count != 0u && all(lessThan(local, push.tile_size)) && all(lessThan(pixel, push.image_size));
+}
+
+// Adds every invocation's `value` to a counter: summed over the subgroup first, as lavapipe runs
+// an atomic lane by lane, each a locked add on the one cache line both threads write; no add at
+// all of a sum of 0.
+void add_to_counter(uint counter, uint value) {
+    uint sum = subgroupAdd(value);
+    if (subgroupElect() && sum != 0u) {
+        atomicAdd(stats.counters[counter], sum);
+    }
 }
 
 // Adds the pixels of the subgroup's invocations that `take` it (at `local` in the dispatch's

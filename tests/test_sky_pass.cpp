@@ -56,17 +56,16 @@ vk::RenderStats check_same(vk::VulkanContext& context, const Scene& scene, const
   const Rendered without = render(context, scene, false, generator, options, samples, view);
   CHECK(same_bits(with.raw, without.raw));
   for (std::uint32_t c = 0; c < si::kCounterCount; ++c) {
-    if (c == si::kCounterSkyPixels) continue;
     CAPTURE(c);
     CHECK(with.stats.counters[c] == without.stats.counters[c]);
   }
-  CHECK(without.stats.counters[si::kCounterSkyPixels] == 0);
+  CHECK(without.stats.sky_pixels == 0u);
   CHECK(with.stats.counters[si::kCounterNanDropped] == 0);
   CHECK(with.stats.counters[si::kCounterLoopLimited] == 0);
   return with.stats;
 }
 
-std::uint32_t sky_pixels(const vk::RenderStats& stats) { return stats.counters[si::kCounterSkyPixels]; }
+std::uint64_t sky_pixels(const vk::RenderStats& stats) { return stats.sky_pixels; }
 
 // A ball and a box above the sky, no plane: most of the view is sky.
 Scene floating(int width, int height) {
@@ -104,10 +103,10 @@ TEST_CASE("sky pass: the same bits and counters with and without it - on scenes 
 
   SUBCASE("a floating ball and glass box: the sky pass takes the pixels that see only sky") {
     const Scene scene = floating(w, h);
-    const std::uint32_t sky = sky_pixels(check_same(*context, scene, {}, tiles));
+    const std::uint64_t sky = sky_pixels(check_same(*context, scene, {}, tiles));
     // Some pixels take sky in every pass, and never all: the objects fill part of the view.
     CHECK(sky > 0u);
-    CHECK(sky < std::uint32_t(w * h) * 7u);
+    CHECK(sky < std::uint64_t(w * h) * 7u);
   }
   SUBCASE("the default sample: a plane under the sky") {
     Scene scene = test::load_sample("default.json");
@@ -142,7 +141,7 @@ TEST_CASE("sky pass: the same bits and counters with and without it - on scenes 
     scene.camera.target = scene.camera.position + glm::dvec3(0, 10, -0.01);
     const vk::RenderStats stats = check_same(*context, scene, {}, tiles);
     CHECK(stats.dispatches > 0u);
-    CHECK(sky_pixels(stats) == std::uint32_t(stats.dispatches / 6) * std::uint32_t(w * h));  // 6 tiles
+    CHECK(sky_pixels(stats) == stats.dispatches / 6 * std::uint64_t(w * h));  // 6 tiles
   }
   SUBCASE("a debug view has no sky pass") {
     const Scene scene = floating(w, h);

@@ -101,29 +101,16 @@ void main() {
         moments.x += l * l;
     }
     if (SKY_PASS) {
+        // The renderer counts the pixels taken here from the lists' lengths.
         list_append(!finished, pixel - push.tile_origin);
         if (!finished) {
             return;  // the path tracer takes all of this dispatch's samples of the pixel
         }
-        uint sky_pixels = subgroupAdd(1u);
-        if (subgroupElect()) {
-            atomicAdd(stats.counters[COUNTER_SKY_PIXELS], sky_pixels);
-        }
     }
     imageStore(accumulation, stored, accumulated);
     probe_points[moment_index].xy = moments;
-    if (dropped != 0u) {
-        atomicAdd(stats.counters[COUNTER_NAN_DROPPED], dropped);
-    }
-    if (skipped != 0u) {
-        atomicAdd(stats.counters[COUNTER_ADAPTIVE_SKIPPED], skipped);
-    }
-    if (path_stats.steps_exhausted != 0u) {
-        atomicAdd(stats.counters[COUNTER_STEPS_EXHAUSTED], path_stats.steps_exhausted);
-    }
-    if (path_stats.bounces_exhausted != 0u) {
-        atomicAdd(stats.counters[COUNTER_BOUNCES_EXHAUSTED], path_stats.bounces_exhausted);
-    }
+    add_to_counter(COUNTER_NAN_DROPPED, dropped);
+    add_to_counter(COUNTER_ADAPTIVE_SKIPPED, skipped);
     // lavapipe (gallivm) counts the iterations of all an invocation's loops together, every
     // function being inlined into this one, and once they reach 65,535 ends each loop after its
     // next iteration: marches stop short, samples go missing, and nothing says so. A loop of
@@ -133,17 +120,12 @@ void main() {
     for (uint j = 0u; j <= push.sample_count; ++j) {
         laps += 1u;
     }
-    if (laps != push.sample_count + 1u) {
-        atomicAdd(stats.counters[COUNTER_LOOP_LIMITED], 1u);
-    }
-    // Summed over the subgroup first: lavapipe runs an atomic lane by lane, each a locked add
-    // on the one cache line both threads write.
-    uint rays = subgroupAdd(path_stats.rays);
-    uint steps = subgroupAdd(path_stats.steps);
-    uint evaluations = subgroupAdd(path_stats.evaluations);
-    if (subgroupElect()) {
-        atomicAdd(stats.counters[COUNTER_RAYS], rays);
-        atomicAdd(stats.counters[COUNTER_STEPS], steps);
-        atomicAdd(stats.counters[COUNTER_EVALUATIONS], evaluations);
+    add_to_counter(COUNTER_LOOP_LIMITED, laps != push.sample_count + 1u ? 1u : 0u);
+    add_to_counter(COUNTER_RAYS, path_stats.rays);
+    if (!SKY_PASS) {  // the sky pass's rays take no step and no evaluation
+        add_to_counter(COUNTER_STEPS_EXHAUSTED, path_stats.steps_exhausted);
+        add_to_counter(COUNTER_BOUNCES_EXHAUSTED, path_stats.bounces_exhausted);
+        add_to_counter(COUNTER_STEPS, path_stats.steps);
+        add_to_counter(COUNTER_EVALUATIONS, path_stats.evaluations);
     }
 }

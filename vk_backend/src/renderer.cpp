@@ -267,7 +267,11 @@ Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
       bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
   if (!made) return made.errors();
+  Result<Buffer> readback = vk.create_buffer(4 * VkDeviceSize(slots) * sizeof(std::uint32_t),
+                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
+  if (!readback) return readback.errors();
   lists = std::move(made.value());
+  lists_readback = std::move(readback.value());
   list_slots = slots;
   bind_resources();
   return Ok{};
@@ -393,7 +397,11 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
   if (!lists) return lists.errors();
+  Result<Buffer> lists_readback = in->vk.create_buffer(4 * VkDeviceSize(kInitialListSlots) * sizeof(std::uint32_t),
+                                                       VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
+  if (!lists_readback) return lists_readback.errors();
   in->lists = std::move(lists.value());
+  in->lists_readback = std::move(lists_readback.value());
   in->list_slots = kInitialListSlots;
 
   std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
@@ -611,6 +619,7 @@ void Renderer::reset_accumulation() {
   in.max_dispatch_ms = 0;
   in.sky_pays = true;
   in.submissions_without_sky = 0;
+  in.sky_pixels = 0;
   std::fill(std::begin(in.counters), std::end(in.counters), 0u);
 }
 
@@ -794,6 +803,10 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
     full_memory_barrier(cmd);
     const VkBufferCopy region{0, 0, kStatsBytes};
     vkCmdCopyBuffer(cmd, stats.buffer.get(), stats_readback.buffer.get(), 1, &region);
+    if (!headers.empty()) {
+      const VkBufferCopy list_region{0, 0, headers.size() * sizeof(std::uint32_t)};
+      vkCmdCopyBuffer(cmd, lists.buffer.get(), lists_readback.buffer.get(), 1, &list_region);
+    }
     full_memory_barrier(cmd);
   });
   const double pass_ms = ms_since(start);
@@ -829,21 +842,26 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
                                         options.target_dispatch_ms, measured);
     }
   }
-  const std::uint32_t sky_before = counters[si::kCounterSkyPixels];
   std::memcpy(counters, stats_readback.mapped, kStatsBytes);
   if (*sky != VK_NULL_HANDLE) {
+    // The sky pass took the pixels of each dispatch that it did not list.
+    const auto* header = static_cast<const std::uint32_t*>(lists_readback.mapped);
+    std::uint64_t listed_pixels = 0, taken = 0;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      if (!listed(*order[i])) continue;
+      const std::uint64_t pixels = std::uint64_t(order[i]->rect.width()) * order[i]->rect.height();
+      listed_pixels += pixels;
+      taken += pixels - std::min<std::uint64_t>(pixels, header[4 * i + 3]);
+    }
+    sky_pixels += taken;
     // The sky pass pays where the path tracer's time it saves, that of the pixels it took (at
     // the cost per pixel of those it left), is more than its own. Without timestamps, where a
     // quarter of the pixels are sky.
-    std::uint64_t listed_pixels = 0;
-    for (const Dispatch* d : order)
-      if (listed(*d)) listed_pixels += std::uint64_t(d->rect.width()) * d->rect.height();
-    const double sky_pixels = counters[si::kCounterSkyPixels] - sky_before;
-    const double left = double(listed_pixels) - sky_pixels;
+    const double left = double(listed_pixels) - double(taken);
     if (timestamps && path_ms + sky_ms > 0) {
-      sky_pays = left <= 0 || sky_pixels * (path_ms / left) > sky_ms;
+      sky_pays = left <= 0 || double(taken) * (path_ms / left) > sky_ms;
     } else {
-      sky_pays = listed_pixels > 0 && sky_pixels >= 0.25 * double(listed_pixels);
+      sky_pays = listed_pixels > 0 && double(taken) >= 0.25 * double(listed_pixels);
     }
   }
   wall_ms += pass_ms;
@@ -1022,6 +1040,7 @@ RenderStats Renderer::stats() const {
   s.max_dispatch_ms = in.max_dispatch_ms;
   s.dispatch_cap = in.dispatch_cap;
   std::copy(std::begin(in.counters), std::end(in.counters), s.counters);
+  s.sky_pixels = in.sky_pixels;
   return s;
 }
 

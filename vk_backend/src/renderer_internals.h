@@ -42,7 +42,9 @@ struct Renderer::Internals {
   // accumulation pixel (shader_interface::kBindingLists). Grown (recreated) when a submission
   // has more dispatches than it has slots.
   Buffer lists;
+  Buffer lists_readback;  // host copy of the lists' headers, refreshed at the end of every pass
   std::uint32_t list_slots = 0;
+  std::uint64_t sky_pixels = 0;  // RenderStats::sky_pixels
   // Whether the sky pass pays for itself (submit_tiles judges it from each submission that ran
   // it): true after every reset of the accumulation (a new view); while false, the pass is tried
   // again every kSkyRetrySubmissions submissions.

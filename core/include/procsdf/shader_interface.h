@@ -46,10 +46,7 @@ enum Counter : std::uint32_t {
   // Invocations whose loops the device may have cut short: lavapipe ends every loop of an
   // invocation once its loops have run 65,535 iterations in all (kernels/render_kernel.glsl).
   kCounterLoopLimited = 7,
-  // Pixels whose samples of a dispatch the sky pass took (every camera ray met nothing), so the
-  // path tracer's dispatch left them out.
-  kCounterSkyPixels = 8,
-  kCounterCount = 9
+  kCounterCount = 8
 };
 
 // Per dispatch; matches `layout(push_constant) uniform Push` in interface.glsl.

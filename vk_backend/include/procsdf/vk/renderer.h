@@ -122,6 +122,9 @@ struct RenderStats {
   double max_dispatch_ms = 0;
   std::uint64_t dispatch_cap = 0;
   std::uint32_t counters[shader_interface::kCounterCount] = {};  // see shader_interface::Counter
+  // Pixel-dispatches whose samples the sky pass took (every camera ray met nothing), which the
+  // path tracer's dispatches then left out (RendererOptions::sky_pass).
+  std::uint64_t sky_pixels = 0;
 };
 
 // A program compiled (by glslang, or from a SPIR-V cache), checked against its layout, with its
