@@ -25,9 +25,10 @@ uint hash_combine(uint seed, uint v) {
 //   dim 1: x + 1,         v_i = v_{i-1} ^ (v_{i-1} >> 1)
 //   dim 2: x^2 + x + 1,   v_i = v_{i-1} ^ v_{i-2} ^ (v_{i-2} >> 2)
 //   dim 3: x^3 + x + 1,   v_i = v_{i-2} ^ v_{i-3} ^ (v_{i-3} >> 3)
-// (tests/test_sampler.cpp checks the constants against these recurrences). The shuffled index
-// has all 32 bits in use, so a loop over its bits ran 32 iterations with the recurrences in it;
-// these lines are that loop with the recurrences done, and took 9-17% off a sample on lavapipe.
+// (tests/test_sampler.cpp checks the constants against these recurrences). A loop over the
+// index's bits with the recurrences in it ran 32 iterations when the shuffled index had all 32
+// bits in use; these lines are that loop with the recurrences done, and took 9-17% off a sample
+// on lavapipe. The index's low 16 bits have lines; a pixel's first 65,536 samples need no more.
 // A constant array indexed at run time would be copied per invocation there, which made
 // rendering two orders of magnitude slower (docs/PERFORMANCE.md).
 uvec4 sobol4(uint index) {
@@ -48,22 +49,19 @@ uvec4 sobol4(uint index) {
     x ^= uvec3(0xcccc0000u, 0xc09c0000u, 0xb40c0000u) & uvec3(0u - ((index >> 13u) & 1u));
     x ^= uvec3(0xaaaa0000u, 0x60ee0000u, 0x82020000u) & uvec3(0u - ((index >> 14u) & 1u));
     x ^= uvec3(0xffff0000u, 0x90550000u, 0xc3050000u) & uvec3(0u - ((index >> 15u) & 1u));
-    x ^= uvec3(0x80008000u, 0xe8808000u, 0x208f8000u) & uvec3(0u - ((index >> 16u) & 1u));
-    x ^= uvec3(0xc000c000u, 0x5cc0c000u, 0x51474000u) & uvec3(0u - ((index >> 17u) & 1u));
-    x ^= uvec3(0xa000a000u, 0x8e606000u, 0xfbea2000u) & uvec3(0u - ((index >> 18u) & 1u));
-    x ^= uvec3(0xf000f000u, 0xc5909000u, 0x75d93000u) & uvec3(0u - ((index >> 19u) & 1u));
-    x ^= uvec3(0x88008800u, 0x6868e800u, 0xa0858800u) & uvec3(0u - ((index >> 20u) & 1u));
-    x ^= uvec3(0xcc00cc00u, 0x9c9c5c00u, 0x914e5400u) & uvec3(0u - ((index >> 21u) & 1u));
-    x ^= uvec3(0xaa00aa00u, 0xeeee8e00u, 0xdbe79e00u) & uvec3(0u - ((index >> 22u) & 1u));
-    x ^= uvec3(0xff00ff00u, 0x5555c500u, 0x25db6d00u) & uvec3(0u - ((index >> 23u) & 1u));
-    x ^= uvec3(0x80808080u, 0x8000e880u, 0x58800080u) & uvec3(0u - ((index >> 24u) & 1u));
-    x ^= uvec3(0xc0c0c0c0u, 0xc0005cc0u, 0xe54000c0u) & uvec3(0u - ((index >> 25u) & 1u));
-    x ^= uvec3(0xa0a0a0a0u, 0x60008e60u, 0x79e00020u) & uvec3(0u - ((index >> 26u) & 1u));
-    x ^= uvec3(0xf0f0f0f0u, 0x9000c590u, 0xb6d00050u) & uvec3(0u - ((index >> 27u) & 1u));
-    x ^= uvec3(0x88888888u, 0xe8006868u, 0x800800f8u) & uvec3(0u - ((index >> 28u) & 1u));
-    x ^= uvec3(0xccccccccu, 0x5c009c9cu, 0xc00c0074u) & uvec3(0u - ((index >> 29u) & 1u));
-    x ^= uvec3(0xaaaaaaaau, 0x8e00eeeeu, 0x200200a2u) & uvec3(0u - ((index >> 30u) & 1u));
-    x ^= uvec3(0xffffffffu, 0xc5005555u, 0x50050093u) & uvec3(0u - ((index >> 31u) & 1u));
+    // Bits 16 to 31, which a pixel's index reaches only from its 65,536th sample on
+    // (sample_group): their direction numbers from the recurrences, continued from the last three
+    // lines. lavapipe runs the loop's body once, masked, when no lane has such a bit.
+    uvec3 p3 = uvec3(0xcccc0000u, 0xc09c0000u, 0xb40c0000u);
+    uvec3 p2 = uvec3(0xaaaa0000u, 0x60ee0000u, 0x82020000u);
+    uvec3 p1 = uvec3(0xffff0000u, 0x90550000u, 0xc3050000u);
+    for (uint k = 16u; k < 32u && (index >> k) != 0u; ++k) {
+        uvec3 v = uvec3(p1.x ^ (p1.x >> 1u), p1.y ^ p2.y ^ (p2.y >> 2u), p2.z ^ p3.z ^ (p3.z >> 3u));
+        x ^= v & uvec3(0u - ((index >> k) & 1u));
+        p3 = p2;
+        p2 = p1;
+        p1 = v;
+    }
     return uvec4(bitfieldReverse(index), x);
 }
 
@@ -99,9 +97,18 @@ PixelSampler make_pixel_sampler(ivec2 pixel, uint sample_index, uint seed) {
 
 // Four dimensions of the sample's point in group `group` (group 0: pixel position and lens;
 // group 1 + k: the k-th bounce).
+// The sample index shuffled (Burley's nested uniform scramble of the index) within its block of
+// 65,536: the low 16 bits scrambled, the higher ones kept. A pixel's first 2^m samples are then
+// an aligned block of 2^m of Sobol's first 65,536 points, in a shuffled order, as a scramble of
+// all 32 bits would give them from anywhere in the sequence; and sobol4 needs its lines for
+// the low 16 bits only.
+uint shuffled_index(uint index, uint seed) {
+    return (index & 0xffff0000u) | (nested_uniform_scramble(index << 16u, seed) >> 16u);
+}
+
 vec4 sample_group(PixelSampler s, uint group) {
     uint group_seed = hash_combine(s.pixel_seed, group);
-    uvec4 x = sobol4(nested_uniform_scramble(s.sample_index, group_seed));
+    uvec4 x = sobol4(shuffled_index(s.sample_index, group_seed));
     vec4 u;
     for (uint d = 0u; d < 4u; ++d) {
         u[d] = u32_to_unit_float(nested_uniform_scramble(x[d], hash_combine(group_seed, d + 1u)));

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "procsdf/generator.h"
+#include "procsdf/limits.h"
 #include "procsdf/reference_tracer.h"
 #include "procsdf/vk/renderer.h"
 #include "test_support.h"
@@ -111,8 +112,23 @@ TEST_CASE("light transport: a clear glass sphere under a uniform sky returns the
     Scene scene = furnace_scene(std::string(R"({ "type": "dielectric", "color": [1, 1, 1], "ior": )") + ior + " }",
                                 R"({ "type": "sphere", "radius": 1.2 })");
     scene.render.russian_roulette = false;
+    // A ray that enters near grazing meets the inside at the same angle every time, where
+    // Fresnel reflects nearly all: it escapes after a geometric number of reflections, of mean
+    // 1 / (1 - R), which near the silhouette outlasts any bounce limit now and then. Such a cut
+    // path carries no light yet, and is given the sky's 1 as if it had escaped
+    // (debug_bounces_color), so every other path is still checked to be exactly 1; the cut ones
+    // must stay few.
+    scene.render.max_bounces = limits::kMaxBounces;
+    scene.render.debug_bounces_color = glm::dvec3(1.0);
     vk::RenderStats stats;
-    check_exactly_one(render(*context, scene, &stats), stats);
+    const ImageRGBA32F image = render(*context, scene, &stats);
+    double worst = 0;
+    for (std::size_t i = 0; i < image.pixels.size(); i += 4)
+      for (int c = 0; c < 3; ++c) test::keep_worst(worst, std::abs(double(image.pixels[i + c]) - 1.0));
+    const std::uint32_t cut = stats.counters[shader_interface::kCounterBouncesExhausted];
+    INFO("worst |pixel - 1| = " << worst << ", paths cut by the bounce limit: " << cut);
+    CHECK(worst < 1e-4);
+    CHECK(cut <= std::uint32_t(scene.render.width * scene.render.height * scene.render.samples) / 1000);
   }
   test::check_validation_clean(*context);
 }

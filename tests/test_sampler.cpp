@@ -1,5 +1,5 @@
 // The sampler's Sobol points (glsl_templates/sampler.glsl): its direction numbers are written
-// out as constants, one line per bit of the index. They are read from the template here and
+// out as constants, one line per low bit of the index, and continued by a loop for the others. They are read from the template here and
 // checked against the recurrences of their primitive polynomials, computed on the CPU, and the
 // points they make against the properties of Sobol's sequence.
 #include <doctest/doctest.h>
@@ -15,10 +15,14 @@
 
 namespace {
 
-// Dimensions 1 to 3's direction numbers, bit by bit, as the template writes them.
+// Dimensions 1 to 3's direction numbers, bit by bit, as the template writes them: one line for
+// each of the low bits, then a loop that continues the recurrences from three starting values
+// for the higher bits.
 struct DirectionNumbers {
   std::vector<std::array<std::uint32_t, 3>> by_bit;
   std::vector<int> bits;  // the index bit each line reads, in order
+  std::array<std::array<std::uint32_t, 3>, 3> loop_start{};  // p3, p2, p1: the loop's v_{k-3..k-1}
+  bool loop_recurrence = false;  // the loop's line is the three recurrences
 };
 
 DirectionNumbers read_template_directions() {
@@ -39,6 +43,20 @@ DirectionNumbers read_template_directions() {
                         std::uint32_t(std::stoul(m[3], nullptr, 16))});
     d.bits.push_back(std::stoi(m[4]));
   }
+  const std::regex start(R"(uvec3 p(\d) = uvec3\(0x([0-9a-f]{8})u, 0x([0-9a-f]{8})u, 0x([0-9a-f]{8})u\);)");
+  for (auto it = std::sregex_iterator(body.begin(), body.end(), start); it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    const int which = std::stoi(m[1]);  // p3 is v_{k-3}
+    REQUIRE((which >= 1 && which <= 3));
+    d.loop_start[std::size_t(3 - which)] = {std::uint32_t(std::stoul(m[2], nullptr, 16)),
+                                            std::uint32_t(std::stoul(m[3], nullptr, 16)),
+                                            std::uint32_t(std::stoul(m[4], nullptr, 16))};
+  }
+  d.loop_recurrence =
+      body.find("for (uint k = " + std::to_string(d.bits.size()) + "u; k < 32u && (index >> k) != 0u; ++k) {") !=
+          std::string::npos &&
+      body.find("uvec3 v = uvec3(p1.x ^ (p1.x >> 1u), p1.y ^ p2.y ^ (p2.y >> 2u), p2.z ^ p3.z ^ (p3.z >> 3u));") !=
+          std::string::npos;
   return d;
 }
 
@@ -71,6 +89,27 @@ std::array<std::uint32_t, 4> sobol4(std::uint32_t index, const DirectionNumbers&
   for (std::size_t line = 0; line < d.bits.size(); ++line)
     if (index & (1u << d.bits[line]))
       for (int k = 0; k < 3; ++k) x[1 + k] ^= d.by_bit[line][k];
+  // The template's loop, from its starting values.
+  auto p3 = d.loop_start[0], p2 = d.loop_start[1], p1 = d.loop_start[2];
+  for (std::uint32_t k = std::uint32_t(d.bits.size()); k < 32 && (index >> k) != 0; ++k) {
+    const std::array<std::uint32_t, 3> v = {p1[0] ^ (p1[0] >> 1), p1[1] ^ p2[1] ^ (p2[1] >> 2),
+                                            p2[2] ^ p3[2] ^ (p3[2] >> 3)};
+    if ((index >> k) & 1u)
+      for (int c = 0; c < 3; ++c) x[1 + c] ^= v[c];
+    p3 = p2;
+    p2 = p1;
+    p1 = v;
+  }
+  return x;
+}
+
+// Sobol's first three dimensions past 0 at `index`, from the recurrences' 32 direction numbers.
+std::array<std::uint32_t, 3> sobol_reference(std::uint32_t index) {
+  static const std::vector<std::array<std::uint32_t, 3>> v = recurrence_directions();
+  std::array<std::uint32_t, 3> x{};
+  for (int b = 0; b < 32; ++b)
+    if (index & (1u << b))
+      for (int c = 0; c < 3; ++c) x[c] ^= v[std::size_t(b)][c];
   return x;
 }
 
@@ -78,9 +117,9 @@ std::array<std::uint32_t, 4> sobol4(std::uint32_t index, const DirectionNumbers&
 
 TEST_CASE("sampler: the written-out Sobol direction numbers follow their recurrences bit by bit") {
   const DirectionNumbers d = read_template_directions();
-  REQUIRE(d.by_bit.size() == 32);
+  REQUIRE(d.by_bit.size() == 16);
   const std::vector<std::array<std::uint32_t, 3>> expected = recurrence_directions();
-  for (int b = 0; b < 32; ++b) {
+  for (int b = 0; b < 16; ++b) {
     CAPTURE(b);
     CHECK(d.bits[b] == b);
     for (int k = 0; k < 3; ++k) {
@@ -88,11 +127,23 @@ TEST_CASE("sampler: the written-out Sobol direction numbers follow their recurre
       CHECK(d.by_bit[b][k] == expected[b][k]);
     }
   }
+  // The loop for the higher bits starts from the last three lines and is the recurrences.
+  for (int j = 0; j < 3; ++j) CHECK(d.loop_start[std::size_t(j)] == expected[std::size_t(13 + j)]);
+  CHECK(d.loop_recurrence);
+  // So every index, high bits included, gives Sobol's points.
+  std::uint32_t index = 12345;
+  bool all = true;
+  for (int i = 0; i < 2000; ++i) {
+    index = index * 1664525u + 1013904223u;
+    const auto x = sobol4(i < 1000 ? index : index >> 15, d);
+    all = all && std::array<std::uint32_t, 3>{x[1], x[2], x[3]} == sobol_reference(i < 1000 ? index : index >> 15);
+  }
+  CHECK(all);
 }
 
 TEST_CASE("sampler: the first 2^m Sobol points stratify each dimension and dimensions 0 and 1 form a (0 m 2)-net") {
   const DirectionNumbers d = read_template_directions();
-  REQUIRE(d.by_bit.size() == 32);
+  REQUIRE(d.by_bit.size() == 16);
   for (int m = 1; m <= 10; ++m) {
     CAPTURE(m);
     const std::uint32_t n = 1u << m;
