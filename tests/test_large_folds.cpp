@@ -131,6 +131,22 @@ std::string placed_primitive(std::vector<Node>& nodes, const std::string& tag, s
   return below;
 }
 
+// The probe kernel's distances at `points` against the CPU's field of `scene`: the worst error,
+// relative where the distance is over 1.
+double worst_probe_error(vk::VulkanContext& context, const CompiledScene& probe, const Scene& scene,
+                         const std::vector<std::array<float, 3>>& points) {
+  auto gpu = vk::probe_distances(context, probe, points);
+  INFO(gpu.error_text());
+  REQUIRE(gpu.ok());
+  const CpuField field(scene);
+  double worst = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double cpu = field.evaluate(glm::dvec3(points[i][0], points[i][1], points[i][2])).distance;
+    test::keep_worst(worst, std::abs(double((*gpu)[i]) - cpu) / std::max(1.0, std::abs(cpu)));
+  }
+  return worst;
+}
+
 // A random large fold: 64 to 320 elements (placed primitives, one in sixteen a small union of two),
 // as one n-ary node or a left-deep chain of links of random operations, under a transform, and
 // sometimes the cutter of a subtraction.
@@ -364,15 +380,7 @@ TEST_CASE("large folds: the probe kernel's pruned field equals the CPU's full fi
       const glm::dvec3 q = bounds->box.center() + bounds->box.half_size() * glm::dvec3(u(rng), u(rng), u(rng));
       p = {float(q.x), float(q.y), float(q.z)};
     }
-    auto gpu = vk::probe_distances(*context, *probe, points);
-    INFO(gpu.error_text());
-    REQUIRE(gpu.ok());
-    const CpuField field(scene);
-    double worst = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const double cpu = field.evaluate(glm::dvec3(points[i][0], points[i][1], points[i][2])).distance;
-      test::keep_worst(worst, std::abs(double((*gpu)[i]) - cpu) / std::max(1.0, std::abs(cpu)));
-    }
+    const double worst = worst_probe_error(*context, *probe, scene, points);
     INFO("worst relative error " << worst);
     CHECK(worst <= 1e-4);
   }
@@ -418,15 +426,7 @@ TEST_CASE("large folds: single values past the uniform block's bound are read as
   std::vector<std::array<float, 3>> points(600);
   for (auto& p : points) p = {float(1.1 * u(rng)), float(1.1 * u(rng)), float(1.1 * u(rng))};
   auto context = test::make_context();
-  auto gpu = vk::probe_distances(*context, *probe, points);
-  INFO(gpu.error_text());
-  REQUIRE(gpu.ok());
-  const CpuField field(scene);
-  double worst = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const double cpu = field.evaluate(glm::dvec3(points[i][0], points[i][1], points[i][2])).distance;
-    test::keep_worst(worst, std::abs(double((*gpu)[i]) - cpu) / std::max(1.0, std::abs(cpu)));
-  }
+  const double worst = worst_probe_error(*context, *probe, scene, points);
   INFO("worst relative error " << worst);
   CHECK(worst <= 1e-5);
   test::check_validation_clean(*context);

@@ -211,19 +211,26 @@ Result<double> Renderer::Internals::warm_up(VkPipeline pipeline, VkDeviceSize pa
   return ms_since(dispatch_start);
 }
 
-Status Renderer::Internals::add_debug_pipeline(Program& p) {
-  // Specialization constant 0 is DEBUG_VIEWS (kernels/render_kernel.glsl), a bool: 32 bits.
+// A pipeline of p's SPIR-V with the bool specialization constant `constant_id` on (32 bits),
+// its creation's time booked to p.
+Result<UniquePipeline> Renderer::Internals::specialized_pipeline(Program& p, std::uint32_t constant_id) {
   const VkBool32 on = VK_TRUE;
-  const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  const VkSpecializationMapEntry entry{constant_id, 0, sizeof(VkBool32)};
   VkSpecializationInfo info{};
   info.mapEntryCount = 1;
   info.pMapEntries = &entry;
   info.dataSize = sizeof on;
   info.pData = &on;
   const auto pipeline_start = std::chrono::steady_clock::now();
-  Result<UniquePipeline> debug = create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), p.spirv, &info);
-  if (!debug) return debug.errors();
+  Result<UniquePipeline> made = create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), p.spirv, &info);
   p.pipeline_ms += ms_since(pipeline_start);
+  return made;
+}
+
+Status Renderer::Internals::add_debug_pipeline(Program& p) {
+  // Specialization constant 0 is DEBUG_VIEWS (kernels/render_kernel.glsl).
+  Result<UniquePipeline> debug = specialized_pipeline(p, 0);
+  if (!debug) return debug.errors();
   ++pipelines_created;
   Result<double> warmed = warm_up(debug->get(), p.layout.size_bytes());
   if (!warmed) return warmed.errors();
@@ -233,21 +240,13 @@ Status Renderer::Internals::add_debug_pipeline(Program& p) {
 }
 
 Status Renderer::Internals::add_sky_pipeline(Program& p, bool warm) {
-  // Specialization constant 1 is SKY_PASS (kernels/render_kernel.glsl), a bool: 32 bits. A
-  // kernel without it would run its whole main in the sky pass, and again in the path tracer's.
+  // Specialization constant 1 is SKY_PASS (kernels/render_kernel.glsl). A kernel without it
+  // would run its whole main in the sky pass, and again in the path tracer's.
   constexpr std::uint32_t kSkyPassConstant = 1;
   if (!has_specialization_constant(p.spirv, kSkyPassConstant)) return Ok{};
-  const VkBool32 on = VK_TRUE;
-  const VkSpecializationMapEntry entry{kSkyPassConstant, 0, sizeof(VkBool32)};
-  VkSpecializationInfo info{};
-  info.mapEntryCount = 1;
-  info.pMapEntries = &entry;
-  info.dataSize = sizeof on;
-  info.pData = &on;
-  const auto pipeline_start = std::chrono::steady_clock::now();
-  Result<UniquePipeline> sky = create_compute_pipeline(vk.vk_device(), layout.pipeline_layout.get(), p.spirv, &info);
+  Result<UniquePipeline> sky = specialized_pipeline(p, kSkyPassConstant);
   if (!sky) return sky.errors();
-  p.pipeline_ms += ms_since(pipeline_start);  // pipelines_created counts the beauty pipeline's alone
+  // pipelines_created counts the beauty pipeline alone.
   if (warm) {
     Result<double> warmed = warm_up(sky->get(), p.layout.size_bytes());
     if (!warmed) return warmed.errors();

@@ -133,6 +133,7 @@ struct Renderer::Internals {
   // The sky pass's pipeline, warmed, when this render has one (the beauty view, a kernel with
   // the pass, RendererOptions::sky_pass); else VK_NULL_HANDLE.
   Result<VkPipeline> sky_pipeline_now();
+  Result<UniquePipeline> specialized_pipeline(Program& p, std::uint32_t constant_id);
   // Makes and warms `p`'s debug-views pipeline, booking its times to p.
   Status add_debug_pipeline(Program& p);
   // Makes `p`'s sky-pass pipeline where its kernel has one (see Program::sky_pipeline), booking
