@@ -5,7 +5,6 @@
 #include <regex>
 
 #include "procsdf/generator.h"
-#include "procsdf/shader_interface.h"
 #include "test_support.h"
 
 using namespace procsdf;
@@ -306,22 +305,15 @@ TEST_CASE("generator: the scene's code reads private copies of the block's value
     for (const ParamField& f : compiled->layout.fields()) {
       if (f.count > 0) continue;
       ++singles;
-      // Its copy reads its own texel of the block's uniform block (shader_interface.h,
-      // kBindingParamWords), which holds the texels of single values up to its bound.
+      // Its copy reads its own texel of the block's texel view.
       const std::size_t at = load.find("    g_" + f.name + " = ");
       REQUIRE(at != std::string::npos);
       const std::string line = load.substr(at, load.find('\n', at) - at);
       CAPTURE(line);
-      REQUIRE(f.offset + 16 <= shader_interface::kMaxParamWordsBytes);
-      CHECK(line.find("param_words[" + std::to_string(f.offset / 16) + "]") != std::string::npos);
+      CHECK(line.find("texelFetch(param_texels, " + std::to_string(f.offset / 16) + ")") != std::string::npos);
       CHECK(count(src, std::string(glsl_type_name(f.type)) + " g_" + f.name + ";\n") == 1);
     }
     CHECK(singles > 20);
-    // The uniform block is declared with the texels of the single values, and no more.
-    std::uint32_t texels = 0;
-    for (const ParamField& f : compiled->layout.fields())
-      if (f.count == 0) texels = std::max(texels, f.offset / 16 + 1);
-    CHECK(count(src, "    uvec4 param_words[" + std::to_string(texels) + "];\n") == 1);
     // Outside the block's declaration and the copy, the code names no single value of the block.
     const std::size_t copied = src.find("\n}\n", src.find("void scene_load_params() {"));
     REQUIRE(copied != std::string::npos);

@@ -13,7 +13,6 @@
 #include "procsdf/generator.h"
 #include "procsdf/procsdf.h"
 #include "procsdf/scene_io.h"
-#include "procsdf/shader_interface.h"
 #include "procsdf/vk/probe.h"
 #include "test_support.h"
 
@@ -385,50 +384,6 @@ TEST_CASE("large folds: the probe kernel's pruned field equals the CPU's full fi
     CHECK(worst <= 1e-4);
   }
   CHECK(pruned == 8);
-  test::check_validation_clean(*context);
-}
-
-TEST_CASE("large folds: single values past the uniform block's bound are read as texels - the field is the CPU's") {
-  // 24 objects, each a union of 24 boxes (fewer than a data fold takes): every box's size and
-  // offset is a single value of the block, more of them than the uniform block's 16 KB hold
-  // (shader_interface::kMaxParamWordsBytes). Those past it are read through the texel view.
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Scene scene;
-  scene.materials.push_back({"m", "diffuse", {ParamValue{glm::dvec3(0.7, 0.5, 0.4), ""}}, 0});
-  for (int o = 0; o < 24; ++o) {
-    std::vector<std::string> parts;
-    for (int b = 0; b < 24; ++b) {
-      const std::string tag = std::to_string(o) + "_" + std::to_string(b);
-      Node box = make_node("box", "b" + tag, {});
-      box.params[0].v = glm::dvec3(0.05 + 0.02 * (u(rng) + 1), 0.05 + 0.02 * (u(rng) + 1), 0.05 + 0.02 * (u(rng) + 1));
-      Node moved = make_node("translate", "t" + tag, {box.name});
-      moved.params[0].v = glm::dvec3(u(rng), u(rng), u(rng));
-      parts.push_back(moved.name);
-      scene.nodes.push_back(box);
-      scene.nodes.push_back(moved);
-    }
-    scene.nodes.push_back(make_node("union", "u" + std::to_string(o), parts));
-    Node object = make_node("object", "o" + std::to_string(o), {"u" + std::to_string(o)});
-    object.params[0].text = "m";
-    scene.nodes.push_back(object);
-    scene.objects.push_back(object.name);
-  }
-  INFO(format_diagnostics(validate_scene(scene)));
-  REQUIRE(validate_scene(scene).empty());
-  auto probe = compile_scene(scene, GeneratorOptions{KernelKind::Probe, false});
-  INFO(probe.error_text());
-  REQUIRE(probe.ok());
-  CHECK(probe->layout.size_bytes() > shader_interface::kMaxParamWordsBytes);
-  const std::string load = probe->source.substr(probe->source.find("void scene_load_params() {"));
-  CHECK(load.find("param_words[1023]") != std::string::npos);
-  CHECK(load.find("texelFetch(param_texels, 1024)") != std::string::npos);
-  std::vector<std::array<float, 3>> points(600);
-  for (auto& p : points) p = {float(1.1 * u(rng)), float(1.1 * u(rng)), float(1.1 * u(rng))};
-  auto context = test::make_context();
-  const double worst = worst_probe_error(*context, *probe, scene, points);
-  INFO("worst relative error " << worst);
-  CHECK(worst <= 1e-5);
   test::check_validation_clean(*context);
 }
 

@@ -482,26 +482,6 @@ TEST_CASE("vk: reflection catches a C++ layout that disagrees with the shader") 
     layout.add("colour", FieldType::Vec3);
     CHECK(contains(complaint(layout), "'gain': shader type float, layout type int"));
   }
-  // The parameter block's uniform block (shader_interface::kBindingParamWords): at its binding,
-  // within the block the host binds.
-  auto with_words = [&](const std::string& declaration) {
-    body = KernelSource{};
-    body.add(declaration);
-    const KernelSource main = constant_colour_main(" + vec3(uintBitsToFloat(param_words[0].x))");
-    body.lines.insert(body.lines.end(), main.lines.begin(), main.lines.end());
-    return complaint(shader_layout);
-  };
-  SUBCASE("the uniform block within the parameter block passes") {
-    CHECK(with_words("layout(std140, set = 0, binding = 6) uniform ParamWords { uvec4 param_words[2]; };").empty());
-  }
-  SUBCASE("a uniform block at another binding") {
-    CHECK(contains(with_words("layout(std140, set = 0, binding = 7) uniform ParamWords { uvec4 param_words[2]; };"),
-                   "is not part of the procsdf interface"));
-  }
-  SUBCASE("a uniform block longer than the parameter block") {
-    CHECK(contains(with_words("layout(std140, set = 0, binding = 6) uniform ParamWords { uvec4 param_words[3]; };"),
-                   "uniform block is 48 bytes; the host binds the block's first 32 bytes"));
-  }
 }
 
 TEST_CASE("vk: the probe kernel returns the distance function at each point") {

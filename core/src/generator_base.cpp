@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "procsdf/glsl_templates.h"
-#include "procsdf/shader_interface.h"
 
 namespace procsdf {
 
@@ -45,23 +44,9 @@ std::string texel_words(const std::string& index) { return "texelFetch(param_tex
 
 namespace {
 
-// The texels of the uniform block (shader_interface::kBindingParamWords) that a block whose
-// single values are `fields` declares: up to its last texel of a single value, within the
-// uniform block's bound range; 0 when it has none.
-std::uint32_t param_word_texels(const std::vector<ParamField>& fields) {
-  constexpr std::uint32_t kMaxTexels = shader_interface::kMaxParamWordsBytes / 16;
-  std::uint32_t texels = 0;
-  for (const ParamField& f : fields)
-    if (f.count == 0 && f.offset / 16 < kMaxTexels) texels = std::max(texels, f.offset / 16 + 1);
-  return texels;
-}
-
-// A single value of the block: its words of its texel, from the uniform block where it holds
-// the texel (`word_texels` of them), else through the texel view.
-std::string block_value(const ParamField& f, std::uint32_t word_texels) {
-  const std::uint32_t texel = f.offset / 16;
-  const std::string words = texel < word_texels ? "param_words[" + std::to_string(texel) + "]"
-                                                : texel_words(std::to_string(texel));
+// A single value of the block, read through the texel view: its words of its texel.
+std::string block_value(const ParamField& f) {
+  const std::string words = texel_words(std::to_string(f.offset / 16));
   const char* xyzw = "xyzw";
   const std::uint32_t first = (f.offset % 16) / 4;
   switch (f.type) {
@@ -388,20 +373,12 @@ void GeneratorBase::write_head(CodeWriter& w, std::set<std::string>& written, co
   std::istringstream members(layout_.glsl_members());
   for (std::string l; std::getline(members, l);) w.line(l);
   w.line("} P;");
-  // The block's texels of single values again, as a uniform block (shader_interface.h,
-  // kBindingParamWords), which the private copies are loaded from.
-  const std::uint32_t word_texels = param_word_texels(layout_.fields());
-  if (word_texels > 0) {
-    w.line("layout(std140, set = 0, binding = 6) uniform ParamWords {");
-    w.line("    uvec4 param_words[" + std::to_string(word_texels) + "];");
-    w.line("};");
-  }
   // The private copies of the block's single values (see field).
   for (const ParamField& f : layout_.fields())
     if (f.count == 0) w.line(std::string(glsl_type_name(f.type)) + " g_" + f.name + ";");
   w.line("void scene_load_params() {");
   for (const ParamField& f : layout_.fields())
-    if (f.count == 0) w.line("    g_" + f.name + " = " + block_value(f, word_texels) + ";");
+    if (f.count == 0) w.line("    g_" + f.name + " = " + block_value(f) + ";");
   w.line("}");
 }
 

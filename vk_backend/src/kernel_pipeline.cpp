@@ -1,7 +1,6 @@
 // The shared descriptor/pipeline layout of procsdf kernels and compute pipeline creation.
 #include "kernel_pipeline.h"
 
-#include <algorithm>
 #include <array>
 #include <map>
 #include <vector>
@@ -65,14 +64,13 @@ Result<KernelLayout> create_compute_layout(VkDevice device, std::span<const Layo
 }
 
 Result<KernelLayout> create_kernel_layout(VkDevice device) {
-  const std::array<LayoutBinding, 7> kinds = {{
+  const std::array<LayoutBinding, 6> kinds = {{
       {si::kBindingAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE},
       {si::kBindingParams, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingStats, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingProbe, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
       {si::kBindingParamTexels, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
       {si::kBindingLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-      {si::kBindingParamWords, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
   }};
   return create_compute_layout(device, kinds, sizeof(si::PushConstants));
 }
@@ -87,8 +85,7 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
   }};
   const std::array<std::uint32_t, 4> buffer_bindings = {si::kBindingParams, si::kBindingStats,
                                                         si::kBindingProbe, si::kBindingLists};
-  const VkDescriptorBufferInfo words{b.params, 0, b.params_words_range};
-  std::array<VkWriteDescriptorSet, 7> writes{};
+  std::array<VkWriteDescriptorSet, 6> writes{};
   writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   writes[0].dstSet = set;
   writes[0].dstBinding = si::kBindingAccumulation;
@@ -111,13 +108,6 @@ void write_kernel_bindings(VkDevice device, VkDescriptorSet set, const KernelBin
   texels.descriptorCount = 1;
   texels.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
   texels.pTexelBufferView = &b.params_texels;
-  VkWriteDescriptorSet& uniform = writes[buffers.size() + 2];
-  uniform = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  uniform.dstSet = set;
-  uniform.dstBinding = si::kBindingParamWords;
-  uniform.descriptorCount = 1;
-  uniform.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  uniform.pBufferInfo = &words;
   vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
                          nullptr);
 }
@@ -137,9 +127,7 @@ Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSi
                       std::to_string(vk.limits.max_storage_buffer_range) +
                       " in one storage buffer (maxStorageBufferRange)");
   Result<Buffer> buffer = vk.create_buffer(
-      size,
-      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
-          VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
   if (!buffer) return buffer.errors();
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
@@ -157,7 +145,6 @@ void bind_params(KernelBindings& bindings, const ParamBuffer& params) {
   bindings.params = params.buffer.buffer.get();
   bindings.params_size = params.buffer.size;
   bindings.params_texels = params.texels.get();
-  bindings.params_words_range = std::min<VkDeviceSize>(params.buffer.size, si::kMaxParamWordsBytes);
 }
 
 Result<UniquePipeline> create_compute_pipeline(VkDevice device, VkPipelineLayout layout,

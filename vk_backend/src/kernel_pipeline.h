@@ -42,7 +42,6 @@ struct KernelBindings {
   VkBuffer params = VK_NULL_HANDLE;
   VkDeviceSize params_size = 0;
   VkBufferView params_texels = VK_NULL_HANDLE;  // the texel view of `params` (ParamBuffer)
-  VkDeviceSize params_words_range = 0;  // `params` bound as the uniform block from 0 (kBindingParamWords)
   VkBuffer stats = VK_NULL_HANDLE;
   VkDeviceSize stats_size = 0;
   VkBuffer probe = VK_NULL_HANDLE;
@@ -52,15 +51,14 @@ struct KernelBindings {
 };
 
 // A parameter buffer (device memory) and its rgba32ui texel view, which the kernels read it by
-// (shader_interface::kBindingParamTexels). The buffer is also usable as a storage buffer and as
-// the uniform block of its first texels (kBindingParamWords).
+// (shader_interface::kBindingParamTexels). The buffer is also usable as a storage buffer.
 struct ParamBuffer {
   Buffer buffer;
   UniqueBufferView texels;
 };
 // One of at least `bytes`: the next power of two from 16 (see kernel_pipeline.cpp).
 Result<ParamBuffer> create_param_buffer(VulkanContext::Internals& vk, VkDeviceSize bytes);
-// Binds `params` (the buffer, its texel view and its uniform block) in `bindings`.
+// Binds `params` (the buffer and its texel view) in `bindings`.
 void bind_params(KernelBindings& bindings, const ParamBuffer& params);
 
 // Points every binding of `set` at `bindings`. Only when no submitted work uses the set.

@@ -436,22 +436,7 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
                                     " is not part of the procsdf interface"));
       }
     };
-    for (const spirv_cross::Resource& r : res.uniform_buffers) {
-      const std::uint32_t set = set_of(r);
-      const std::uint32_t binding = binding_of(r);
-      const spirv_cross::SPIRType& type = comp.get_type(r.base_type_id);
-      if (set != 0 || binding != si::kBindingParamWords) {
-        errors.push_back(make_error("uniform buffer '" + r.name + "' at " + binding_text(set, binding) +
-                                    " is not part of the procsdf interface; the parameter block's uniform block is at "
-                                    "set 0 binding " + std::to_string(si::kBindingParamWords)));
-      } else if (const std::size_t size = comp.get_declared_struct_size(type),
-                 // The block's whole texels: its buffer is a power of two of at least 16 bytes.
-                 bound = std::min<std::size_t>(si::kMaxParamWordsBytes, (scene.layout.size_bytes() + 15) / 16 * 16);
-                 size > bound) {
-        errors.push_back(make_error("the parameter block's uniform block is " + std::to_string(size) +
-                                    " bytes; the host binds the block's first " + std::to_string(bound) + " bytes"));
-      }
-    }
+    reject(res.uniform_buffers, "uniform buffer");
     reject(res.separate_images, "texture");
     reject(res.separate_samplers, "sampler");
     reject(res.atomic_counters, "atomic counter");

@@ -34,14 +34,12 @@ const std::vector<spv::Capability>& capabilities() {
 }
 
 // Where the kernels keep data: their own functions' and private variables, the built-in inputs,
-// push constants, the storage buffers, the uniform block and the images and texel buffer of set
-// 0 (reflection holds each to its binding). No Workgroup (no kernel shares memory), no
-// PhysicalStorageBuffer (memory addressed by a number).
+// push constants, the storage buffers and the images and texel buffer of set 0. No Workgroup (no
+// kernel shares memory), no Uniform, no PhysicalStorageBuffer (memory addressed by a number).
 const std::vector<spv::StorageClass>& storage_classes() {
   static const std::vector<spv::StorageClass> allowed = {
       spv::StorageClassFunction,     spv::StorageClassPrivate,       spv::StorageClassInput,
       spv::StorageClassPushConstant, spv::StorageClassStorageBuffer, spv::StorageClassUniformConstant,
-      spv::StorageClassUniform,
   };
   return allowed;
 }

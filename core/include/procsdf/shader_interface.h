@@ -19,13 +19,6 @@ constexpr std::uint32_t kBindingProbe = 3;
 // The parameter block again, as a uniform texel buffer of rgba32ui (four words a texel): the
 // kernels read the block through it (see interface.glsl).
 constexpr std::uint32_t kBindingParamTexels = 4;
-// The parameter block's first texels again, as a uniform block (std140, uvec4 param_words[]),
-// which the generated code reads the block's single values from (scene_load_params): llvmpipe
-// loads a uniform block at an offset every lane shares once, as a scalar, where a texel fetch or
-// a storage-buffer load is one per lane. Bound over at most kMaxParamWordsBytes of the block,
-// the least maxUniformBufferRange any Vulkan device has; values beyond are read as texels.
-constexpr std::uint32_t kBindingParamWords = 6;
-constexpr std::uint32_t kMaxParamWordsBytes = 16384;
 // Render kernels: the pixel lists of the sky pass (kernels/render_kernel.glsl). Words
 // [4s, 4s + 4) are list s's header: the workgroups of its indirect dispatch (x, y, z) and its
 // length; from PushConstants::list_entries on, one word per accumulation pixel holds the
