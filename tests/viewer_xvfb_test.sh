@@ -236,10 +236,10 @@ echo "fixed: recovered"
   printf '    "all_obj": { "type": "object", "input": "all", "material": "clay" },\n'
   sed -n '/"floor":/,$p' "$work/structural.json" | sed 's/"objects": \[/"objects": ["all_obj", /'
 } >"$work/edit.json"
+compiled_before=$(count 'recompiled in')
 mv "$work/edit.json" "$scene"
 wait_for "structure changed; compiling in the background" 1 20
 sleep 1
-compiled_before=$(count 'recompiled in')
 kill -TERM "$viewer_pid"
 status=""
 for _ in $(seq 30); do
@@ -253,11 +253,15 @@ done
 [ -n "$status" ] || fail "the viewer did not stop within 3 s of SIGTERM while a structure compiled"
 viewer_pid=""
 [ "$status" -eq 0 ] || fail "the viewer exited with $status (validation errors?)"
-if [ "$compiled_before" -eq 1 ]; then
+# Whether the edit's compile was still running when the viewer ended is read from its log
+# afterwards (no "recompiled in" since the edit): the viewer may see the signal only after a
+# submission that waited for the compile's warm-up dispatch (the two share the queue), by when
+# the compile may have finished.
+if [ "$(count 'recompiled in')" -eq "$compiled_before" ]; then
   grep -q "quit while a program compiles" "$log" || fail "the viewer did not say it quit during the compile"
   echo "quit during a compile: ended at once"
 else
-  echo "quit during a compile: the 2,000-sphere structure compiled within a second here; nothing to cut short"
+  echo "quit during a compile: the 2,000-sphere structure had compiled before the viewer saw the signal; nothing to cut short"
 fi
 
 # 6. Started on a broken file (the comma after the camera block removed): the window opens with
