@@ -150,4 +150,41 @@ TEST_CASE("sky pass: the same bits and counters with and without it - on scenes 
   test::check_validation_clean(*context);
 }
 
+TEST_CASE("sky pass: it stops where it takes nothing and tries again - and stays where it takes everything") {
+  auto context = test::make_context();
+  const int w = 70, h = 45;
+  vk::RendererOptions options;
+  options.tile_size = 32;
+  vk::RenderCallbacks one_per_pass;
+  one_per_pass.samples_per_pass = 1;  // a submission or more a sample
+  auto render_stats = [&](const Scene& scene) {
+    Result<CompiledScene> kernel = compile_scene(scene);
+    REQUIRE(kernel.ok());
+    auto made = vk::Renderer::create(*context, *kernel, w, h, options);
+    INFO(made.error_text());
+    REQUIRE(made.ok());
+    REQUIRE((*made)->render(24, one_per_pass).ok());
+    return (*made)->stats();
+  };
+  SUBCASE("from inside the bounds no ray can be known to miss: after its first submission the pass runs in one in eight") {
+    Scene scene = floating(w, h);
+    scene.camera.position = glm::dvec3(0, 0.3, 0.0);
+    scene.camera.target = glm::dvec3(0, 0.3, -1);
+    const vk::RenderStats stats = render_stats(scene);
+    INFO(stats.sky_dispatches << " of " << stats.dispatches << " dispatches after a sky pass");
+    CHECK(stats.sky_pixels == 0u);
+    CHECK(stats.sky_dispatches > 0u);
+    CHECK(stats.sky_dispatches * 3 < stats.dispatches);
+  }
+  SUBCASE("looking up at the sky every pixel is the sky pass's, in every submission") {
+    Scene scene = test::load_sample("default.json");
+    scene.camera.target = scene.camera.position + glm::dvec3(0, 10, -0.01);
+    const vk::RenderStats stats = render_stats(scene);
+    CHECK(stats.sky_dispatches == stats.dispatches);
+    CHECK(stats.sky_pixels == std::uint64_t(w * h) * 24u);
+    CHECK(stats.counters[si::kCounterSteps] == 0u);
+  }
+  test::check_validation_clean(*context);
+}
+
 }  // namespace procsdf

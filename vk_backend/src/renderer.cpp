@@ -619,6 +619,7 @@ void Renderer::reset_accumulation() {
   in.sky_pays = true;
   in.submissions_without_sky = 0;
   in.sky_pixels = 0;
+  in.sky_dispatches = 0;
   std::fill(std::begin(in.counters), std::end(in.counters), 0u);
 }
 
@@ -851,6 +852,7 @@ Result<double> Renderer::Internals::submit_tiles(std::uint32_t first, std::uint3
       const std::uint64_t pixels = std::uint64_t(order[i]->rect.width()) * order[i]->rect.height();
       listed_pixels += pixels;
       taken += pixels - std::min<std::uint64_t>(pixels, header[4 * i + 3]);
+      ++sky_dispatches;
     }
     sky_pixels += taken;
     // The sky pass pays where the path tracer's time it saves, that of the pixels it took (at
@@ -1040,6 +1042,7 @@ RenderStats Renderer::stats() const {
   s.dispatch_cap = in.dispatch_cap;
   std::copy(std::begin(in.counters), std::end(in.counters), s.counters);
   s.sky_pixels = in.sky_pixels;
+  s.sky_dispatches = in.sky_dispatches;
   return s;
 }
 

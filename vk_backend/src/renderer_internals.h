@@ -44,7 +44,8 @@ struct Renderer::Internals {
   Buffer lists;
   Buffer lists_readback;  // host copy of the lists' headers, refreshed at the end of every pass
   std::uint32_t list_slots = 0;
-  std::uint64_t sky_pixels = 0;  // RenderStats::sky_pixels
+  std::uint64_t sky_pixels = 0;      // RenderStats::sky_pixels
+  std::uint64_t sky_dispatches = 0;  // RenderStats::sky_dispatches
   // Whether the sky pass pays for itself (submit_tiles judges it from each submission that ran
   // it): true after every reset of the accumulation (a new view); while false, the pass is tried
   // again every kSkyRetrySubmissions submissions.

@@ -125,6 +125,9 @@ struct RenderStats {
   // Pixel-dispatches whose samples the sky pass took (every camera ray met nothing), which the
   // path tracer's dispatches then left out (RendererOptions::sky_pass).
   std::uint64_t sky_pixels = 0;
+  // Dispatches the sky pass went before: all of a submission's, or none where the last one that
+  // ran it found it did not pay (then one submission in eight tries it again).
+  std::uint64_t sky_dispatches = 0;
 };
 
 // A program compiled (by glslang, or from a SPIR-V cache), checked against its layout, with its
