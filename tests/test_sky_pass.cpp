@@ -24,7 +24,8 @@ struct Rendered {
 };
 
 Rendered render(vk::VulkanContext& context, const Scene& scene, bool sky_pass, const GeneratorOptions& generator,
-                vk::RendererOptions options, std::uint32_t samples, std::uint32_t view = 0) {
+                vk::RendererOptions options, std::uint32_t samples, std::uint32_t view = 0,
+                std::uint32_t samples_per_pass = 3) {
   Result<CompiledScene> kernel = compile_scene(scene, generator);
   INFO(kernel.error_text());
   REQUIRE(kernel.ok());
@@ -34,7 +35,7 @@ Rendered render(vk::VulkanContext& context, const Scene& scene, bool sky_pass, c
   INFO(made.error_text());
   REQUIRE(made.ok());
   vk::RenderCallbacks callbacks;
-  callbacks.samples_per_pass = 3;  // passes that split the samples unevenly
+  callbacks.samples_per_pass = samples_per_pass;  // 3: passes that split the samples unevenly
   Status s = (*made)->render(samples, callbacks);
   INFO(s.error_text());
   REQUIRE(s.ok());
@@ -155,16 +156,11 @@ TEST_CASE("sky pass: it stops where it takes nothing and tries again - and stays
   const int w = 70, h = 45;
   vk::RendererOptions options;
   options.tile_size = 32;
-  vk::RenderCallbacks one_per_pass;
-  one_per_pass.samples_per_pass = 1;  // a submission or more a sample
-  auto render_stats = [&](const Scene& scene) {
-    Result<CompiledScene> kernel = compile_scene(scene);
-    REQUIRE(kernel.ok());
-    auto made = vk::Renderer::create(*context, *kernel, w, h, options);
-    INFO(made.error_text());
-    REQUIRE(made.ok());
-    REQUIRE((*made)->render(24, one_per_pass).ok());
-    return (*made)->stats();
+  // 24 passes of a sample, each a submission or more.
+  auto render_stats = [&](Scene scene) {
+    scene.render.width = w;
+    scene.render.height = h;
+    return render(*context, scene, true, {}, options, 24, 0, 1).stats;
   };
   SUBCASE("from inside the bounds no ray can be known to miss: after its first submission the pass runs in one in eight") {
     Scene scene = floating(w, h);

@@ -239,7 +239,7 @@ Status Renderer::Internals::add_debug_pipeline(Program& p) {
   return Ok{};
 }
 
-Status Renderer::Internals::add_sky_pipeline(Program& p, bool warm) {
+Status Renderer::Internals::add_sky_pipeline(Program& p) {
   // Specialization constant 1 is SKY_PASS (kernels/render_kernel.glsl). A kernel without it
   // would run its whole main in the sky pass, and again in the path tracer's.
   constexpr std::uint32_t kSkyPassConstant = 1;
@@ -247,23 +247,24 @@ Status Renderer::Internals::add_sky_pipeline(Program& p, bool warm) {
   Result<UniquePipeline> sky = specialized_pipeline(p, kSkyPassConstant);
   if (!sky) return sky.errors();
   // pipelines_created counts the beauty pipeline alone.
-  if (warm) {
-    Result<double> warmed = warm_up(sky->get(), p.layout.size_bytes());
-    if (!warmed) return warmed.errors();
-    p.first_dispatch_ms += *warmed;
-    p.sky_warm = true;
-  }
   p.sky_pipeline = std::move(sky.value());
   return Ok{};
 }
 
-Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
+Status Renderer::Internals::ensure_warm(Program& p, VkPipeline pipeline, bool& warm) {
+  if (warm) return Ok{};
+  Result<double> warmed = warm_up(pipeline, p.layout.size_bytes());
+  if (!warmed) return warmed.errors();
+  p.first_dispatch_ms += *warmed;
+  warm = true;
+  return Ok{};
+}
+
+Status Renderer::Internals::make_lists(std::uint32_t slots) {
   const VkDeviceSize pixels = VkDeviceSize(image.width) * image.height;
-  const VkDeviceSize bytes = (4 * VkDeviceSize(slots) + pixels) * sizeof(std::uint32_t);
-  if (lists.buffer && slots <= list_slots && lists.size == (4 * VkDeviceSize(list_slots) + pixels) * sizeof(std::uint32_t))
-    return Ok{};
   Result<Buffer> made = vk.create_buffer(
-      bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      (4 * VkDeviceSize(slots) + pixels) * sizeof(std::uint32_t),
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
       MemoryUse::Device);
   if (!made) return made.errors();
   Result<Buffer> readback = vk.create_buffer(4 * VkDeviceSize(slots) * sizeof(std::uint32_t),
@@ -272,6 +273,13 @@ Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
   lists = std::move(made.value());
   lists_readback = std::move(readback.value());
   list_slots = slots;
+  list_pixels = pixels;
+  return Ok{};
+}
+
+Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
+  if (slots <= list_slots && list_pixels == VkDeviceSize(image.width) * image.height) return Ok{};
+  if (Status s = make_lists(std::max(slots, list_slots)); !s) return s;
   bind_resources();
   return Ok{};
 }
@@ -280,12 +288,7 @@ Status Renderer::Internals::reserve_lists(std::uint32_t slots) {
 // (a key in the viewer) is made or warmed at its first pass.
 Result<VkPipeline> Renderer::Internals::view_pipeline() {
   if (view == 0) {
-    if (!program.pipeline_warm) {
-      Result<double> warmed = warm_up(program.pipeline.get(), program.layout.size_bytes());
-      if (!warmed) return warmed.errors();
-      program.first_dispatch_ms += *warmed;
-      program.pipeline_warm = true;
-    }
+    if (Status s = ensure_warm(program, program.pipeline.get(), program.pipeline_warm); !s) return s.errors();
     return program.pipeline.get();
   }
   if (!program.debug_pipeline)
@@ -295,12 +298,7 @@ Result<VkPipeline> Renderer::Internals::view_pipeline() {
 
 Result<VkPipeline> Renderer::Internals::sky_pipeline_now() {
   if (!options.sky_pass || view != 0 || !program.sky_pipeline) return VkPipeline{VK_NULL_HANDLE};
-  if (!program.sky_warm) {
-    Result<double> warmed = warm_up(program.sky_pipeline.get(), program.layout.size_bytes());
-    if (!warmed) return warmed.errors();
-    program.first_dispatch_ms += *warmed;
-    program.sky_warm = true;
-  }
+  if (Status s = ensure_warm(program, program.sky_pipeline.get(), program.sky_warm); !s) return s.errors();
   return program.sky_pipeline.get();
 }
 
@@ -390,18 +388,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& context,
   in->moments = std::move(moments.value());
   // Bound with the rest when set_program makes the parameter buffer.
   constexpr std::uint32_t kInitialListSlots = 64;
-  Result<Buffer> lists = in->vk.create_buffer(
-      (4 * VkDeviceSize(kInitialListSlots) + VkDeviceSize(options.crop.width()) * options.crop.height()) *
-          sizeof(std::uint32_t),
-      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-      MemoryUse::Device);
-  if (!lists) return lists.errors();
-  Result<Buffer> lists_readback = in->vk.create_buffer(4 * VkDeviceSize(kInitialListSlots) * sizeof(std::uint32_t),
-                                                       VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Host);
-  if (!lists_readback) return lists_readback.errors();
-  in->lists = std::move(lists.value());
-  in->lists_readback = std::move(lists_readback.value());
-  in->list_slots = kInitialListSlots;
+  if (Status s = in->make_lists(kInitialListSlots); !s) return s.errors();
 
   std::unique_ptr<Renderer> renderer(new Renderer(std::move(in)));
   if (Status s = renderer->set_program(render_kernel); !s) return s.errors();
@@ -518,16 +505,16 @@ Result<PreparedProgram> Renderer::prepare_program(const CompiledScene& scene) {
   next.spirv = std::move(*spirv);  // for the debug views' pipeline, made later
   ++in.pipelines_created;
   if (scene.kind == KernelKind::Render) {
-    if (Status s = in.add_sky_pipeline(next, in.view == 0 && in.options.sky_pass); !s) return s.errors();
+    if (Status s = in.add_sky_pipeline(next); !s) return s.errors();
   }
 
-  // Only the pipeline of the view now is warmed (or, for a debug view, made): a render of another
-  // view would spend the compile for nothing.
+  // Only the pipelines of the view now are warmed (or, for a debug view, made): a render of
+  // another view would spend the compile for nothing.
   if (in.view == 0) {
-    Result<double> warmed = in.warm_up(next.pipeline.get(), scene.layout.size_bytes());
-    if (!warmed) return warmed.errors();
-    next.first_dispatch_ms = *warmed;
-    next.pipeline_warm = true;
+    if (Status s = in.ensure_warm(next, next.pipeline.get(), next.pipeline_warm); !s) return s.errors();
+    if (next.sky_pipeline && in.options.sky_pass) {
+      if (Status s = in.ensure_warm(next, next.sky_pipeline.get(), next.sky_warm); !s) return s.errors();
+    }
   } else if (Status s = in.add_debug_pipeline(next); !s) {
     return s.errors();
   }

@@ -44,6 +44,7 @@ struct Renderer::Internals {
   Buffer lists;
   Buffer lists_readback;  // host copy of the lists' headers, refreshed at the end of every pass
   std::uint32_t list_slots = 0;
+  VkDeviceSize list_pixels = 0;  // the accumulation pixels `lists` has entries for
   std::uint64_t sky_pixels = 0;      // RenderStats::sky_pixels
   std::uint64_t sky_dispatches = 0;  // RenderStats::sky_dispatches
   // Whether the sky pass pays for itself (submit_tiles judges it from each submission that ran
@@ -138,10 +139,15 @@ struct Renderer::Internals {
   // Makes and warms `p`'s debug-views pipeline, booking its times to p.
   Status add_debug_pipeline(Program& p);
   // Makes `p`'s sky-pass pipeline where its kernel has one (see Program::sky_pipeline), booking
-  // its time to p; warmed when `warm`.
-  Status add_sky_pipeline(Program& p, bool warm);
-  // The lists buffer for `slots` dispatches of the current accumulation image, made anew (and
-  // bound) when it has fewer. Only when no submitted work uses it.
+  // its time to p.
+  Status add_sky_pipeline(Program& p);
+  // The warm-up dispatch of p's `pipeline` unless `warm` says it is done, booking its time to p.
+  Status ensure_warm(Program& p, VkPipeline pipeline, bool& warm);
+  // The lists buffer and its readback for `slots` dispatches of the current accumulation image
+  // (not bound).
+  Status make_lists(std::uint32_t slots);
+  // The lists for `slots` dispatches of the current accumulation image, made anew (and bound)
+  // when they hold fewer or another image's pixels. Only when no submitted work uses them.
   Status reserve_lists(std::uint32_t slots);
   // One dispatch of `pipeline` that touches nothing, on stand-in resources: where lavapipe
   // compiles it (see renderer.cpp). Its milliseconds.

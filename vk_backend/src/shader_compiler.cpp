@@ -211,6 +211,14 @@ void check_params_block(const spirv_cross::Compiler& comp, const spirv_cross::Re
   }
 }
 
+// Whether a block's only member is an array of `base` vectors of `size` components.
+bool one_array_of(const spirv_cross::Compiler& comp, const spirv_cross::SPIRType& block,
+                  spirv_cross::SPIRType::BaseType base, std::uint32_t size) {
+  if (block.member_types.size() != 1) return false;
+  const spirv_cross::SPIRType& m = comp.get_type(block.member_types[0]);
+  return m.basetype == base && m.vecsize == size && !m.array.empty();
+}
+
 void check_push_constants(const spirv_cross::Compiler& comp, const spirv_cross::Resource& block,
                           Diagnostics& errors) {
   using B = spirv_cross::SPIRType::BaseType;
@@ -367,24 +375,12 @@ Status check_reflection(const std::vector<std::uint32_t>& spirv, const CompiledS
                                       std::to_string(si::kCounterCount * 4)));
         }
       } else if (binding == si::kBindingProbe) {
-        const bool vec4_array =
-            type.member_types.size() == 1 &&
-            [&] {
-              const spirv_cross::SPIRType& m = comp.get_type(type.member_types[0]);
-              return m.basetype == spirv_cross::SPIRType::Float && m.vecsize == 4 && !m.array.empty();
-            }();
-        if (!vec4_array) {
+        if (!one_array_of(comp, type, spirv_cross::SPIRType::Float, 4)) {
           errors.push_back(make_error("probe block at binding " + std::to_string(binding) +
                                       " must hold one vec4 array"));
         }
       } else if (binding == si::kBindingLists) {
-        const bool uint_array =
-            type.member_types.size() == 1 &&
-            [&] {
-              const spirv_cross::SPIRType& m = comp.get_type(type.member_types[0]);
-              return m.basetype == spirv_cross::SPIRType::UInt && m.vecsize == 1 && !m.array.empty();
-            }();
-        if (!uint_array) {
+        if (!one_array_of(comp, type, spirv_cross::SPIRType::UInt, 1)) {
           errors.push_back(make_error("lists block at binding " + std::to_string(binding) +
                                       " must hold one uint array"));
         }
